@@ -1,0 +1,140 @@
+//! Command-line arguments. The names here are a contract other tools rely on: extend them,
+//! never rename or drop them.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(name = "radiosity", version, about = "Diffuse global illumination by the radiosity method", long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, global = true)]
+    pub threads: Option<usize>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Solve a scene and render it to an image (PNG tone-mapped, EXR or PFM linear).
+    Render(RenderArgs),
+    /// Solve a scene and write per-surface radiosity as JSON.
+    Solve(SolveArgs),
+    /// Write the surface-to-surface view-factor matrix (CSV or JSON).
+    Viewfactors(ViewFactorArgs),
+    /// List the built-in scenes.
+    Scenes,
+}
+
+#[derive(Args, Debug)]
+pub struct MeshArgs {
+    /// Target number of elements over the whole scene.
+    #[arg(long, default_value_t = 2000)]
+    pub elements: usize,
+    /// Largest element area in m² (applied together with --elements).
+    #[arg(long)]
+    pub max_element_area: Option<f64>,
+    /// Form-factor estimator.
+    #[arg(long, value_enum, default_value_t = EstimatorArg::Contour)]
+    pub form_factors: EstimatorArg,
+    /// Visibility rays (contour) or sample pairs (Monte Carlo) per element pair.
+    #[arg(long, default_value_t = 4)]
+    pub rays_per_pair: u32,
+    /// Visibility rays per element pair when one element emits light.
+    #[arg(long, default_value_t = 16)]
+    pub emitter_rays_per_pair: u32,
+    /// Seed of all random sampling: the same seed gives the same result on any thread count.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Do not print progress or the summary.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct SolverArgs {
+    /// Linear solver.
+    #[arg(long, value_enum, default_value_t = SolverArg::GaussSeidel)]
+    pub solver: SolverArg,
+    /// Stop at this relative residual ‖E − M·B‖ / ‖E‖.
+    #[arg(long, default_value_t = 1e-4)]
+    pub tolerance: f64,
+    /// Give up after this many sweeps.
+    #[arg(long, default_value_t = 10_000)]
+    pub max_iterations: usize,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A scene file, or the name of a built-in scene (see `radiosity scenes`). Default: cornell.
+    pub scene: Option<String>,
+    /// Output image; the extension picks the format (.png, .exr, .pfm). Default: SCENE.png.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    #[arg(long, default_value_t = 512)]
+    pub width: usize,
+    #[arg(long, default_value_t = 512)]
+    pub height: usize,
+    /// A camera of the scene by name (default: "default", else the first, else a framing one).
+    #[arg(long)]
+    pub camera: Option<String>,
+    /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+    /// Anti-aliasing samples per pixel (stratified, box filter).
+    #[arg(long, default_value_t = 16)]
+    pub samples: usize,
+    /// Show each element's constant radiosity instead of interpolating.
+    #[arg(long)]
+    pub flat: bool,
+    #[command(flatten)]
+    pub mesh: MeshArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct SolveArgs {
+    /// A scene file, or the name of a built-in scene.
+    pub scene: String,
+    /// Output JSON file (default: standard output).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub mesh: MeshArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct ViewFactorArgs {
+    /// A scene file, or the name of a built-in scene.
+    pub scene: String,
+    /// Output file (default: standard output).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Output format (default: from the output's extension, else csv).
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
+    #[command(flatten)]
+    pub mesh: MeshArgs,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolverArg {
+    Jacobi,
+    GaussSeidel,
+    Direct,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EstimatorArg {
+    Contour,
+    MonteCarlo,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FormatArg {
+    Csv,
+    Json,
+}

@@ -1,0 +1,19 @@
+//! One module per subcommand.
+
+mod options;
+mod render;
+mod scenes;
+mod solve;
+mod viewfactors;
+
+use crate::args::Command;
+use anyhow::Result;
+
+pub fn run(command: Command) -> Result<()> {
+    match command {
+        Command::Render(args) => render::run(&args),
+        Command::Solve(args) => solve::run(&args),
+        Command::Viewfactors(args) => viewfactors::run(&args),
+        Command::Scenes => scenes::run(),
+    }
+}

@@ -1,0 +1,39 @@
+//! From command-line arguments to library options.
+
+use crate::args::{EstimatorArg, MeshArgs, SolverArg, SolverArgs};
+use radiosity::formfactor::{Estimator, FormFactorOptions};
+use radiosity::mesh::MeshOptions;
+use radiosity::pipeline::PipelineOptions;
+use radiosity::solve::{SolveOptions, SolverKind};
+
+pub fn pipeline(mesh: &MeshArgs, solver: Option<&SolverArgs>) -> PipelineOptions {
+    PipelineOptions {
+        mesh: MeshOptions {
+            target_elements: mesh.elements,
+            max_element_area: mesh.max_element_area,
+        },
+        form_factors: FormFactorOptions {
+            estimator: match mesh.form_factors {
+                EstimatorArg::Contour => Estimator::Contour,
+                EstimatorArg::MonteCarlo => Estimator::MonteCarlo,
+            },
+            rays_per_pair: mesh.rays_per_pair,
+            emitter_rays_per_pair: mesh.emitter_rays_per_pair,
+            seed: mesh.seed,
+            enforce_reciprocity: true,
+        },
+        solve: solver.map(solve).unwrap_or_default(),
+    }
+}
+
+fn solve(args: &SolverArgs) -> SolveOptions {
+    SolveOptions {
+        solver: match args.solver {
+            SolverArg::Jacobi => SolverKind::Jacobi,
+            SolverArg::GaussSeidel => SolverKind::GaussSeidel,
+            SolverArg::Direct => SolverKind::Direct,
+        },
+        tolerance: args.tolerance,
+        max_iterations: args.max_iterations,
+    }
+}

@@ -1,0 +1,68 @@
+//! `radiosity render`: solve and write an image.
+
+use super::options;
+use super::solve::summary;
+use crate::args::RenderArgs;
+use crate::progress::Bars;
+use crate::scene_arg;
+use anyhow::Result;
+use radiosity::io::image_file::{format_from_path, write_image};
+use radiosity::pipeline::solve_scene;
+use radiosity::progress::Monitor;
+use radiosity::render::RenderOptions;
+use radiosity::shade::Shading;
+use std::path::PathBuf;
+use std::time::Instant;
+
+pub fn run(args: &RenderArgs) -> Result<()> {
+    let scene = scene_arg::load(args.scene.as_deref().unwrap_or("cornell"))?;
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.png", scene.name)));
+    // Check what can be checked before the long work.
+    format_from_path(&output)?;
+    let camera = scene.camera(args.camera.as_deref())?;
+    let render_options = RenderOptions {
+        width: args.width,
+        height: args.height,
+        samples_per_pixel: args.samples,
+        shading: if args.flat {
+            Shading::Flat
+        } else {
+            Shading::Smooth
+        },
+        seed: args.mesh.seed,
+    };
+    if render_options.width == 0
+        || render_options.height == 0
+        || render_options.samples_per_pixel == 0
+    {
+        anyhow::bail!("--width, --height and --samples must be at least 1");
+    }
+
+    let total = Instant::now();
+    let bars = Bars::new(args.mesh.quiet);
+    let monitor = Monitor {
+        progress: &bars,
+        cancel: None,
+    };
+    let opts = options::pipeline(&args.mesh, Some(&args.solver));
+    let solved = solve_scene(&scene, &opts, monitor)?;
+    let t = Instant::now();
+    let image = solved.render(&camera, &render_options, monitor)?;
+    let render_seconds = t.elapsed().as_secs_f64();
+    write_image(&output, &image, args.exposure)?;
+    if !args.mesh.quiet {
+        eprintln!(
+            "wrote {} ({}×{}): {}; render {:.2} s; total {:.2} s",
+            output.display(),
+            image.width,
+            image.height,
+            summary(&solved),
+            render_seconds,
+            total.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,83 @@
+//! `radiosity solve`: per-surface radiosity as JSON.
+
+use super::options;
+use crate::args::SolveArgs;
+use crate::progress::Bars;
+use crate::scene_arg;
+use anyhow::Result;
+use radiosity::pipeline::{Solved, solve_scene};
+use radiosity::progress::Monitor;
+use radiosity::scene::Scene;
+use radiosity::solve::surface_radiosity;
+use serde_json::json;
+
+pub fn run(args: &SolveArgs) -> Result<()> {
+    let scene = scene_arg::load(&args.scene)?;
+    let opts = options::pipeline(&args.mesh, Some(&args.solver));
+    let bars = Bars::new(args.mesh.quiet);
+    let solved = solve_scene(
+        &scene,
+        &opts,
+        Monitor {
+            progress: &bars,
+            cancel: None,
+        },
+    )?;
+    let document = solution_json(&scene, &solved);
+    let mut text = serde_json::to_string_pretty(&document)?;
+    text.push('\n');
+    match &args.output {
+        Some(path) => {
+            radiosity::io::atomic::write_bytes_atomically(
+                path,
+                "writing the solution",
+                text.as_bytes(),
+            )?;
+            if !args.mesh.quiet {
+                eprintln!("wrote {} ({})", path.display(), summary(&solved));
+            }
+        }
+        None => {
+            use std::io::Write;
+            std::io::stdout().lock().write_all(text.as_bytes())?;
+        }
+    }
+    Ok(())
+}
+
+/// The solution document: `{"surfaces": [{"name", "area", "radiosity"}], "elements", "report"}`
+/// and more (form-factor report, stage times, units).
+pub fn solution_json(scene: &Scene, solved: &Solved) -> serde_json::Value {
+    let mesh = &solved.prepared.mesh;
+    let per_surface = surface_radiosity(mesh, &solved.solution.radiosity);
+    let surfaces: Vec<_> = scene
+        .surfaces
+        .iter()
+        .zip(&per_surface)
+        .map(|(s, (area, b))| json!({ "name": s.name, "area": area, "radiosity": b }))
+        .collect();
+    json!({
+        "scene": scene.name,
+        "units": { "area": "m^2", "radiosity": "W/m^2 (radiance is radiosity/pi)" },
+        "surfaces": surfaces,
+        "elements": mesh.len(),
+        "report": solved.solution.report,
+        "form_factors": solved.prepared.form_factors.report,
+        "times": solved.prepared.times,
+    })
+}
+
+pub fn summary(solved: &Solved) -> String {
+    let r = &solved.solution.report;
+    let ff = &solved.prepared.form_factors.report;
+    format!(
+        "{} elements; form factors {:.2} s ({:.1} M rays/s); {} {} sweeps to residual {:.1e} in {:.2} s",
+        solved.prepared.mesh.len(),
+        ff.seconds,
+        ff.rays_per_second / 1e6,
+        r.solver,
+        r.iterations,
+        r.residual,
+        r.seconds
+    )
+}

@@ -1,0 +1,93 @@
+//! `radiosity viewfactors`: the surface-to-surface view-factor matrix.
+
+use super::options;
+use crate::args::{FormatArg, ViewFactorArgs};
+use crate::progress::Bars;
+use crate::scene_arg;
+use anyhow::Result;
+use radiosity::formfactor::surfaces::{SurfaceViewFactors, surface_view_factors};
+use radiosity::pipeline::prepare;
+use radiosity::progress::Monitor;
+use std::fmt::Write as _;
+
+pub fn run(args: &ViewFactorArgs) -> Result<()> {
+    let scene = scene_arg::load(&args.scene)?;
+    let format = args.format.unwrap_or_else(|| match &args.output {
+        Some(p)
+            if p.extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("json")) =>
+        {
+            FormatArg::Json
+        }
+        _ => FormatArg::Csv,
+    });
+    let opts = options::pipeline(&args.mesh, None);
+    let bars = Bars::new(args.mesh.quiet);
+    let prepared = prepare(
+        &scene,
+        &opts,
+        Monitor {
+            progress: &bars,
+            cancel: None,
+        },
+    )?;
+    let vf = surface_view_factors(&scene, &prepared.mesh, &prepared.form_factors);
+    let text = match format {
+        FormatArg::Json => {
+            let mut s = serde_json::to_string_pretty(&vf)?;
+            s.push('\n');
+            s
+        }
+        FormatArg::Csv => to_csv(&vf),
+    };
+    match &args.output {
+        Some(path) => {
+            radiosity::io::atomic::write_bytes_atomically(
+                path,
+                "writing the view factors",
+                text.as_bytes(),
+            )?;
+            if !args.mesh.quiet {
+                let ff = &prepared.form_factors.report;
+                eprintln!(
+                    "wrote {} ({} surfaces from {} elements, {:.2} s)",
+                    path.display(),
+                    vf.surfaces.len(),
+                    prepared.mesh.len(),
+                    ff.seconds
+                );
+            }
+        }
+        None => {
+            use std::io::Write;
+            std::io::stdout().lock().write_all(text.as_bytes())?;
+        }
+    }
+    Ok(())
+}
+
+/// One row per surface: its name, its area in m², F to every surface, and the row sum.
+fn to_csv(vf: &SurfaceViewFactors) -> String {
+    let mut out = String::from("surface,area_m2");
+    for name in &vf.surfaces {
+        let _ = write!(out, ",{}", csv_field(name));
+    }
+    out.push_str(",row_sum\n");
+    for (i, name) in vf.surfaces.iter().enumerate() {
+        let _ = write!(out, "{},{}", csv_field(name), vf.areas[i]);
+        for f in &vf.matrix[i] {
+            let _ = write!(out, ",{f}");
+        }
+        let _ = writeln!(out, ",{}", vf.row_sums[i]);
+    }
+    out
+}
+
+/// Quotes a CSV field when it needs it (RFC 4180).
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}

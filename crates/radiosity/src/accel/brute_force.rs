@@ -1,0 +1,78 @@
+//! The reference ray caster: every triangle, every ray, in f64. Slow and obviously right.
+
+use super::{Hit, RayQuery, SEGMENT_EPSILON};
+use crate::mesh::Mesh;
+use glam::DVec3;
+
+pub struct BruteForce {
+    triangles: Vec<[DVec3; 3]>,
+    epsilon: f64,
+}
+
+impl BruteForce {
+    pub fn new(mesh: &Mesh) -> BruteForce {
+        let triangles = mesh
+            .triangles
+            .iter()
+            .map(|t| t.vertices.map(|v| mesh.vertices[v.0 as usize]))
+            .collect();
+        BruteForce {
+            triangles,
+            epsilon: SEGMENT_EPSILON * mesh.scale,
+        }
+    }
+}
+
+/// Möller–Trumbore, two-sided, in f64: distance along `d` or `None`.
+pub fn intersect_triangle(o: DVec3, d: DVec3, [a, b, c]: &[DVec3; 3]) -> Option<f64> {
+    let e1 = *b - *a;
+    let e2 = *c - *a;
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-300 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = o - *a;
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = d.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    Some(e2.dot(q) * inv)
+}
+
+impl RayQuery for BruteForce {
+    fn segment_clear(&self, from: DVec3, to: DVec3) -> bool {
+        let d = to - from;
+        let length = d.length();
+        if length <= 2.0 * self.epsilon {
+            return true;
+        }
+        let dir = d / length;
+        !self.triangles.iter().any(|tri| {
+            intersect_triangle(from, dir, tri)
+                .is_some_and(|t| t >= self.epsilon && t <= length - self.epsilon)
+        })
+    }
+
+    fn closest_hit(&self, origin: DVec3, direction: DVec3) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        for (index, tri) in self.triangles.iter().enumerate() {
+            if let Some(t) = intersect_triangle(origin, direction, tri)
+                && t >= 0.0
+                && best.is_none_or(|b| t < b.t)
+            {
+                best = Some(Hit {
+                    triangle: index as u32,
+                    t,
+                });
+            }
+        }
+        best
+    }
+}

@@ -1,0 +1,93 @@
+//! The one error type of the core library.
+//!
+//! Every variant says *where* (file, line, surface, material) and *how to fix it*, so that the
+//! command-line program and the Python bindings can show the message as it is.
+
+use std::path::PathBuf;
+
+/// Result alias used throughout the core.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong in the engine, with enough context to act on.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{}: {action} failed: {source}. {fix}", path.display())]
+    Io {
+        path: PathBuf,
+        /// What was being done: "reading the scene", "writing the image", ...
+        action: &'static str,
+        fix: &'static str,
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// A scene file is not valid JSON or does not follow the schema.
+    #[error(
+        "{file}:{line}:{column}: {message}. See docs/scene-format.md for every field of the scene format"
+    )]
+    Parse {
+        file: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+
+    /// A scene parsed, but a value in it is unusable (a polygon, a material, a camera).
+    #[error("{file}: {element}: {problem}. Fix: {fix}")]
+    InvalidScene {
+        file: String,
+        /// The element at fault: `surface "floor"`, `material "red"`, `camera "default"`.
+        element: String,
+        problem: String,
+        fix: String,
+    },
+
+    /// A request that cannot be met with the given options (an unknown camera, an image of zero size).
+    #[error("{problem}. Fix: {fix}")]
+    InvalidOption { problem: String, fix: String },
+
+    /// The work would need more memory than is available.
+    #[error("{what} would need {needed_bytes} bytes ({}), more than the {available_bytes} bytes ({}) available. Fix: {fix}", human_bytes(*needed_bytes), human_bytes(*available_bytes))]
+    OutOfMemory {
+        what: String,
+        needed_bytes: u64,
+        available_bytes: u64,
+        fix: String,
+    },
+
+    /// An image could not be encoded or decoded.
+    #[error("{}: {message}", path.display())]
+    Image { path: PathBuf, message: String },
+
+    /// An iterative solver stopped at its iteration limit before reaching the tolerance.
+    #[error(
+        "the {solver} solver did not converge: relative residual {residual:.3e} after {iterations} sweeps, tolerance {tolerance:.1e}. Fix: raise --max-iterations, loosen --tolerance, or use --solver gauss-seidel"
+    )]
+    NotConverged {
+        solver: &'static str,
+        iterations: usize,
+        residual: f64,
+        tolerance: f64,
+    },
+
+    /// A long stage was cancelled through its [`crate::progress::CancelToken`].
+    #[error("cancelled during {stage}")]
+    Cancelled { stage: &'static str },
+}
+
+/// Formats a byte count for people: `1.5 GiB`.
+pub fn human_bytes(bytes: u64) -> String {
+    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let mut value = bytes as f64;
+    let mut unit = 0;
+    while value >= 1024.0 && unit + 1 < UNITS.len() {
+        value /= 1024.0;
+        unit += 1;
+    }
+    if unit == 0 {
+        format!("{bytes} B")
+    } else {
+        format!("{value:.1} {}", UNITS[unit])
+    }
+}

@@ -1,0 +1,87 @@
+//! Form factors F_ij between elements, with occlusion.
+//!
+//! F_ij is the fraction of the power leaving element i that arrives at element j (METHOD.md).
+//! Two estimators fill a dense n × n matrix, one row per element, rows in parallel:
+//!
+//! - [`Estimator::Contour`] (the default and accurate baseline): Lambert's exact contour
+//!   formula from quadrature points on element i to element j, times the fraction of rays from
+//!   those points to stratified points on j that are unblocked.
+//! - [`Estimator::MonteCarlo`]: stratified area-to-area Monte Carlo of the double integral
+//!   cos θ_i cos θ_j / (π r²) with a visibility ray per sample pair.
+//!
+//! Afterwards reciprocity A_i F_ij = A_j F_ji is enforced by averaging the two estimates of
+//! the pair, and row sums Σ_j F_ij are reported.
+
+pub mod analytic;
+mod dense;
+pub mod surfaces;
+
+pub use dense::{FormFactors, compute_form_factors};
+
+/// Which estimator computes the element-to-element form factors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Estimator {
+    /// Exact contour integral from quadrature points, times sampled visibility.
+    Contour,
+    /// Stratified area-to-area Monte Carlo.
+    MonteCarlo,
+}
+
+impl Estimator {
+    pub fn name(self) -> &'static str {
+        match self {
+            Estimator::Contour => "contour",
+            Estimator::MonteCarlo => "monte-carlo",
+        }
+    }
+}
+
+/// Settings of the form-factor stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FormFactorOptions {
+    pub estimator: Estimator,
+    /// Visibility rays per element pair (contour) or sample pairs per element pair (Monte Carlo).
+    pub rays_per_pair: u32,
+    /// Visibility rays per pair when one of the two elements emits: penumbrae of direct light
+    /// are what the eye sees, so they get more rays.
+    pub emitter_rays_per_pair: u32,
+    /// Seed of all random sampling; the same seed gives the same matrix on any thread count.
+    pub seed: u64,
+    /// Average A_i F_ij and A_j F_ji so that reciprocity holds exactly.
+    pub enforce_reciprocity: bool,
+}
+
+impl Default for FormFactorOptions {
+    fn default() -> Self {
+        FormFactorOptions {
+            estimator: Estimator::Contour,
+            rays_per_pair: 4,
+            emitter_rays_per_pair: 16,
+            seed: 0,
+            enforce_reciprocity: true,
+        }
+    }
+}
+
+/// What the form-factor stage did.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct FormFactorReport {
+    pub estimator: &'static str,
+    pub elements: usize,
+    /// Wall time in seconds.
+    pub seconds: f64,
+    /// Visibility rays cast.
+    pub rays: u64,
+    /// Rays per second of wall time over the whole stage.
+    pub rays_per_second: f64,
+    /// Smallest, largest and mean Σ_j F_ij (1 for every row of a closed scene).
+    pub row_sum_min: f64,
+    pub row_sum_max: f64,
+    pub row_sum_mean: f64,
+    /// Largest |A_i F_ij − A_j F_ji| / (A_i F_ij + A_j F_ji) over pairs with F > 1e-4, before
+    /// reciprocity was enforced.
+    pub reciprocity_error_max: f64,
+    pub reciprocity_enforced: bool,
+    /// Bytes held by the matrix.
+    pub matrix_bytes: u64,
+}

@@ -1,0 +1,315 @@
+//! Writing output files all at once or not at all.
+//!
+//! A render can fail (or be cancelled, or the disk can fill up) half-way through writing an image
+//! or a report. If we wrote straight to the destination, the user would be left with a truncated
+//! file that looks like a result. Instead every output is written to a temporary file in the same
+//! directory, flushed and synced to disk, and only then renamed over the destination. A rename
+//! within one directory is atomic on the file systems we care about, so the destination holds
+//! either the previous content (or nothing) or the complete new content, never a mixture.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, BufWriter, ErrorKind, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use crate::error::{Error, Result};
+
+/// Distinguishes temporary files of concurrent writes from one process (threads writing several
+/// outputs at once into one directory must not share a temporary file).
+static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Longest part of the destination's file name kept in the temporary name, so that the temporary
+/// name stays under the usual 255-byte file-name limit even for long destination names.
+const MAX_NAME_IN_TEMP: usize = 200;
+
+/// Builds an [`Error::Io`] for a failed write to `path`, with a fix that fits the cause.
+///
+/// Public so that writers in other modules report I/O failures inside their `write` closure the
+/// same way.
+pub fn write_error(path: &Path, action: &'static str, source: io::Error) -> Error {
+    let fix = match source.kind() {
+        ErrorKind::NotFound => "check that the directory exists and is writable",
+        ErrorKind::PermissionDenied | ErrorKind::ReadOnlyFilesystem => {
+            "check that the directory is writable (permissions, read-only file system)"
+        }
+        ErrorKind::StorageFull | ErrorKind::QuotaExceeded => {
+            "free some disk space or write to another directory"
+        }
+        ErrorKind::IsADirectory => "give a file name, not a directory",
+        _ => "check that the directory exists and is writable",
+    };
+    Error::Io {
+        path: path.to_path_buf(),
+        action,
+        fix,
+        source,
+    }
+}
+
+/// Removes the temporary file when dropped, unless it was renamed into place.
+///
+/// Doing the clean-up in `Drop` means the temporary file also goes away when the write closure
+/// panics, not only when it returns an error.
+struct TempFile {
+    path: PathBuf,
+    keep: bool,
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        if !self.keep {
+            // Best effort: the original error is what the user needs to see.
+            let _ = fs::remove_file(&self.path);
+        }
+    }
+}
+
+/// The temporary path next to `path`: `.{filename}.tmp-{pid}-{counter}`.
+///
+/// Same directory, so that the final rename does not cross file systems (which would not be
+/// atomic, and fails outright on most systems); hidden (leading dot), so a directory listing
+/// during a long write does not show it as a result.
+fn temp_path(path: &Path, file_name: &std::ffi::OsStr) -> PathBuf {
+    let name = file_name.to_string_lossy();
+    let mut end = name.len().min(MAX_NAME_IN_TEMP);
+    while !name.is_char_boundary(end) {
+        end -= 1;
+    }
+    let counter = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let temp_name = format!(".{}.tmp-{}-{}", &name[..end], std::process::id(), counter);
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir.join(temp_name),
+        _ => PathBuf::from(temp_name),
+    }
+}
+
+/// Writes a file atomically: `write` fills a buffered temporary file next to `path`, which is then
+/// flushed, synced and renamed over `path`.
+///
+/// `action` says what is being written ("writing the image") and appears in error messages.
+/// On any error (from `write`, from flushing, syncing or renaming) the temporary file is removed
+/// and `path` is left untouched: a previous file there stays as it was, and a missing one stays
+/// missing. Errors from `write` are returned as they are; the closure should report its own I/O
+/// failures with [`write_error`] naming `path`. Errors of the machinery itself are
+/// [`Error::Io`] naming `path` (the destination the user asked for, not the temporary name).
+///
+/// If `path` is a symbolic link, the link itself is replaced by the new file.
+pub fn write_atomically(
+    path: &Path,
+    action: &'static str,
+    write: impl FnOnce(&mut BufWriter<File>) -> Result<()>,
+) -> Result<()> {
+    let Some(file_name) = path.file_name() else {
+        return Err(Error::Io {
+            path: path.to_path_buf(),
+            action,
+            fix: "give a path that ends in a file name",
+            source: io::Error::new(ErrorKind::InvalidInput, "the path has no file name"),
+        });
+    };
+    if path.is_dir() {
+        return Err(write_error(
+            path,
+            action,
+            io::Error::new(ErrorKind::IsADirectory, "the path is a directory"),
+        ));
+    }
+    let temp_path = temp_path(path, file_name);
+
+    // `create_new` so that we never truncate someone else's file, should the name ever collide.
+    let file = OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&temp_path)
+        .map_err(|e| write_error(path, action, e))?;
+    let mut temp = TempFile {
+        path: temp_path,
+        keep: false,
+    };
+
+    let mut writer = BufWriter::new(file);
+    write(&mut writer)?;
+    writer.flush().map_err(|e| write_error(path, action, e))?;
+    let file = writer
+        .into_inner()
+        .map_err(|e| write_error(path, action, e.into_error()))?;
+    // Sync before the rename: otherwise a crash soon after could leave the new name pointing at
+    // a file whose data never reached the disk.
+    file.sync_all().map_err(|e| write_error(path, action, e))?;
+    drop(file);
+
+    fs::rename(&temp.path, path).map_err(|e| write_error(path, action, e))?;
+    temp.keep = true;
+
+    // Make the rename itself durable. Not possible everywhere (directories cannot be opened as
+    // files on Windows), and the data is complete either way, so failures are ignored.
+    #[cfg(unix)]
+    if let Some(dir) = path.parent() {
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        if let Ok(dir) = File::open(dir) {
+            let _ = dir.sync_all();
+        }
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to `path` atomically; see [`write_atomically`].
+pub fn write_bytes_atomically(path: &Path, action: &'static str, bytes: &[u8]) -> Result<()> {
+    write_atomically(path, action, |writer| {
+        writer
+            .write_all(bytes)
+            .map_err(|e| write_error(path, action, e))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fresh, empty directory for one test (tests run in parallel).
+    fn scratch_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!(
+            "radiosity-atomic-test-{}-{}",
+            name,
+            std::process::id()
+        ));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).expect("create the test directory");
+        dir
+    }
+
+    fn entries(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = fs::read_dir(dir)
+            .expect("list the test directory")
+            .map(|e| {
+                e.expect("read a directory entry")
+                    .file_name()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn success_writes_the_file_and_leaves_no_temporary() {
+        let dir = scratch_dir("success");
+        let path = dir.join("out.txt");
+        write_bytes_atomically(&path, "writing the test file", b"hello").expect("write");
+        assert_eq!(fs::read(&path).expect("read back"), b"hello");
+        assert_eq!(entries(&dir), vec!["out.txt".to_string()]);
+
+        // Replacing an existing file.
+        write_atomically(&path, "writing the test file", |w| {
+            w.write_all(b"second")
+                .map_err(|e| write_error(&path, "writing the test file", e))
+        })
+        .expect("overwrite");
+        assert_eq!(fs::read(&path).expect("read back"), b"second");
+        assert_eq!(entries(&dir), vec!["out.txt".to_string()]);
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn failing_closure_leaves_nothing() {
+        let dir = scratch_dir("failing");
+        let path = dir.join("out.png");
+        let result = write_atomically(&path, "writing the image", |w| {
+            w.write_all(&[7u8; 100_000])
+                .map_err(|e| write_error(&path, "writing the image", e))?;
+            Err(Error::Image {
+                path: path.clone(),
+                message: "encoder failed half-way".into(),
+            })
+        });
+        assert!(matches!(result, Err(Error::Image { .. })), "{result:?}");
+        assert!(!path.exists());
+        assert!(entries(&dir).is_empty(), "left behind: {:?}", entries(&dir));
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn failing_closure_keeps_the_previous_file() {
+        let dir = scratch_dir("keeps");
+        let path = dir.join("out.txt");
+        write_bytes_atomically(&path, "writing the test file", b"old").expect("write");
+        let result = write_atomically(&path, "writing the test file", |w| {
+            w.write_all(b"new, half")
+                .map_err(|e| write_error(&path, "writing the test file", e))?;
+            Err(Error::Cancelled { stage: "test" })
+        });
+        assert!(matches!(result, Err(Error::Cancelled { .. })));
+        assert_eq!(fs::read(&path).expect("read back"), b"old");
+        assert_eq!(entries(&dir), vec!["out.txt".to_string()]);
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn panicking_closure_leaves_no_temporary() {
+        let dir = scratch_dir("panic");
+        let path = dir.join("out.txt");
+        let outcome = std::panic::catch_unwind(|| {
+            let _ = write_atomically(&path, "writing the test file", |w| {
+                let _ = w.write_all(b"partial");
+                panic!("writer bug");
+            });
+        });
+        assert!(outcome.is_err());
+        assert!(entries(&dir).is_empty(), "left behind: {:?}", entries(&dir));
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn missing_directory_gives_io_error_naming_the_path() {
+        let dir = scratch_dir("missing");
+        let path = dir.join("no/such/dir/out.exr");
+        let err = write_bytes_atomically(&path, "writing the image", b"x").expect_err("must fail");
+        match &err {
+            Error::Io {
+                path: p,
+                action,
+                fix,
+                ..
+            } => {
+                assert_eq!(p, &path);
+                assert_eq!(*action, "writing the image");
+                assert!(fix.contains("directory exists"), "{fix}");
+            }
+            other => panic!("expected Error::Io, got {other:?}"),
+        }
+        let message = err.to_string();
+        assert!(message.contains("out.exr"), "{message}");
+        assert!(message.contains("writing the image failed"), "{message}");
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn directory_as_destination_is_an_error() {
+        let dir = scratch_dir("isdir");
+        let err = write_bytes_atomically(&dir, "writing the image", b"x").expect_err("must fail");
+        assert!(matches!(err, Error::Io { .. }), "{err:?}");
+        assert!(entries(&dir).is_empty());
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn relative_path_in_current_directory() {
+        // Only checks the temporary name: a bare file name has an empty parent.
+        let temp = temp_path(Path::new("out.png"), std::ffi::OsStr::new("out.png"));
+        assert_eq!(temp.parent(), Some(Path::new("")));
+        let name = temp.to_string_lossy().into_owned();
+        assert!(name.starts_with(".out.png.tmp-"), "{name}");
+    }
+
+    #[test]
+    fn long_names_are_shortened_in_the_temporary() {
+        let long = "é".repeat(120) + ".png";
+        let temp = temp_path(Path::new(&long), std::ffi::OsStr::new(&long));
+        assert!(temp.to_string_lossy().len() < 255);
+    }
+}

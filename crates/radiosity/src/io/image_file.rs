@@ -1,0 +1,1441 @@
+//! Reading and writing rendered images.
+//!
+//! The renderer works in linear light (radiance per channel), so the in-memory [`Image`] is linear
+//! `f32` RGB. What ends up on disk depends on the extension:
+//!
+//! - `.exr` (OpenEXR) and `.pfm` (portable float map) keep the linear values exactly, for
+//!   comparisons against references and for further processing;
+//! - `.png` is for looking at: the values are scaled by the exposure, clamped and encoded with the
+//!   sRGB transfer curve to 8 bits, since that is what image viewers expect.
+//!
+//! Reading accepts the same formats plus Radiance `.hdr`, so that reference renders from other
+//! programs can be loaded for comparison. Every decoder treats the file as untrusted: a truncated
+//! or malformed file gives an [`Error::Image`] naming the file, never a panic, and sizes in headers
+//! are checked before anything is allocated for them.
+
+use std::io::{Cursor, Write};
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::io::atomic::{write_atomically, write_error};
+
+/// Largest image (in pixels) that the readers accept: 2^28 pixels, e.g. 16384 x 16384, which
+/// needs 3 GiB as `f32` RGB. Guards against headers that claim absurd sizes.
+const MAX_PIXELS: usize = 1 << 28;
+
+/// Longest Radiance HDR header we read before deciding the file is not one (real headers are a
+/// few hundred bytes).
+const MAX_HDR_HEADER: usize = 1 << 16;
+
+/// A linear-light RGB image, row-major from the top-left, radiance in W/(m²·sr) per channel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: usize,
+    pub height: usize,
+    /// `width * height` pixels, row by row from the top-left.
+    pub pixels: Vec<[f32; 3]>,
+}
+
+impl Image {
+    /// A black image.
+    ///
+    /// # Panics
+    /// If `width * height` overflows `usize` (a programming error: sizes from files are checked
+    /// before they get here).
+    pub fn new(width: usize, height: usize) -> Image {
+        let count = width
+            .checked_mul(height)
+            .expect("image size overflows usize");
+        Image {
+            width,
+            height,
+            pixels: vec![[0.0; 3]; count],
+        }
+    }
+
+    /// Index of pixel (x, y), checking both coordinates: an `x` past the row end must not
+    /// silently address a pixel of the next row.
+    fn index(&self, x: usize, y: usize) -> usize {
+        assert!(
+            x < self.width && y < self.height,
+            "pixel ({x}, {y}) is outside the {}x{} image",
+            self.width,
+            self.height
+        );
+        y * self.width + x
+    }
+
+    /// The pixel at column `x`, row `y` (row 0 is the top).
+    ///
+    /// # Panics
+    /// If (x, y) is outside the image.
+    pub fn get(&self, x: usize, y: usize) -> [f32; 3] {
+        self.pixels[self.index(x, y)]
+    }
+
+    /// Sets the pixel at column `x`, row `y` (row 0 is the top).
+    ///
+    /// # Panics
+    /// If (x, y) is outside the image.
+    pub fn set(&mut self, x: usize, y: usize, rgb: [f32; 3]) {
+        let index = self.index(x, y);
+        self.pixels[index] = rgb;
+    }
+
+    /// Mean of each channel over all pixels, summed in `f64` so that large images do not lose
+    /// precision. An empty image has mean zero.
+    pub fn mean(&self) -> [f64; 3] {
+        if self.pixels.is_empty() {
+            return [0.0; 3];
+        }
+        let mut sum = [0.0f64; 3];
+        for p in &self.pixels {
+            for c in 0..3 {
+                sum[c] += f64::from(p[c]);
+            }
+        }
+        let n = self.pixels.len() as f64;
+        [sum[0] / n, sum[1] / n, sum[2] / n]
+    }
+
+    /// Checks that the public fields agree, so that encoders never index out of bounds.
+    fn check_consistent(&self, path: &Path) -> Result<()> {
+        if self.width == 0 || self.height == 0 {
+            return Err(Error::Image {
+                path: path.to_path_buf(),
+                message: format!(
+                    "cannot write an image of zero size ({}x{}); give a width and height of at \
+                     least 1",
+                    self.width, self.height
+                ),
+            });
+        }
+        if self.width.checked_mul(self.height) != Some(self.pixels.len()) {
+            return Err(Error::Image {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the image claims {}x{} pixels but holds {}; this is a bug in the program \
+                     that built the image",
+                    self.width,
+                    self.height,
+                    self.pixels.len()
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Output encodings, chosen by file extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageFormat {
+    /// PNG: tone-mapped, sRGB, 8 bits per channel. Read back as linear.
+    Png,
+    /// OpenEXR: linear `f32` RGB.
+    Exr,
+    /// Portable float map: linear `f32` RGB, bottom-to-top rows.
+    Pfm,
+    /// Radiance RGBE (`.hdr`, `.pic`): read only, for reference images from other renderers.
+    Hdr,
+}
+
+impl ImageFormat {
+    /// Name for messages.
+    fn name(self) -> &'static str {
+        match self {
+            ImageFormat::Png => "PNG",
+            ImageFormat::Exr => "OpenEXR",
+            ImageFormat::Pfm => "PFM",
+            ImageFormat::Hdr => "Radiance HDR",
+        }
+    }
+}
+
+/// The format for `path`, from its extension (case-insensitive).
+///
+/// Unknown or missing extensions are an [`Error::InvalidOption`], since the extension is the only
+/// way the user chooses the output format.
+pub fn format_from_path(path: &Path) -> Result<ImageFormat> {
+    let extension = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match extension.as_deref() {
+        Some("png") => Ok(ImageFormat::Png),
+        Some("exr") => Ok(ImageFormat::Exr),
+        Some("pfm") => Ok(ImageFormat::Pfm),
+        Some("hdr") | Some("pic") => Ok(ImageFormat::Hdr),
+        Some(other) => Err(Error::InvalidOption {
+            problem: format!("{}: unknown image extension \".{other}\"", path.display()),
+            fix: "use .png (tone-mapped 8-bit), .exr or .pfm (linear float); .hdr is also \
+                  accepted for reading"
+                .into(),
+        }),
+        None => Err(Error::InvalidOption {
+            problem: format!(
+                "{}: the image file name has no extension, so the format is unknown",
+                path.display()
+            ),
+            fix: "end the file name in .png (tone-mapped 8-bit), .exr or .pfm (linear float)"
+                .into(),
+        }),
+    }
+}
+
+/// The sRGB transfer curve (IEC 61966-2-1), linear to encoded, for `x` in [0, 1].
+///
+/// Values outside [0, 1] follow the same formula (the linear segment below zero); callers that
+/// need a display value clamp first.
+pub fn linear_to_srgb(x: f32) -> f32 {
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// The inverse sRGB transfer curve (IEC 61966-2-1), encoded to linear, for `x` in [0, 1].
+pub fn srgb_to_linear(x: f32) -> f32 {
+    if x <= 0.040_45 {
+        x / 12.92
+    } else {
+        ((x + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Tone mapping for 8-bit output: scale by 2^exposure, clamp to [0,1], sRGB transfer curve
+/// (IEC 61966-2-1 piecewise), round to nearest.
+///
+/// Returns interleaved RGB8, three bytes per pixel. Non-finite values (NaN, infinities: a bug
+/// upstream, or a division by a zero area) become 0 rather than white, so they stand out as black
+/// specks instead of looking like light.
+pub fn tone_map_srgb8(image: &Image, exposure: f32) -> Vec<u8> {
+    let scale = exposure.exp2();
+    let mut out = Vec::with_capacity(image.pixels.len() * 3);
+    for pixel in &image.pixels {
+        for &value in pixel {
+            out.push(tone_map_value(value, scale));
+        }
+    }
+    out
+}
+
+/// One channel of [`tone_map_srgb8`].
+fn tone_map_value(value: f32, scale: f32) -> u8 {
+    if !value.is_finite() {
+        return 0;
+    }
+    let scaled = value * scale;
+    // NaN only from 0 * inf (an absurd exposure); treat as black like other non-finite input.
+    if scaled.is_nan() {
+        return 0;
+    }
+    let encoded = linear_to_srgb(scaled.clamp(0.0, 1.0));
+    // `as` saturates, and `encoded` is within [0, 1] up to rounding anyway.
+    (encoded * 255.0).round() as u8
+}
+
+/// Writes `image` to `path` in the format given by the extension:
+/// PNG (tone-mapped sRGB 8-bit RGB, exposure applied), OpenEXR (linear `f32` RGB, exposure NOT
+/// applied, ZIP compressed, lossless) or PFM (linear `f32`, exposure not applied).
+///
+/// The exposure only affects PNG because the float formats are for measurement: scaling them
+/// would make them disagree with the simulation. The file is written atomically (see
+/// [`crate::io::atomic`]), so a failed write leaves no partial image behind.
+pub fn write_image(path: &Path, image: &Image, exposure: f32) -> Result<()> {
+    let format = format_from_path(path)?;
+    image.check_consistent(path)?;
+    const ACTION: &str = "writing the image";
+    match format {
+        ImageFormat::Png => {
+            let width = u32::try_from(image.width);
+            let height = u32::try_from(image.height);
+            let (Ok(width), Ok(height)) = (width, height) else {
+                return Err(too_large_to_write(path, image, format));
+            };
+            let bytes = tone_map_srgb8(image, exposure);
+            write_atomically(path, ACTION, |writer| {
+                use ::image::ImageEncoder as _;
+                ::image::codecs::png::PngEncoder::new(&mut *writer)
+                    .write_image(&bytes, width, height, ::image::ExtendedColorType::Rgb8)
+                    .map_err(|e| match e {
+                        ::image::ImageError::IoError(io) => write_error(path, ACTION, io),
+                        other => Error::Image {
+                            path: path.to_path_buf(),
+                            message: format!("could not encode the PNG: {other}"),
+                        },
+                    })
+            })
+        }
+        ImageFormat::Exr => {
+            // OpenEXR stores sizes as i32.
+            if i32::try_from(image.width).is_err() || i32::try_from(image.height).is_err() {
+                return Err(too_large_to_write(path, image, format));
+            }
+            write_atomically(path, ACTION, |writer| write_exr(path, image, writer))
+        }
+        ImageFormat::Pfm => write_atomically(path, ACTION, |writer| {
+            write_pfm(image, writer).map_err(|e| write_error(path, ACTION, e))
+        }),
+        ImageFormat::Hdr => Err(Error::InvalidOption {
+            problem: format!(
+                "{}: Radiance HDR can be read but not written",
+                path.display()
+            ),
+            fix: "write .exr or .pfm for linear output (or .png for viewing)".into(),
+        }),
+    }
+}
+
+fn too_large_to_write(path: &Path, image: &Image, format: ImageFormat) -> Error {
+    Error::Image {
+        path: path.to_path_buf(),
+        message: format!(
+            "a {}x{} image is too large for {}; render a smaller image",
+            image.width,
+            image.height,
+            format.name()
+        ),
+    }
+}
+
+/// Encodes OpenEXR into `writer`: one layer, channels R, G, B as `f32`, ZIP (lossless).
+fn write_exr(
+    path: &Path,
+    image: &Image,
+    writer: &mut std::io::BufWriter<std::fs::File>,
+) -> Result<()> {
+    use exr::prelude::{
+        Encoding, Layer, LayerAttributes, SpecificChannels, Text, Vec2, WritableImage as _,
+    };
+    let width = image.width;
+    let channels = SpecificChannels::rgb(|position: Vec2<usize>| {
+        let [r, g, b] = image.pixels[position.y() * width + position.x()];
+        (r, g, b)
+    });
+    let attributes = LayerAttributes {
+        software_name: Some(Text::from("radiosity")),
+        ..LayerAttributes::default()
+    };
+    let layer = Layer::new(
+        (image.width, image.height),
+        attributes,
+        Encoding::SMALL_LOSSLESS,
+        channels,
+    );
+    exr::prelude::Image::from_layer(layer)
+        .write()
+        .to_buffered(&mut *writer)
+        .map_err(|e| match e {
+            exr::error::Error::Io(io) => write_error(path, "writing the image", io),
+            other => Error::Image {
+                path: path.to_path_buf(),
+                message: format!("could not encode the OpenEXR image: {other}"),
+            },
+        })
+}
+
+/// Encodes PFM into `writer`: colour (`PF`), little-endian (negative scale), rows bottom-to-top
+/// as the format requires.
+fn write_pfm(image: &Image, writer: &mut impl Write) -> std::io::Result<()> {
+    write!(writer, "PF\n{} {}\n-1.0\n", image.width, image.height)?;
+    let mut row_bytes = Vec::with_capacity(image.width * 12);
+    for row in image.pixels.chunks_exact(image.width).rev() {
+        row_bytes.clear();
+        for pixel in row {
+            for value in pixel {
+                row_bytes.extend_from_slice(&value.to_le_bytes());
+            }
+        }
+        writer.write_all(&row_bytes)?;
+    }
+    Ok(())
+}
+
+/// Reads an image into linear RGB, the format chosen by the extension:
+///
+/// - OpenEXR: the first layer with R, G and B channels (any of `f16`, `f32`, `u32`), placed in
+///   the display window (pixels of the data window outside it are dropped, display pixels
+///   without data are black);
+/// - PFM: colour `PF` and grey `Pf` (grey is copied to all three channels), either endianness;
+///   the scale's magnitude is ignored, as most writers put 1 there;
+/// - PNG: 8 or 16 bits, any colour type (grey is copied, alpha is ignored), decoded from sRGB to
+///   linear; gamma or colour-profile chunks are ignored;
+/// - Radiance HDR: `32-bit_rle_rgbe` pixels, flat or run-length encoded, any orientation without
+///   transposition; divided by the header's `EXPOSURE` to give the original radiance.
+///
+/// Missing or unreadable files are [`Error::Io`]; files that cannot be decoded are
+/// [`Error::Image`], both naming the file.
+pub fn read_image(path: &Path) -> Result<Image> {
+    let format = format_from_path(path)?;
+    let bytes = std::fs::read(path).map_err(|source| {
+        let fix = match source.kind() {
+            std::io::ErrorKind::NotFound => "check the path: no file exists there",
+            std::io::ErrorKind::PermissionDenied => "check that the file is readable",
+            std::io::ErrorKind::IsADirectory => "give the path of an image file, not a directory",
+            _ => "check the path and that the file is readable",
+        };
+        Error::Io {
+            path: path.to_path_buf(),
+            action: "reading the image",
+            fix,
+            source,
+        }
+    })?;
+    let decoded = match format {
+        ImageFormat::Png => decode_png(&bytes),
+        ImageFormat::Exr => decode_exr(&bytes),
+        ImageFormat::Pfm => decode_pfm(&bytes),
+        ImageFormat::Hdr => decode_hdr(&bytes),
+    };
+    decoded.map_err(|problem| {
+        let hint = match sniff(&bytes) {
+            Some(actual) if actual != format => format!(
+                " The content looks like {} instead: rename the file to match.",
+                actual.name()
+            ),
+            _ => format!(
+                " Check that it is a complete {} file (not truncated); re-export it if needed.",
+                format.name()
+            ),
+        };
+        Error::Image {
+            path: path.to_path_buf(),
+            message: format!("cannot read as {}: {problem}.{hint}", format.name()),
+        }
+    })
+}
+
+/// Guesses the format from the first bytes, for a better message when the extension lies.
+fn sniff(bytes: &[u8]) -> Option<ImageFormat> {
+    if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
+        Some(ImageFormat::Png)
+    } else if bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
+        Some(ImageFormat::Exr)
+    } else if bytes.starts_with(b"PF") || bytes.starts_with(b"Pf") {
+        Some(ImageFormat::Pfm)
+    } else if bytes.starts_with(b"#?") {
+        Some(ImageFormat::Hdr)
+    } else {
+        None
+    }
+}
+
+/// Checks a size from a file header and returns the pixel count.
+fn checked_size(width: usize, height: usize) -> std::result::Result<usize, String> {
+    if width == 0 || height == 0 {
+        return Err(format!("the image has zero size ({width}x{height})"));
+    }
+    match width.checked_mul(height) {
+        Some(n) if n <= MAX_PIXELS => Ok(n),
+        _ => Err(format!(
+            "the header claims {width}x{height} pixels, more than the {MAX_PIXELS} this program \
+             reads"
+        )),
+    }
+}
+
+/// PNG decoding via the `image` crate (which applies its default memory limits).
+fn decode_png(bytes: &[u8]) -> std::result::Result<Image, String> {
+    use ::image::DynamicImage as D;
+    let decoded = ::image::ImageReader::with_format(Cursor::new(bytes), ::image::ImageFormat::Png)
+        .decode()
+        .map_err(|e| e.to_string())?;
+    let (width, height) = (decoded.width() as usize, decoded.height() as usize);
+    let count = checked_size(width, height)?;
+    let mut image = Image::new(width, height);
+    let sixteen_bits = matches!(
+        decoded,
+        D::ImageLuma16(_) | D::ImageLumaA16(_) | D::ImageRgb16(_) | D::ImageRgba16(_)
+    );
+    if sixteen_bits {
+        let rgb = decoded.into_rgb16();
+        let samples = rgb.as_raw();
+        if samples.len() != count * 3 {
+            return Err("the decoder returned the wrong number of samples".into());
+        }
+        for (pixel, s) in image.pixels.iter_mut().zip(samples.chunks_exact(3)) {
+            let linear = |v: u16| srgb_to_linear(f32::from(v) / 65535.0);
+            *pixel = [linear(s[0]), linear(s[1]), linear(s[2])];
+        }
+    } else {
+        // A table: 256 entries instead of a `powf` per sample.
+        let table: Vec<f32> = (0..=255u8)
+            .map(|v| srgb_to_linear(f32::from(v) / 255.0))
+            .collect();
+        let rgb = decoded.into_rgb8();
+        let samples = rgb.as_raw();
+        if samples.len() != count * 3 {
+            return Err("the decoder returned the wrong number of samples".into());
+        }
+        for (pixel, s) in image.pixels.iter_mut().zip(samples.chunks_exact(3)) {
+            *pixel = [s[0], s[1], s[2]].map(|v| table[usize::from(v)]);
+        }
+    }
+    Ok(image)
+}
+
+/// OpenEXR decoding via the `exr` crate.
+fn decode_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
+    use exr::prelude::{ReadChannels as _, ReadLayers as _, Vec2};
+
+    // Read the headers first: to check sizes before the pixel buffer is allocated, and to say
+    // which channels there are when none of the layers has R, G and B.
+    let meta = exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false)
+        .map_err(|e| e.to_string())?;
+    let has = |header: &exr::meta::header::Header, name: &str| {
+        header.channels.list.iter().any(|c| c.name == *name)
+    };
+    let Some(header) = meta
+        .headers
+        .iter()
+        .find(|h| !h.deep && has(h, "R") && has(h, "G") && has(h, "B"))
+    else {
+        let found: Vec<String> = meta
+            .headers
+            .iter()
+            .flat_map(|h| h.channels.list.iter().map(|c| c.name.to_string()))
+            .collect();
+        return Err(format!(
+            "no layer has R, G and B channels (channels found: {})",
+            if found.is_empty() {
+                "none".to_string()
+            } else {
+                found.join(", ")
+            }
+        ));
+    };
+    checked_size(header.layer_size.x(), header.layer_size.y())?;
+    let display = header.shared_attributes.display_window;
+    checked_size(display.size.x(), display.size.y())?;
+
+    let read = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgb_channels(
+            |resolution, _| Image::new(resolution.width(), resolution.height()),
+            |image: &mut Image, position: Vec2<usize>, (r, g, b): (f32, f32, f32)| {
+                let index = position.y() * image.width + position.x();
+                // Defensive: the crate only hands out positions inside the layer.
+                if position.x() < image.width
+                    && let Some(pixel) = image.pixels.get_mut(index)
+                {
+                    *pixel = [r, g, b];
+                }
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(Cursor::new(bytes))
+        .map_err(|e| e.to_string())?;
+
+    let data = read.layer_data.channel_data.pixels;
+    let data_origin = read.layer_data.attributes.layer_position;
+    let display = read.attributes.display_window;
+    if data_origin == display.position
+        && data.width == display.size.x()
+        && data.height == display.size.y()
+    {
+        return Ok(data);
+    }
+    // Place the data window in the display window: the image the user sees.
+    checked_size(display.size.x(), display.size.y())?;
+    let mut image = Image::new(display.size.x(), display.size.y());
+    let offset_x = i64::from(data_origin.x()) - i64::from(display.position.x());
+    let offset_y = i64::from(data_origin.y()) - i64::from(display.position.y());
+    for y in 0..data.height {
+        let Ok(target_y) = usize::try_from(y as i64 + offset_y) else {
+            continue;
+        };
+        if target_y >= image.height {
+            continue;
+        }
+        for x in 0..data.width {
+            let Ok(target_x) = usize::try_from(x as i64 + offset_x) else {
+                continue;
+            };
+            if target_x < image.width {
+                image.pixels[target_y * image.width + target_x] = data.pixels[y * data.width + x];
+            }
+        }
+    }
+    Ok(image)
+}
+
+/// Reads one whitespace-delimited ASCII token of a PFM header, skipping whitespace before it.
+fn pfm_token<'a>(bytes: &'a [u8], pos: &mut usize) -> std::result::Result<&'a str, String> {
+    while bytes.get(*pos).is_some_and(u8::is_ascii_whitespace) {
+        *pos += 1;
+    }
+    let start = *pos;
+    while bytes.get(*pos).is_some_and(|b| !b.is_ascii_whitespace()) {
+        *pos += 1;
+        if *pos - start > 64 {
+            return Err("the header is malformed (a field is too long)".into());
+        }
+    }
+    if start == *pos {
+        return Err("the header is truncated".into());
+    }
+    std::str::from_utf8(&bytes[start..*pos]).map_err(|_| "the header is not ASCII text".into())
+}
+
+/// PFM decoding: `PF`/`Pf`, width, height, scale (negative: little-endian), one whitespace byte,
+/// then rows bottom-to-top.
+fn decode_pfm(bytes: &[u8]) -> std::result::Result<Image, String> {
+    let channels = match bytes.get(0..2) {
+        Some(b"PF") => 3,
+        Some(b"Pf") => 1,
+        _ => return Err("the file does not start with \"PF\" or \"Pf\"".into()),
+    };
+    if !bytes.get(2).is_some_and(u8::is_ascii_whitespace) {
+        return Err("the file does not start with \"PF\" or \"Pf\" and a line break".into());
+    }
+    let mut pos = 2;
+    let parse_size = |token: &str, what: &str| {
+        token
+            .parse::<usize>()
+            .map_err(|_| format!("the {what} \"{token}\" in the header is not a whole number"))
+    };
+    let width = parse_size(pfm_token(bytes, &mut pos)?, "width")?;
+    let height = parse_size(pfm_token(bytes, &mut pos)?, "height")?;
+    let scale_token = pfm_token(bytes, &mut pos)?;
+    let scale: f32 = scale_token
+        .parse()
+        .map_err(|_| format!("the scale \"{scale_token}\" in the header is not a number"))?;
+    if scale == 0.0 || !scale.is_finite() {
+        return Err(format!(
+            "the scale {scale_token} in the header must be a non-zero number (its sign gives the \
+             byte order)"
+        ));
+    }
+    let little_endian = scale < 0.0;
+    let count = checked_size(width, height)?;
+    // One whitespace byte ends the header (the token reader stopped at it, or at the end).
+    if bytes.get(pos).is_none() {
+        return Err("the file ends after the header, without pixel data".into());
+    }
+    pos += 1;
+    let expected = count * channels * 4;
+    let mut data = &bytes[pos..];
+    // Tolerate a header written with Windows line ends ("\r\n" after the scale).
+    if data.len() == expected + 1 && bytes[pos - 1] == b'\r' && data[0] == b'\n' {
+        data = &data[1..];
+    }
+    if data.len() != expected {
+        return Err(format!(
+            "the header says {width}x{height} with {channels} channel(s), which is {expected} \
+             bytes of pixel data, but the file has {}{}",
+            data.len(),
+            if data.len() < expected {
+                " (truncated?)"
+            } else {
+                ""
+            }
+        ));
+    }
+    let read = |chunk: &[u8]| {
+        let b = [chunk[0], chunk[1], chunk[2], chunk[3]];
+        if little_endian {
+            f32::from_le_bytes(b)
+        } else {
+            f32::from_be_bytes(b)
+        }
+    };
+    let mut image = Image::new(width, height);
+    let row_bytes = width * channels * 4;
+    // File row 0 is the bottom of the picture.
+    for (file_row, row) in data.chunks_exact(row_bytes).enumerate() {
+        let y = height - 1 - file_row;
+        let out = &mut image.pixels[y * width..(y + 1) * width];
+        if channels == 3 {
+            for (pixel, sample) in out.iter_mut().zip(row.chunks_exact(12)) {
+                *pixel = [
+                    read(&sample[0..4]),
+                    read(&sample[4..8]),
+                    read(&sample[8..12]),
+                ];
+            }
+        } else {
+            for (pixel, sample) in out.iter_mut().zip(row.chunks_exact(4)) {
+                let v = read(sample);
+                *pixel = [v, v, v];
+            }
+        }
+    }
+    Ok(image)
+}
+
+/// The next `\n`-terminated line of a Radiance header, without the terminator.
+fn hdr_line<'a>(bytes: &'a [u8], pos: &mut usize) -> std::result::Result<&'a [u8], String> {
+    let rest = bytes.get(*pos..).unwrap_or_default();
+    let Some(end) = rest.iter().position(|&b| b == b'\n') else {
+        return Err("the header is truncated".into());
+    };
+    *pos += end + 1;
+    if *pos > MAX_HDR_HEADER {
+        return Err("the header is too long (no empty line ends it)".into());
+    }
+    let line = &rest[..end];
+    Ok(line.strip_suffix(b"\r").unwrap_or(line))
+}
+
+/// Radiance HDR decoding.
+fn decode_hdr(bytes: &[u8]) -> std::result::Result<Image, String> {
+    if !bytes.starts_with(b"#?") {
+        return Err("the file does not start with \"#?\" (like #?RADIANCE)".into());
+    }
+    let mut pos = 0;
+    hdr_line(bytes, &mut pos)?;
+    let mut exposure = 1.0f64;
+    loop {
+        let line = hdr_line(bytes, &mut pos)?;
+        if line.is_empty() {
+            break;
+        }
+        let text = String::from_utf8_lossy(line);
+        let text = text.trim();
+        if let Some(format) = text.strip_prefix("FORMAT=") {
+            match format.trim() {
+                "32-bit_rle_rgbe" => {}
+                "32-bit_rle_xyze" => {
+                    return Err("the pixels are CIE XYZ (32-bit_rle_xyze), only RGB is \
+                                supported; convert the file to RGB"
+                        .into());
+                }
+                other => return Err(format!("unknown pixel format \"{other}\"")),
+            }
+        } else if let Some(value) = text.strip_prefix("EXPOSURE=") {
+            // Several EXPOSURE lines multiply; each says the pixels were scaled by that much.
+            match value.trim().parse::<f64>() {
+                Ok(e) if e.is_finite() && e > 0.0 => exposure *= e,
+                _ => {
+                    return Err(format!(
+                        "the header line \"{text}\" has an invalid exposure"
+                    ));
+                }
+            }
+        }
+        // Other lines (comments, SOFTWARE=, PRIMARIES=, ...) do not change the values we read;
+        // the primaries are assumed to be the renderer's RGB.
+    }
+    let resolution = String::from_utf8_lossy(hdr_line(bytes, &mut pos)?).into_owned();
+    let fields: Vec<&str> = resolution.split_whitespace().collect();
+    let [y_dir, height, x_dir, width] = fields[..] else {
+        return Err(format!(
+            "the resolution line \"{resolution}\" is not like \"-Y 512 +X 768\""
+        ));
+    };
+    let parse = |s: &str| {
+        s.parse::<usize>()
+            .map_err(|_| format!("the resolution line \"{resolution}\" has a bad size \"{s}\""))
+    };
+    let (height, width) = (parse(height)?, parse(width)?);
+    let top_down = match y_dir {
+        "-Y" => true,
+        "+Y" => false,
+        "-X" | "+X" => {
+            return Err("the image is stored transposed (X before Y), which is not \
+                        supported; convert it to the standard -Y +X orientation"
+                .into());
+        }
+        _ => return Err(format!("the resolution line \"{resolution}\" is malformed")),
+    };
+    let left_right = match x_dir {
+        "+X" => true,
+        "-X" => false,
+        _ => return Err(format!("the resolution line \"{resolution}\" is malformed")),
+    };
+    let count = checked_size(width, height)?;
+
+    // Grows with the data actually decoded, so a lying header cannot make us allocate much more
+    // than the file could hold (a run-length pixel takes at least about 1/32 byte).
+    let mut pixels: Vec<[f32; 3]> =
+        Vec::with_capacity(count.min(bytes.len().saturating_mul(32) + 1));
+    let mut scanline = vec![[0u8; 4]; width];
+    for row in 0..height {
+        read_hdr_scanline(bytes, &mut pos, &mut scanline)
+            .map_err(|e| format!("scanline {row} of {height}: {e}"))?;
+        let scale = 1.0 / exposure;
+        let convert = |rgbe: &[u8; 4]| {
+            if rgbe[3] == 0 {
+                return [0.0; 3];
+            }
+            let f = 2f64.powi(i32::from(rgbe[3]) - (128 + 8)) * scale;
+            [
+                (f64::from(rgbe[0]) * f) as f32,
+                (f64::from(rgbe[1]) * f) as f32,
+                (f64::from(rgbe[2]) * f) as f32,
+            ]
+        };
+        if left_right {
+            pixels.extend(scanline.iter().map(convert));
+        } else {
+            pixels.extend(scanline.iter().rev().map(convert));
+        }
+    }
+    if !top_down {
+        let mut flipped = Vec::with_capacity(pixels.len());
+        for row in pixels.chunks_exact(width).rev() {
+            flipped.extend_from_slice(row);
+        }
+        pixels = flipped;
+    }
+    Ok(Image {
+        width,
+        height,
+        pixels,
+    })
+}
+
+/// Reads one RGBE scanline: "new" run-length encoding (per channel, marked by `2 2 hi lo`),
+/// or flat pixels with the "old" run-length encoding (`1 1 1 n` repeats the previous pixel).
+fn read_hdr_scanline(
+    bytes: &[u8],
+    pos: &mut usize,
+    scanline: &mut [[u8; 4]],
+) -> std::result::Result<(), String> {
+    let width = scanline.len();
+    let new_rle = match bytes.get(*pos..*pos + 4) {
+        Some(&[2, 2, hi, lo]) if (8..0x8000).contains(&width) && hi & 0x80 == 0 => {
+            let encoded = usize::from(hi) << 8 | usize::from(lo);
+            if encoded != width {
+                return Err(format!(
+                    "the scanline says it is {encoded} pixels wide, the header says {width}"
+                ));
+            }
+            true
+        }
+        _ => false,
+    };
+    let mut next = || -> std::result::Result<u8, String> {
+        let b = bytes.get(*pos).copied().ok_or("the file is truncated")?;
+        *pos += 1;
+        Ok(b)
+    };
+    if new_rle {
+        for _ in 0..4 {
+            next()?;
+        }
+        for channel in 0..4 {
+            let mut x = 0;
+            while x < width {
+                let code = usize::from(next()?);
+                if code > 128 {
+                    let run = code - 128;
+                    let value = next()?;
+                    if x + run > width {
+                        return Err("a run goes past the end of the scanline".into());
+                    }
+                    for pixel in &mut scanline[x..x + run] {
+                        pixel[channel] = value;
+                    }
+                    x += run;
+                } else {
+                    if x + code > width {
+                        return Err("a run goes past the end of the scanline".into());
+                    }
+                    for pixel in &mut scanline[x..x + code] {
+                        pixel[channel] = next()?;
+                    }
+                    x += code;
+                }
+            }
+        }
+    } else {
+        let mut x = 0;
+        let mut shift = 0u32;
+        while x < width {
+            let pixel = [next()?, next()?, next()?, next()?];
+            if pixel[0] == 1 && pixel[1] == 1 && pixel[2] == 1 {
+                // Old-style run: repeat the previous pixel; consecutive runs count in base 256.
+                if x == 0 {
+                    return Err("a run starts a scanline, with no pixel to repeat".into());
+                }
+                let run = usize::from(pixel[3])
+                    .checked_shl(shift)
+                    .filter(|&run| run <= width - x)
+                    .ok_or("a run goes past the end of the scanline")?;
+                let previous = scanline[x - 1];
+                scanline[x..x + run].fill(previous);
+                x += run;
+                shift += 8;
+            } else {
+                scanline[x] = pixel;
+                x += 1;
+                shift = 0;
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    /// A fresh, empty directory for one test (tests run in parallel).
+    fn scratch_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!(
+            "radiosity-image-test-{}-{}",
+            name,
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("create the test directory");
+        dir
+    }
+
+    /// A small image with varied values, including some outside [0, 1].
+    fn test_image(width: usize, height: usize) -> Image {
+        let mut image = Image::new(width, height);
+        for y in 0..height {
+            for x in 0..width {
+                let t = (y * width + x) as f32;
+                image.set(
+                    x,
+                    y,
+                    [
+                        x as f32 / width as f32 * 1.3,
+                        (t * 0.618_034).fract() * 0.9 + 1e-4,
+                        ((t * 0.37).sin() * 2.0).abs() * 0.7,
+                    ],
+                );
+            }
+        }
+        image
+    }
+
+    #[test]
+    fn image_accessors_and_mean() {
+        let mut image = Image::new(3, 2);
+        assert_eq!(image.pixels.len(), 6);
+        assert_eq!(image.get(2, 1), [0.0; 3]);
+        image.set(2, 1, [6.0, 12.0, 18.0]);
+        assert_eq!(image.get(2, 1), [6.0, 12.0, 18.0]);
+        assert_eq!(image.pixels[5], [6.0, 12.0, 18.0]);
+        assert_eq!(image.mean(), [1.0, 2.0, 3.0]);
+        assert_eq!(Image::new(0, 5).mean(), [0.0; 3]);
+    }
+
+    #[test]
+    #[should_panic(expected = "outside")]
+    fn get_past_the_row_end_panics() {
+        Image::new(3, 2).get(3, 0);
+    }
+
+    #[test]
+    fn format_by_extension() {
+        let f = |p: &str| format_from_path(Path::new(p));
+        assert_eq!(f("a/b.png").ok(), Some(ImageFormat::Png));
+        assert_eq!(f("B.PNG").ok(), Some(ImageFormat::Png));
+        assert_eq!(f("x.Exr").ok(), Some(ImageFormat::Exr));
+        assert_eq!(f("x.pfm").ok(), Some(ImageFormat::Pfm));
+        assert_eq!(f("x.hdr").ok(), Some(ImageFormat::Hdr));
+    }
+
+    #[test]
+    fn unknown_extension_is_an_invalid_option() {
+        for name in ["out.jpg", "out", "out.png.bak"] {
+            match format_from_path(Path::new(name)) {
+                Err(Error::InvalidOption { problem, fix }) => {
+                    assert!(problem.contains(name), "{problem}");
+                    for ext in [".png", ".exr", ".pfm"] {
+                        assert!(fix.contains(ext), "{fix}");
+                    }
+                }
+                other => panic!("{name}: expected InvalidOption, got {other:?}"),
+            }
+        }
+        let dir = scratch_dir("unknown-ext");
+        let err = write_image(&dir.join("out.tiff"), &Image::new(1, 1), 0.0)
+            .expect_err("unknown extension must fail");
+        assert!(matches!(err, Error::InvalidOption { .. }), "{err:?}");
+        assert!(std::fs::read_dir(&dir).expect("list").next().is_none());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn srgb_curve_known_points() {
+        assert_eq!(linear_to_srgb(0.0), 0.0);
+        assert!((linear_to_srgb(1.0) - 1.0).abs() < 1e-6);
+        // The two segments meet at 0.0031308 -> 0.04045.
+        assert!((linear_to_srgb(0.003_130_8) - 0.040_45).abs() < 1e-6);
+        assert!((linear_to_srgb(0.003_130_9) - 0.040_45).abs() < 1e-5);
+        assert!((linear_to_srgb(0.18) - 0.461_356).abs() < 1e-5);
+        for i in 0..=1000 {
+            let x = i as f32 / 1000.0;
+            assert!((srgb_to_linear(linear_to_srgb(x)) - x).abs() < 1e-5, "{x}");
+        }
+    }
+
+    #[test]
+    fn tone_mapping_known_points() {
+        let mut image = Image::new(6, 1);
+        image.set(0, 0, [0.0, 1.0, 0.003_130_8]);
+        image.set(1, 0, [2.0, -1.0, 0.5]);
+        image.set(2, 0, [f32::NAN, f32::INFINITY, f32::NEG_INFINITY]);
+        image.set(3, 0, [0.25, 0.5, 0.18]);
+        image.set(4, 0, [1e30, f32::MAX, f32::MIN_POSITIVE]);
+        let bytes = tone_map_srgb8(&image, 0.0);
+        assert_eq!(bytes.len(), 18);
+        assert_eq!(bytes[0], 0);
+        assert_eq!(bytes[1], 255);
+        // Linear segment: 12.92 * 0.0031308 * 255 = 10.31.
+        assert_eq!(bytes[2], 10);
+        // Above 1 clamps to white, below 0 to black.
+        assert_eq!(&bytes[3..5], &[255, 0]);
+        // 0.5 -> 0.7353569 -> 187.5 -> 188.
+        assert_eq!(bytes[5], 188);
+        // Non-finite values become black.
+        assert_eq!(&bytes[6..9], &[0, 0, 0]);
+        // 0.18 -> 0.4613561 -> 117.6 -> 118.
+        assert_eq!(bytes[11], 118);
+        assert_eq!(&bytes[12..15], &[255, 255, 0]);
+        assert_eq!(&bytes[15..18], &[0, 0, 0]);
+
+        // Exposure +1 doubles before the curve: 0.25 -> 0.5 and 0.5 -> 1.0.
+        let brighter = tone_map_srgb8(&image, 1.0);
+        assert_eq!(brighter[9], bytes[10]);
+        assert_eq!(brighter[10], 255);
+        assert_eq!(
+            brighter[2],
+            (linear_to_srgb(2.0 * 0.003_130_8) * 255.0).round() as u8
+        );
+        // Exposure -1 halves: 1.0 -> 0.5.
+        let darker = tone_map_srgb8(&image, -1.0);
+        assert_eq!(darker[1], 188);
+        // A huge exposure on zero must not turn into NaN-white.
+        assert_eq!(tone_map_srgb8(&image, 1000.0)[0], 0);
+    }
+
+    #[test]
+    fn png_round_trip() {
+        let dir = scratch_dir("png");
+        let path = dir.join("out.png");
+        let mut image = test_image(37, 23);
+        image.set(0, 0, [f32::NAN, f32::INFINITY, -2.0]);
+        let exposure = 0.5;
+        write_image(&path, &image, exposure).expect("write PNG");
+        let back = read_image(&path).expect("read PNG");
+        assert_eq!((back.width, back.height), (37, 23));
+        let mapped = tone_map_srgb8(&image, exposure);
+        for (i, pixel) in back.pixels.iter().enumerate() {
+            for c in 0..3 {
+                let expected = f32::from(mapped[i * 3 + c]) / 255.0;
+                let again = linear_to_srgb(pixel[c]);
+                assert!(
+                    (again - expected).abs() <= 1.0 / 255.0,
+                    "pixel {i} channel {c}: {again} vs {expected}"
+                );
+                assert!((pixel[c] - srgb_to_linear(expected)).abs() < 1e-6);
+            }
+        }
+        assert_eq!(back.get(0, 0), [0.0, 0.0, 0.0]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn png_16_bit_and_grey_are_read() {
+        use ::image::ImageEncoder as _;
+        let dir = scratch_dir("png16");
+        // 16-bit RGB: 2x1, samples chosen to land on exact sRGB values.
+        let samples: [u16; 6] = [0, 65535, 32768, 65535, 0, 1000];
+        let raw: Vec<u8> = samples.iter().flat_map(|s| s.to_ne_bytes()).collect();
+        let mut png = Vec::new();
+        ::image::codecs::png::PngEncoder::new(&mut png)
+            .write_image(&raw, 2, 1, ::image::ExtendedColorType::Rgb16)
+            .expect("encode 16-bit PNG");
+        let path = dir.join("sixteen.png");
+        std::fs::write(&path, &png).expect("write");
+        let image = read_image(&path).expect("read 16-bit PNG");
+        assert_eq!((image.width, image.height), (2, 1));
+        for (got, &s) in image.pixels.iter().flatten().zip(samples.iter()) {
+            let expected = srgb_to_linear(f32::from(s) / 65535.0);
+            assert!((got - expected).abs() < 1e-6, "{got} vs {expected}");
+        }
+
+        // 8-bit grey with alpha: grey copied to all channels, alpha ignored.
+        let mut png = Vec::new();
+        ::image::codecs::png::PngEncoder::new(&mut png)
+            .write_image(&[255, 10, 0, 255], 2, 1, ::image::ExtendedColorType::La8)
+            .expect("encode grey PNG");
+        let path = dir.join("grey.png");
+        std::fs::write(&path, &png).expect("write");
+        let image = read_image(&path).expect("read grey PNG");
+        assert_eq!(image.pixels, vec![[1.0; 3], [0.0; 3]]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Bit patterns, so that NaN payloads and signed zeros count too.
+    fn bits(image: &Image) -> Vec<[u32; 3]> {
+        image.pixels.iter().map(|p| p.map(f32::to_bits)).collect()
+    }
+
+    /// Values that a lossy path would change: tiny, huge, negative, non-finite, subnormal.
+    fn awkward_image() -> Image {
+        let mut image = test_image(19, 11);
+        image.set(0, 0, [f32::NAN, f32::INFINITY, f32::NEG_INFINITY]);
+        image.set(1, 0, [-0.0, f32::MIN_POSITIVE / 8.0, f32::MAX]);
+        image.set(2, 0, [-3.5, 1e-30, 123_456.79]);
+        image.set(18, 10, [0.1, 0.2, 0.3]);
+        image
+    }
+
+    #[test]
+    fn exr_round_trip_is_bit_exact() {
+        let dir = scratch_dir("exr");
+        let path = dir.join("out.exr");
+        let image = awkward_image();
+        // The exposure must not affect linear output.
+        write_image(&path, &image, 3.0).expect("write EXR");
+        let back = read_image(&path).expect("read EXR");
+        assert_eq!((back.width, back.height), (image.width, image.height));
+        assert_eq!(bits(&back), bits(&image));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn exr_f16_and_display_window_are_read() {
+        use exr::prelude::{
+            Encoding, Layer, LayerAttributes, SpecificChannels, Vec2, WritableImage as _, f16,
+        };
+        let dir = scratch_dir("exr16");
+        let path = dir.join("half.exr");
+        // A 3x2 data window at (1, 1) inside a 4x4 display window at (0, 0).
+        let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
+            let v = (p.y() * 3 + p.x()) as f32;
+            (f16::from_f32(v), f16::from_f32(0.5), f16::from_f32(-v))
+        });
+        let attributes = LayerAttributes {
+            layer_position: Vec2(1, 1),
+            ..LayerAttributes::default()
+        };
+        let layer = Layer::new((3, 2), attributes, Encoding::UNCOMPRESSED, channels);
+        let mut file = exr::prelude::Image::from_layer(layer);
+        file.attributes.display_window.position = Vec2(0, 0);
+        file.attributes.display_window.size = Vec2(4, 4);
+        file.write().to_file(&path).expect("write test EXR");
+
+        let image = read_image(&path).expect("read f16 EXR");
+        assert_eq!((image.width, image.height), (4, 4));
+        assert_eq!(image.get(0, 0), [0.0; 3]);
+        assert_eq!(image.get(1, 1), [0.0, 0.5, -0.0]);
+        assert_eq!(image.get(3, 2), [5.0, 0.5, -5.0]);
+        assert_eq!(image.get(3, 3), [0.0; 3]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn exr_without_rgb_names_the_channels() {
+        use exr::prelude::WritableImage as _;
+        use exr::prelude::{Encoding, Layer, LayerAttributes, SpecificChannels, Vec2};
+        let dir = scratch_dir("exr-y");
+        let path = dir.join("luma.exr");
+        let channels = SpecificChannels::build()
+            .with_channel("Y")
+            .with_pixel_fn(|_: Vec2<usize>| (1.0f32,));
+        let layer = Layer::new(
+            (2, 2),
+            LayerAttributes::default(),
+            Encoding::UNCOMPRESSED,
+            channels,
+        );
+        exr::prelude::Image::from_layer(layer)
+            .write()
+            .to_file(&path)
+            .expect("write test EXR");
+        match read_image(&path) {
+            Err(Error::Image { message, .. }) => assert!(message.contains("Y"), "{message}"),
+            other => panic!("expected Error::Image, got {other:?}"),
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn pfm_round_trip_is_bit_exact() {
+        let dir = scratch_dir("pfm");
+        let path = dir.join("out.pfm");
+        let image = awkward_image();
+        write_image(&path, &image, -2.0).expect("write PFM");
+        let bytes = std::fs::read(&path).expect("read back");
+        assert!(bytes.starts_with(b"PF\n19 11\n-1.0\n"));
+        assert_eq!(bytes.len(), 14 + 19 * 11 * 12);
+        // Bottom row first: the last pixel of the last row sits at the end of the first file row.
+        let at = 14 + 18 * 12;
+        assert_eq!(&bytes[at..at + 4], &0.1f32.to_le_bytes());
+        let back = read_image(&path).expect("read PFM");
+        assert_eq!(bits(&back), bits(&image));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn pfm_big_endian_and_grey() {
+        let dir = scratch_dir("pfm-be");
+        // Grey, big-endian, 2x2: file rows bottom (3, 4) then top (1, 2).
+        let mut bytes = b"Pf\n2 2\n1.0\n".to_vec();
+        for v in [3.0f32, 4.0, 1.0, 2.0] {
+            bytes.extend_from_slice(&v.to_be_bytes());
+        }
+        let path = dir.join("grey.pfm");
+        std::fs::write(&path, &bytes).expect("write");
+        let image = read_image(&path).expect("read grey PFM");
+        assert_eq!(image.pixels, vec![[1.0; 3], [2.0; 3], [3.0; 3], [4.0; 3]]);
+
+        // Colour, big-endian, Windows line ends.
+        let mut bytes = b"PF\r\n1 1\r\n1\r\n".to_vec();
+        for v in [0.25f32, 0.5, 0.75] {
+            bytes.extend_from_slice(&v.to_be_bytes());
+        }
+        let path = dir.join("colour.pfm");
+        std::fs::write(&path, &bytes).expect("write");
+        let image = read_image(&path).expect("read colour PFM");
+        assert_eq!(image.pixels, vec![[0.25, 0.5, 0.75]]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A Radiance RGBE scanline with the "new" run-length encoding, from RGBE pixels.
+    fn rle_scanline(pixels: &[[u8; 4]]) -> Vec<u8> {
+        let width = pixels.len();
+        let mut out = vec![2, 2, (width >> 8) as u8, (width & 0xff) as u8];
+        for c in 0..4 {
+            let values: Vec<u8> = pixels.iter().map(|p| p[c]).collect();
+            let mut x = 0;
+            while x < width {
+                let mut run = 1;
+                while x + run < width && run < 127 && values[x + run] == values[x] {
+                    run += 1;
+                }
+                if run >= 3 {
+                    out.extend_from_slice(&[128 + run as u8, values[x]]);
+                    x += run;
+                } else {
+                    let n = (width - x).min(128).min(2);
+                    out.push(n as u8);
+                    out.extend_from_slice(&values[x..x + n]);
+                    x += n;
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn hdr_flat_rle_and_exposure() {
+        let dir = scratch_dir("hdr");
+        // RGBE (128, 64, 32, 129) = (1.0, 0.5, 0.25); (0, 0, 0, 0) = black.
+        let one = [128u8, 64, 32, 129];
+        let black = [0u8; 4];
+        // Row 0 (first in the file): new RLE, 10 pixels, the last black.
+        // Row 1: flat and old RLE (black, one, then "repeat the previous pixel 8 times").
+        let mut row0 = vec![one; 10];
+        row0[9] = black;
+        let file = |resolution: &str| {
+            let mut bytes = format!(
+                "#?RADIANCE\n# made by a test\nFORMAT=32-bit_rle_rgbe\nEXPOSURE=2\n\n\
+                 {resolution}\n"
+            )
+            .into_bytes();
+            bytes.extend(rle_scanline(&row0));
+            bytes.extend_from_slice(&black);
+            bytes.extend_from_slice(&one);
+            bytes.extend_from_slice(&[1, 1, 1, 8]);
+            bytes
+        };
+        let path = dir.join("test.hdr");
+        let bytes = file("-Y 2 +X 10");
+        std::fs::write(&path, &bytes).expect("write");
+        let image = read_image(&path).expect("read HDR");
+        assert_eq!((image.width, image.height), (10, 2));
+        // EXPOSURE=2: stored values are twice the radiance.
+        assert_eq!(image.get(0, 0), [0.5, 0.25, 0.125]);
+        assert_eq!(image.get(9, 0), [0.0; 3]);
+        assert_eq!(image.get(0, 1), [0.0; 3]);
+        assert_eq!(image.get(9, 1), [0.5, 0.25, 0.125]);
+
+        // Bottom-up rows and right-to-left columns are flipped into place.
+        std::fs::write(&path, file("+Y 2 -X 10")).expect("write");
+        let flipped = read_image(&path).expect("read flipped HDR");
+        for y in 0..2 {
+            for x in 0..10 {
+                assert_eq!(flipped.get(x, y), image.get(9 - x, 1 - y), "({x}, {y})");
+            }
+        }
+        std::fs::write(&path, file("+X 10 -Y 2")).expect("write");
+        assert!(matches!(read_image(&path), Err(Error::Image { .. })));
+
+        // Every truncation is an error, never a panic.
+        for len in 0..bytes.len() {
+            std::fs::write(&path, &bytes[..len]).expect("write");
+            assert!(read_image(&path).is_err(), "truncated to {len} bytes");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn truncated_and_malformed_files_are_errors() {
+        let dir = scratch_dir("truncated");
+        let image = test_image(16, 9);
+        for name in ["t.png", "t.exr", "t.pfm"] {
+            let path = dir.join(name);
+            write_image(&path, &image, 0.0).expect("write");
+            let full = std::fs::read(&path).expect("read back");
+            let cut = dir.join(format!("cut-{name}"));
+            // Every prefix (the whole file is small): no panic, and an error whenever the
+            // decoder cannot have all pixels.
+            for len in 0..full.len() {
+                std::fs::write(&cut, &full[..len]).expect("write");
+                match read_image(&cut) {
+                    Err(Error::Image { path, message }) => {
+                        assert_eq!(path, cut);
+                        assert!(!message.is_empty());
+                    }
+                    Err(other) => panic!("{name} cut to {len}: unexpected {other:?}"),
+                    // PNG may end in optional chunks; EXR's trailer is not needed.
+                    Ok(read) => assert!(
+                        len > full.len() - 16 && read.pixels.len() == image.pixels.len(),
+                        "{name} cut to {len} bytes read as {}x{}",
+                        read.width,
+                        read.height
+                    ),
+                }
+            }
+            // Flipped bytes in the header and body: errors or (for body bytes) other pixels.
+            for i in (0..full.len()).step_by(7) {
+                let mut corrupt = full.clone();
+                corrupt[i] ^= 0xA5;
+                std::fs::write(&cut, &corrupt).expect("write");
+                let _ = read_image(&cut);
+            }
+        }
+        let cases: [(&str, &[u8]); 8] = [
+            ("zero.pfm", b"PF\n0 0\n-1.0\n"),
+            ("huge.pfm", b"PF\n4000000000 4000000000\n-1.0\n"),
+            ("scale.pfm", b"PF\n1 1\n0\n\0\0\0\0\0\0\0\0\0\0\0\0"),
+            ("words.pfm", b"PF\nwide tall\n-1\n"),
+            ("garbage.exr", b"this is not an exr file at all"),
+            ("garbage.png", b"\x89PNG\r\n\x1a\nnot really"),
+            (
+                "zero.hdr",
+                b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 0 +X 0\n",
+            ),
+            ("huge.hdr", b"#?RADIANCE\n\n-Y 99999999 +X 99999999\n"),
+        ];
+        for (name, bytes) in cases {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).expect("write");
+            assert!(
+                matches!(read_image(&path), Err(Error::Image { .. })),
+                "{name} must give Error::Image"
+            );
+        }
+        let empty = dir.join("empty.exr");
+        std::fs::write(&empty, b"").expect("write");
+        assert!(matches!(read_image(&empty), Err(Error::Image { .. })));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn wrong_extension_is_explained() {
+        let dir = scratch_dir("sniff");
+        let path = dir.join("really-a-png.exr");
+        let png = dir.join("x.png");
+        write_image(&png, &test_image(2, 2), 0.0).expect("write");
+        std::fs::rename(&png, &path).expect("rename");
+        match read_image(&path) {
+            Err(Error::Image { message, .. }) => assert!(message.contains("PNG"), "{message}"),
+            other => panic!("expected Error::Image, got {other:?}"),
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn missing_file_is_an_io_error() {
+        let path = Path::new("/nonexistent-radiosity-dir/missing.exr");
+        match read_image(path) {
+            Err(Error::Io {
+                path: p,
+                fix,
+                action,
+                ..
+            }) => {
+                assert_eq!(p, path);
+                assert_eq!(action, "reading the image");
+                assert!(fix.contains("check the path"), "{fix}");
+            }
+            other => panic!("expected Error::Io, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn invalid_images_are_not_written() {
+        let dir = scratch_dir("invalid");
+        let path = dir.join("zero.png");
+        assert!(matches!(
+            write_image(&path, &Image::new(0, 4), 0.0),
+            Err(Error::Image { .. })
+        ));
+        let broken = Image {
+            width: 4,
+            height: 4,
+            pixels: vec![[0.0; 3]; 3],
+        };
+        assert!(matches!(
+            write_image(&dir.join("broken.exr"), &broken, 0.0),
+            Err(Error::Image { .. })
+        ));
+        assert!(matches!(
+            write_image(&dir.join("out.hdr"), &Image::new(1, 1), 0.0),
+            Err(Error::InvalidOption { .. })
+        ));
+        assert!(std::fs::read_dir(&dir).expect("list").next().is_none());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn write_to_missing_directory_is_an_io_error() {
+        let path = Path::new("/nonexistent-radiosity-dir/out.png");
+        match write_image(path, &Image::new(2, 2), 0.0) {
+            Err(Error::Io { path: p, .. }) => assert_eq!(p, path),
+            other => panic!("expected Error::Io, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn reference_exr_from_mitsuba() {
+        let path = Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/reference/cornell_mitsuba_256.exr"
+        ));
+        if !path.exists() {
+            eprintln!(
+                "skipping: reference image {} not found (it lives outside the repository)",
+                path.display()
+            );
+            return;
+        }
+        let image = read_image(path).expect("read the reference EXR");
+        assert_eq!((image.width, image.height), (256, 256));
+        let mean = image.mean();
+        let expected = [
+            0.196_543_142_199_516_3,
+            0.127_522_379_159_927_37,
+            0.036_428_969_353_437_424,
+        ];
+        for c in 0..3 {
+            assert!(
+                (mean[c] - expected[c]).abs() < 1e-4,
+                "channel {c}: mean {} vs {}",
+                mean[c],
+                expected[c]
+            );
+        }
+        assert!(
+            image
+                .pixels
+                .iter()
+                .flatten()
+                .all(|v| v.is_finite() && *v >= 0.0)
+        );
+    }
+}

@@ -1,0 +1,68 @@
+//! # radiosity
+//!
+//! Diffuse global illumination by the radiosity method, following `METHOD.md`:
+//!
+//! ```text
+//! Scene ──> Mesh ──> FormFactors ──> Solution ──> vertex radiosity ──> Image
+//! (JSON)   (elements)  (F_ij, with    (B = E + ρ F B,    (METHOD.md's    (L = B/π)
+//!                      occlusion)      per channel)       rules)
+//! ```
+//!
+//! Each arrow is a function of its own, so a new camera re-renders without re-solving and
+//! new materials re-solve without recomputing form factors:
+//!
+//! ```
+//! use radiosity::prelude::*;
+//!
+//! let scene = radiosity::scene::builtin::cornell_box();
+//! let options = PipelineOptions {
+//!     mesh: MeshOptions { target_elements: 200, ..Default::default() },
+//!     ..Default::default()
+//! };
+//! let solved = solve_scene(&scene, &options, Monitor::none())?;
+//! let camera = scene.camera(None)?;
+//! let image = solved.render(
+//!     &camera,
+//!     &RenderOptions { width: 32, height: 32, samples_per_pixel: 1, ..Default::default() },
+//!     Monitor::none(),
+//! )?;
+//! assert_eq!(image.pixels.len(), 32 * 32);
+//! # Ok::<(), radiosity::Error>(())
+//! ```
+//!
+//! Units: lengths in metres inside the engine (scene files say their own unit), radiosity B
+//! and emission E in W/m², pixel values are radiance L = B/π in W/(m²·sr).
+
+pub mod accel;
+pub mod error;
+pub mod formfactor;
+pub mod io;
+pub mod memory;
+pub mod mesh;
+pub mod pipeline;
+pub mod progress;
+pub mod render;
+pub mod rng;
+pub mod scene;
+pub mod shade;
+pub mod solve;
+
+pub use error::{Error, Result};
+
+/// The names most programs need.
+pub mod prelude {
+    pub use crate::accel::{RayCaster, RayQuery};
+    pub use crate::error::{Error, Result};
+    pub use crate::formfactor::{Estimator, FormFactorOptions, FormFactors, compute_form_factors};
+    pub use crate::io::image_file::{Image, read_image, write_image};
+    pub use crate::io::scene_file::{load_scene, parse_scene};
+    pub use crate::mesh::{Mesh, MeshOptions};
+    pub use crate::pipeline::{
+        PipelineOptions, Prepared, Solved, prepare, solve_prepared, solve_scene,
+    };
+    pub use crate::progress::{CancelToken, Monitor, NoProgress, Progress};
+    pub use crate::render::RenderOptions;
+    pub use crate::scene::{Camera, Scene};
+    pub use crate::shade::Shading;
+    pub use crate::solve::{SolveOptions, SolverKind};
+}

@@ -1,0 +1,117 @@
+//! The whole pipeline in one call: mesh, ray caster, form factors, solve.
+//!
+//! Each stage is also callable alone (see the crate documentation); this module only strings
+//! them together and times them, as the command-line program and the bindings need.
+
+use crate::accel::RayCaster;
+use crate::error::Result;
+use crate::formfactor::{FormFactorOptions, FormFactors, compute_form_factors};
+use crate::io::image_file::Image;
+use crate::mesh::{Mesh, MeshOptions};
+use crate::progress::Monitor;
+use crate::render::{RenderOptions, Shaded, render};
+use crate::scene::{Camera, Scene};
+use crate::shade::vertex_radiosity;
+use crate::solve::{Solution, SolveOptions, System, solve};
+use std::time::Instant;
+
+/// Settings of every stage up to the solution.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PipelineOptions {
+    pub mesh: MeshOptions,
+    pub form_factors: FormFactorOptions,
+    pub solve: SolveOptions,
+}
+
+/// Wall times of the stages, in seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct StageTimes {
+    pub mesh: f64,
+    pub bvh: f64,
+    pub form_factors: f64,
+    pub solve: f64,
+}
+
+/// A meshed scene with its ray caster and form factors: everything that depends on
+/// geometry only, so new reflectances or emissions re-run just the solve.
+pub struct Prepared {
+    pub mesh: Mesh,
+    pub rays: RayCaster,
+    pub form_factors: FormFactors,
+    pub times: StageTimes,
+}
+
+/// A solved scene.
+pub struct Solved {
+    pub prepared: Prepared,
+    pub solution: Solution,
+    /// Radiosity at each mesh vertex (METHOD.md's rules), W/m².
+    pub vertex_radiosity: Vec<[f64; 3]>,
+}
+
+/// Meshes the scene, builds the BVH and computes the form factors.
+pub fn prepare(scene: &Scene, options: &PipelineOptions, monitor: Monitor<'_>) -> Result<Prepared> {
+    let mut times = StageTimes::default();
+    let t = Instant::now();
+    let mesh = Mesh::build(scene, &options.mesh)?;
+    times.mesh = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let rays = RayCaster::new(&mesh);
+    times.bvh = t.elapsed().as_secs_f64();
+    let form_factors = compute_form_factors(scene, &mesh, &rays, &options.form_factors, monitor)?;
+    times.form_factors = form_factors.report.seconds;
+    Ok(Prepared {
+        mesh,
+        rays,
+        form_factors,
+        times,
+    })
+}
+
+/// Solves a prepared scene with the scene's current materials.
+pub fn solve_prepared(
+    scene: &Scene,
+    mut prepared: Prepared,
+    options: &SolveOptions,
+    monitor: Monitor<'_>,
+) -> Result<Solved> {
+    scene.require_emitter()?;
+    let system = System::new(scene, &prepared.mesh, &prepared.form_factors);
+    let solution = solve(&system, options, monitor)?;
+    prepared.times.solve = solution.report.seconds;
+    let vertex_radiosity = vertex_radiosity(&prepared.mesh, &solution.radiosity);
+    Ok(Solved {
+        prepared,
+        solution,
+        vertex_radiosity,
+    })
+}
+
+/// Mesh, form factors and solve in one call.
+pub fn solve_scene(
+    scene: &Scene,
+    options: &PipelineOptions,
+    monitor: Monitor<'_>,
+) -> Result<Solved> {
+    scene.require_emitter()?;
+    let prepared = prepare(scene, options, monitor)?;
+    solve_prepared(scene, prepared, &options.solve, monitor)
+}
+
+impl Solved {
+    /// Renders the solution from `camera`.
+    pub fn render(
+        &self,
+        camera: &Camera,
+        options: &RenderOptions,
+        monitor: Monitor<'_>,
+    ) -> Result<Image> {
+        let shaded = Shaded {
+            mesh: &self.prepared.mesh,
+            element_radiosity: &self.solution.radiosity,
+            vertex_radiosity: &self.vertex_radiosity,
+            rays: &self.prepared.rays,
+        };
+        render(&shaded, camera, options, monitor)
+    }
+}

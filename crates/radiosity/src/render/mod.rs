@@ -1,0 +1,144 @@
+//! Images from the solution: primary visibility by ray casting from a pinhole camera, pixel
+//! radiance L = B/π (Lambertian), anti-aliased by stratified supersampling with a box filter.
+
+mod camera;
+pub mod interpolate;
+
+pub use camera::RayGenerator;
+
+use crate::accel::RayQuery;
+use crate::error::{Error, Result};
+use crate::io::image_file::Image;
+use crate::mesh::{ElementId, Mesh};
+use crate::progress::Monitor;
+use crate::rng::{Pcg32, stratified_2d};
+use crate::scene::Camera;
+use crate::shade::Shading;
+use glam::DVec3;
+use interpolate::{barycentric, bilinear_weights, inverse_bilinear};
+use rayon::prelude::*;
+
+/// Settings of a render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    pub width: usize,
+    pub height: usize,
+    /// Stratified samples per pixel (rounded to a square), box-filtered.
+    pub samples_per_pixel: usize,
+    pub shading: Shading,
+    pub seed: u64,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            width: 512,
+            height: 512,
+            samples_per_pixel: 16,
+            shading: Shading::Smooth,
+            seed: 0,
+        }
+    }
+}
+
+/// What the renderer reads: the mesh, its radiosity per element and per vertex, and rays.
+pub struct Shaded<'a> {
+    pub mesh: &'a Mesh,
+    pub element_radiosity: &'a [[f64; 3]],
+    pub vertex_radiosity: &'a [[f64; 3]],
+    pub rays: &'a dyn RayQuery,
+}
+
+impl Shaded<'_> {
+    /// Radiosity (W/m²) seen along a ray, or black for a miss or a one-sided back.
+    pub fn radiosity_along(&self, origin: DVec3, direction: DVec3, shading: Shading) -> [f64; 3] {
+        let Some(hit) = self.rays.closest_hit(origin, direction) else {
+            return [0.0; 3];
+        };
+        let tri = &self.mesh.triangles[hit.triangle as usize];
+        let [a, b, c] = tri.vertices.map(|v| self.mesh.vertices[v.0 as usize]);
+        let front = (b - a).cross(c - a).dot(direction) < 0.0;
+        let element = if front { Some(tri.front) } else { tri.back };
+        let Some(element) = element else {
+            return [0.0; 3];
+        };
+        match shading {
+            Shading::Flat => self.element_radiosity[element.0 as usize],
+            Shading::Smooth => self.interpolate(element, origin + direction * hit.t),
+        }
+    }
+
+    fn interpolate(&self, id: ElementId, p: DVec3) -> [f64; 3] {
+        let e = self.mesh.element(id);
+        let corners = e.corners();
+        let position = |k: usize| self.mesh.vertices[corners[k].0 as usize];
+        let value = |k: usize| self.vertex_radiosity[corners[k].0 as usize];
+        let mut out = [0.0; 3];
+        let mut add = |k: usize, w: f64| {
+            let v = value(k);
+            for c in 0..3 {
+                out[c] += w * v[c];
+            }
+        };
+        if e.is_quad() {
+            let q = [position(0), position(1), position(2), position(3)];
+            let (s, t) = inverse_bilinear(p, &q, e.normal);
+            for (k, w) in bilinear_weights(s, t).into_iter().enumerate() {
+                add(k, w);
+            }
+        } else {
+            let w = barycentric(p, position(0), position(1), position(2));
+            for (k, wk) in w.into_iter().enumerate() {
+                add(k, wk);
+            }
+        }
+        out
+    }
+}
+
+/// Renders linear radiance (W/(m²·sr)) as seen by `camera`.
+pub fn render(
+    shaded: &Shaded<'_>,
+    camera: &Camera,
+    options: &RenderOptions,
+    monitor: Monitor<'_>,
+) -> Result<Image> {
+    if options.width == 0 || options.height == 0 || options.samples_per_pixel == 0 {
+        return Err(Error::InvalidOption {
+            problem: format!(
+                "an image of {}×{} pixels with {} samples per pixel was asked for",
+                options.width, options.height, options.samples_per_pixel
+            ),
+            fix: "give a positive --width, --height and --samples".into(),
+        });
+    }
+    let generator = RayGenerator::new(camera, options.width, options.height);
+    let mut image = Image::new(options.width, options.height);
+    monitor.progress.start("render", options.height as u64);
+    image
+        .pixels
+        .par_chunks_mut(options.width)
+        .enumerate()
+        .try_for_each(|(y, row)| -> Result<()> {
+            monitor.check("render")?;
+            let mut rng = Pcg32::new(options.seed, y as u64);
+            let mut strata = Vec::with_capacity(options.samples_per_pixel);
+            for (x, pixel) in row.iter_mut().enumerate() {
+                stratified_2d(&mut rng, options.samples_per_pixel, &mut strata);
+                let mut sum = [0.0; 3];
+                for &(u, v) in &strata {
+                    let d = generator.direction(x as f64 + u, y as f64 + v);
+                    let b = shaded.radiosity_along(generator.eye(), d, options.shading);
+                    for c in 0..3 {
+                        sum[c] += b[c];
+                    }
+                }
+                let scale = 1.0 / (std::f64::consts::PI * strata.len() as f64);
+                *pixel = sum.map(|s| (s * scale) as f32);
+            }
+            monitor.progress.advance(1);
+            Ok(())
+        })?;
+    monitor.progress.finish();
+    Ok(image)
+}

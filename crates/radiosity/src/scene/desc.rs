@@ -1,0 +1,96 @@
+//! The scene file format as plain data: what `serde` reads, before any validation.
+//!
+//! Following pbrt-v4's habit, parsing only fills these structs; [`super::Scene::from_desc`]
+//! checks them and builds the validated scene. The format is documented field by field in
+//! `docs/scene-format.md`.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// A whole scene file.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SceneDesc {
+    /// Length unit of every coordinate in the file: "mm", "cm", "m", "in" or "ft". Default "m".
+    #[serde(default = "default_units")]
+    pub units: String,
+    /// Materials by name.
+    pub materials: BTreeMap<String, MaterialDesc>,
+    /// Planar polygons, each with a material.
+    pub surfaces: Vec<SurfaceDesc>,
+    /// Named pinhole cameras; optional.
+    #[serde(default)]
+    pub cameras: BTreeMap<String, CameraDesc>,
+}
+
+fn default_units() -> String {
+    "m".to_string()
+}
+
+/// A grey value or an RGB triple.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum Spectrum {
+    Grey(f64),
+    Rgb([f64; 3]),
+}
+
+impl Spectrum {
+    /// The value as RGB.
+    pub fn rgb(self) -> [f64; 3] {
+        match self {
+            Spectrum::Grey(v) => [v; 3],
+            Spectrum::Rgb(rgb) => rgb,
+        }
+    }
+}
+
+/// An ideal diffuse (Lambertian) material.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialDesc {
+    /// Diffuse reflectance ρ per channel, each in [0, 1). Default 0.
+    #[serde(default)]
+    pub reflectance: Option<Spectrum>,
+    /// Emitted exitance E in W/m² per channel, ≥ 0 (radiance is E/π). Default 0.
+    #[serde(default)]
+    pub emission: Option<Spectrum>,
+}
+
+/// One planar polygon of the scene.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceDesc {
+    /// Unique name, used in messages and in the per-surface output.
+    pub name: String,
+    /// Name of an entry of `materials`.
+    pub material: String,
+    /// Outer ring, counter-clockwise seen from the front (normal by the right-hand rule).
+    pub polygon: Vec<[f64; 3]>,
+    /// Holes inside the outer ring, in either orientation.
+    #[serde(default)]
+    pub holes: Vec<Vec<[f64; 3]>>,
+    /// Both sides emit and reflect (each side has its own radiosity). Default false: the back
+    /// is black and opaque.
+    #[serde(default)]
+    pub two_sided: bool,
+}
+
+/// A pinhole camera.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDesc {
+    /// Eye position, in the scene's units.
+    pub eye: [f64; 3],
+    /// A point the camera looks at, in the scene's units.
+    pub target: [f64; 3],
+    /// Approximate up direction. Default +y.
+    #[serde(default = "default_up")]
+    pub up: [f64; 3],
+    /// Vertical field of view in degrees, in (0, 180).
+    pub fov_y: f64,
+}
+
+fn default_up() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}

@@ -1,0 +1,335 @@
+//! The validated scene: planar polygons with materials, and cameras, in metres.
+//!
+//! [`Scene::from_desc`] is the only way to build one, so every `Scene` has finite, planar,
+//! non-degenerate polygons, reflectances in [0, 1), non-negative emission and usable cameras.
+
+pub mod builtin;
+pub mod desc;
+pub mod polygon;
+
+use crate::error::{Error, Result};
+use desc::{CameraDesc, SceneDesc, Spectrum};
+use glam::DVec3;
+use polygon::{PlanarPolygon, PlanarityTolerance, build_polygon};
+use std::collections::{BTreeMap, HashMap};
+
+/// Index of a surface in [`Scene::surfaces`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SurfaceId(pub u32);
+
+/// Index of a material in [`Scene::materials`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct MaterialId(pub u32);
+
+/// An ideal diffuse material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: String,
+    /// Diffuse reflectance ρ per RGB channel, in [0, 1).
+    pub reflectance: [f64; 3],
+    /// Emitted exitance E in W/m² per RGB channel; radiance is E/π.
+    pub emission: [f64; 3],
+}
+
+impl Material {
+    pub fn is_emitter(&self) -> bool {
+        self.emission.iter().any(|&e| e > 0.0)
+    }
+}
+
+/// A planar polygon with a material.
+#[derive(Clone, Debug)]
+pub struct Surface {
+    pub name: String,
+    pub material: MaterialId,
+    /// Geometry in metres; the front is the side its normal points to.
+    pub polygon: PlanarPolygon,
+    /// Both sides are live (each has its own radiosity); otherwise the back is black.
+    pub two_sided: bool,
+}
+
+/// A pinhole camera, in metres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: DVec3,
+    pub target: DVec3,
+    pub up: DVec3,
+    /// Vertical field of view in degrees.
+    pub fov_y_degrees: f64,
+}
+
+/// A validated scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// A short name: the file stem, or the built-in scene's name.
+    pub name: String,
+    /// Where it came from, for messages: a path or `built-in scene "cornell"`.
+    pub source: String,
+    /// Metres per unit of the scene description (1000 mm = 1 m gives 0.001).
+    pub metres_per_unit: f64,
+    pub materials: Vec<Material>,
+    pub surfaces: Vec<Surface>,
+    /// Cameras by name, in metres.
+    pub cameras: BTreeMap<String, Camera>,
+}
+
+/// Metres per unit for the unit names the format accepts.
+pub fn metres_per_unit(units: &str) -> Option<f64> {
+    match units {
+        "mm" => Some(0.001),
+        "cm" => Some(0.01),
+        "m" => Some(1.0),
+        "in" => Some(0.0254),
+        "ft" => Some(0.3048),
+        _ => None,
+    }
+}
+
+impl Scene {
+    /// Validates a scene description. `name` is the short name, `source` says where it came from.
+    pub fn from_desc(desc: &SceneDesc, name: &str, source: &str) -> Result<Scene> {
+        let invalid = |element: String, problem: String, fix: String| Error::InvalidScene {
+            file: source.to_string(),
+            element,
+            problem,
+            fix,
+        };
+        let scale = metres_per_unit(&desc.units).ok_or_else(|| {
+            invalid(
+                "\"units\"".into(),
+                format!("unknown length unit {:?}", desc.units),
+                "use one of \"mm\", \"cm\", \"m\", \"in\", \"ft\"".into(),
+            )
+        })?;
+
+        let mut materials = Vec::with_capacity(desc.materials.len());
+        let mut material_ids = HashMap::new();
+        for (mat_name, mat) in &desc.materials {
+            let element = format!("material {mat_name:?}");
+            let reflectance = mat.reflectance.map(Spectrum::rgb).unwrap_or([0.0; 3]);
+            let emission = mat.emission.map(Spectrum::rgb).unwrap_or([0.0; 3]);
+            if let Some(bad) = reflectance
+                .iter()
+                .find(|r| !r.is_finite() || **r < 0.0 || **r >= 1.0)
+            {
+                return Err(invalid(
+                    element,
+                    format!("reflectance {bad} is outside [0, 1)"),
+                    "give each reflectance channel a value of at least 0 and below 1 (a real \
+                     white paint is about 0.8); a value of 1 or more would create energy"
+                        .into(),
+                ));
+            }
+            if let Some(bad) = emission.iter().find(|e| !e.is_finite() || **e < 0.0) {
+                return Err(invalid(
+                    element,
+                    format!("emission {bad} is negative or not finite"),
+                    "give emission as an exitance of 0 or more W/m² per channel".into(),
+                ));
+            }
+            material_ids.insert(mat_name.clone(), MaterialId(materials.len() as u32));
+            materials.push(Material {
+                name: mat_name.clone(),
+                reflectance,
+                emission,
+            });
+        }
+
+        if desc.surfaces.is_empty() {
+            return Err(invalid(
+                "\"surfaces\"".into(),
+                "the scene has no surfaces".into(),
+                "add at least one surface with a \"name\", a \"material\" and a \"polygon\"".into(),
+            ));
+        }
+        let mut surfaces = Vec::with_capacity(desc.surfaces.len());
+        let mut seen_names = HashMap::new();
+        for (index, s) in desc.surfaces.iter().enumerate() {
+            let element = format!(
+                "surface {:?} (number {} in \"surfaces\")",
+                s.name,
+                index + 1
+            );
+            if s.name.is_empty() {
+                return Err(invalid(
+                    element,
+                    "the surface has an empty name".into(),
+                    "give every surface a unique, non-empty \"name\"".into(),
+                ));
+            }
+            if let Some(first) = seen_names.insert(s.name.clone(), index) {
+                return Err(invalid(
+                    element,
+                    format!("the name is already used by surface number {}", first + 1),
+                    "give every surface a unique \"name\"".into(),
+                ));
+            }
+            let material = *material_ids.get(&s.material).ok_or_else(|| {
+                invalid(
+                    element.clone(),
+                    format!("material {:?} is not defined", s.material),
+                    format!(
+                        "define it under \"materials\" or use one of: {}",
+                        desc.materials
+                            .keys()
+                            .cloned()
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                )
+            })?;
+            let to_metres = |ring: &[[f64; 3]]| -> Vec<DVec3> {
+                ring.iter().map(|p| DVec3::from_array(*p) * scale).collect()
+            };
+            let outer = to_metres(&s.polygon);
+            let holes: Vec<Vec<DVec3>> = s.holes.iter().map(|h| to_metres(h)).collect();
+            let polygon = build_polygon(&outer, &holes, PlanarityTolerance::default())
+                .map_err(|problem| invalid(element.clone(), problem.to_string(), problem.fix()))?;
+            surfaces.push(Surface {
+                name: s.name.clone(),
+                material,
+                polygon,
+                two_sided: s.two_sided,
+            });
+        }
+
+        let mut cameras = BTreeMap::new();
+        for (cam_name, cam) in &desc.cameras {
+            let camera = validate_camera(cam, scale).map_err(|(problem, fix)| {
+                invalid(format!("camera {cam_name:?}"), problem.into(), fix.into())
+            })?;
+            cameras.insert(cam_name.clone(), camera);
+        }
+
+        Ok(Scene {
+            name: name.to_string(),
+            source: source.to_string(),
+            metres_per_unit: scale,
+            materials,
+            surfaces,
+            cameras,
+        })
+    }
+
+    pub fn material_of(&self, surface: SurfaceId) -> &Material {
+        &self.materials[self.surfaces[surface.0 as usize].material.0 as usize]
+    }
+
+    /// True when some surface emits light.
+    pub fn has_emitter(&self) -> bool {
+        (0..self.surfaces.len()).any(|i| self.material_of(SurfaceId(i as u32)).is_emitter())
+    }
+
+    /// The error for scenes that must be lit but are not.
+    pub fn require_emitter(&self) -> Result<()> {
+        if self.has_emitter() {
+            return Ok(());
+        }
+        Err(Error::InvalidScene {
+            file: self.source.clone(),
+            element: "the scene".into(),
+            problem: "no surface emits light, so the solution would be black".into(),
+            fix: "add a light: a material with an \"emission\" (W/m², e.g. \"lamp\": \
+                  {\"emission\": [50, 50, 50]}) and a surface using it, e.g. a small \
+                  \"polygon\" just below the ceiling whose vertices run counter-clockwise \
+                  seen from below"
+                .into(),
+        })
+    }
+
+    /// Axis-aligned bounds of all surfaces, in metres.
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for s in &self.surfaces {
+            for &p in &s.polygon.points {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Total area of all surfaces in m² (each surface once, whatever its sidedness).
+    pub fn total_area(&self) -> f64 {
+        self.surfaces.iter().map(|s| s.polygon.area).sum()
+    }
+
+    /// The named camera, or a camera that frames the whole scene when `name` is `None` and the
+    /// scene defines none (then "default", else the first in name order).
+    pub fn camera(&self, name: Option<&str>) -> Result<Camera> {
+        match name {
+            Some(n) => self.cameras.get(n).cloned().ok_or_else(|| Error::InvalidOption {
+                problem: format!("{} has no camera named {n:?}", self.source),
+                fix: if self.cameras.is_empty() {
+                    "leave out --camera to use an automatic camera framing the scene, or add one \
+                     under \"cameras\""
+                        .into()
+                } else {
+                    format!(
+                        "use one of: {}",
+                        self.cameras.keys().cloned().collect::<Vec<_>>().join(", ")
+                    )
+                },
+            }),
+            None => Ok(self
+                .cameras
+                .get("default")
+                .or_else(|| self.cameras.values().next())
+                .cloned()
+                .unwrap_or_else(|| self.framing_camera())),
+        }
+    }
+
+    /// A camera looking at the scene's centre from the -z side, far enough to see its bounds.
+    fn framing_camera(&self) -> Camera {
+        let (lo, hi) = self.bounds();
+        let centre = (lo + hi) * 0.5;
+        let radius = ((hi - lo).length() * 0.5).max(1e-6);
+        let fov_y_degrees: f64 = 40.0;
+        let distance = radius / (fov_y_degrees.to_radians() * 0.5).sin();
+        Camera {
+            eye: centre - DVec3::Z * distance,
+            target: centre,
+            up: DVec3::Y,
+            fov_y_degrees,
+        }
+    }
+}
+
+fn validate_camera(cam: &CameraDesc, scale: f64) -> std::result::Result<Camera, (&str, &str)> {
+    let eye = DVec3::from_array(cam.eye) * scale;
+    let target = DVec3::from_array(cam.target) * scale;
+    let up = DVec3::from_array(cam.up);
+    if !(eye.is_finite() && target.is_finite() && up.is_finite() && cam.fov_y.is_finite()) {
+        return Err((
+            "a coordinate is not finite",
+            "give finite numbers for eye, target, up and fov_y",
+        ));
+    }
+    let forward = target - eye;
+    if forward.length() <= 1e-12 {
+        return Err((
+            "eye and target are the same point",
+            "move \"target\" to the point the camera looks at",
+        ));
+    }
+    if forward.normalize().cross(up).length() < 1e-6 {
+        return Err((
+            "\"up\" is parallel to the viewing direction",
+            "give an \"up\" that is not along target − eye, e.g. [0, 1, 0]",
+        ));
+    }
+    if !(cam.fov_y > 0.0 && cam.fov_y < 180.0) {
+        return Err((
+            "fov_y is not between 0 and 180 degrees",
+            "give the vertical field of view in degrees, e.g. 40",
+        ));
+    }
+    Ok(Camera {
+        eye,
+        target,
+        up: up.normalize(),
+        fov_y_degrees: cam.fov_y,
+    })
+}

@@ -1,0 +1,1571 @@
+//! Validation and triangulation of scene polygons.
+//!
+//! Scene files describe surfaces as 3-D polygons: an outer ring of vertices and optional hole
+//! rings. Measured or hand-written data is rarely exactly planar (the measured Cornell box walls
+//! are twisted by a millimetre or so), so a polygon is accepted when it is *nearly* planar and
+//! rejected, with a sentence that says what is wrong and how to fix it, when it is grossly
+//! non-planar, self-intersecting, degenerate or has misplaced holes.
+//!
+//! The pipeline of [`build_polygon`]:
+//!
+//! 1. ring sizes and finite coordinates;
+//! 2. diameter, centroid, and coordinates normalised to the diameter, so that every tolerance
+//!    below is relative to the size of the polygon and independent of the scene's units;
+//! 3. consecutive duplicate vertices;
+//! 4. the best-fit plane: the normal from Newell's method on the outer ring, the plane through
+//!    the centroid of all vertices;
+//! 5. planarity against [`PlanarityTolerance`];
+//! 6. projection onto the plane, then edge-crossing, edge-touching and fold-back tests within
+//!    and between rings, and containment of the holes;
+//! 7. ear-clipping triangulation with `earcutr`, triangles re-wound counter-clockwise about
+//!    the normal, and a check that the triangles cover exactly the polygon's area.
+//!
+//! The original 3-D vertices are kept in the result; only the validation and the choice of
+//! triangles happen in the projected plane. Two slightly twisted neighbouring quads that share
+//! an edge therefore stay watertight.
+
+use std::fmt;
+use std::ops::Range;
+
+use glam::{DVec2, DVec3};
+
+/// Largest coordinate magnitude accepted. Beyond it squared distances could overflow `f64`,
+/// and no scene in metres comes anywhere near it.
+const MAX_COORDINATE: f64 = 1e100;
+
+/// Distance, relative to the diameter, below which two vertices coincide or an edge touches
+/// another one.
+const LINEAR_EPS: f64 = 1e-9;
+
+/// Area, relative to the squared diameter, below which a polygon has zero area.
+const AREA_EPS: f64 = 1e-12;
+
+/// Twice the area, relative to the squared diameter, at or below which a triangle returned by
+/// the ear clipper is degenerate (at the level of the rounding error of its coordinates) and
+/// is dropped.
+const DEGENERATE_TRIANGLE: f64 = 1e-14;
+
+/// Relative agreement required between the triangles' area and the polygon's area.
+const AREA_MATCH: f64 = 1e-9;
+
+/// Up to this many points the diameter is the exact largest pairwise distance (O(n²));
+/// beyond it the bounding-box diagonal is used, which is at most √3 times larger.
+const EXACT_DIAMETER_MAX_POINTS: usize = 4096;
+
+/// Up to this many edges every pair of edges is tested (O(n²)); beyond it a uniform grid
+/// limits the tests to edges that share a cell.
+const BRUTE_FORCE_MAX_EDGES: usize = 2000;
+
+/// How far from planar a polygon may be before it is rejected as grossly non-planar.
+///
+/// Real scene data is measured or rounded, so a small twist must be tolerated: the
+/// triangulation keeps the original vertices and is therefore exact wherever the polygon is.
+/// Only polygons whose twist would make the "polygon" a poor description of the surface are
+/// rejected.
+#[derive(Clone, Copy, Debug)]
+pub struct PlanarityTolerance {
+    /// Largest allowed distance of a vertex from the best-fit plane, divided by the polygon's
+    /// diameter. A NaN value acts as the default; a negative value acts as zero.
+    pub relative: f64,
+}
+
+impl Default for PlanarityTolerance {
+    /// 2 % of the diameter: accepts measured data such as the Cornell box walls (about 0.1 %)
+    /// and rejects a quad with a corner lifted by a tenth of its diameter (about 2.5 %).
+    fn default() -> Self {
+        Self { relative: 0.02 }
+    }
+}
+
+/// A validated polygon, triangulated.
+#[derive(Clone, Debug)]
+pub struct PlanarPolygon {
+    /// Outer ring vertices, then each hole's vertices, as given (NOT projected: the original
+    /// 3-D points are kept, so a slightly twisted quad stays watertight with its neighbours).
+    pub points: Vec<DVec3>,
+    /// Start index in `points` of each ring: `ring_starts[0] == 0` is the outer ring, then
+    /// the holes in the order given.
+    pub ring_starts: Vec<usize>,
+    /// Unit normal of the best-fit plane, oriented by the right-hand rule of the OUTER ring
+    /// (its vertices run counter-clockwise seen from the front).
+    pub normal: DVec3,
+    /// Area in square units: the sum of the triangle areas (outer minus holes).
+    pub area: f64,
+    /// Largest distance of any vertex from the best-fit plane.
+    pub max_plane_deviation: f64,
+    /// Triangles as indices into `points`, each wound counter-clockwise about `normal`
+    /// (so `cross(b - a, c - a) · normal > 0`).
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Names a ring of a polygon in messages. Hole numbers are 0-based indices into the `holes`
+/// slice given to [`build_polygon`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RingName {
+    /// The outer boundary.
+    Outer,
+    /// The hole with this 0-based index.
+    Hole(usize),
+}
+
+impl RingName {
+    /// The name of ring `index` in the outer-then-holes order of [`PlanarPolygon::ring_starts`].
+    fn from_index(index: usize) -> Self {
+        match index {
+            0 => Self::Outer,
+            i => Self::Hole(i - 1),
+        }
+    }
+}
+
+impl fmt::Display for RingName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Outer => f.write_str("the outer ring"),
+            Self::Hole(i) => write!(f, "hole {i}"),
+        }
+    }
+}
+
+/// Why a polygon was rejected. `Display` gives a one-sentence problem; [`PolygonProblem::fix`]
+/// gives a one-sentence fix.
+///
+/// Vertex and edge numbers are 0-based within their ring; edge `k` runs from vertex `k` to
+/// vertex `k + 1` (the last edge closes the ring back to vertex 0).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PolygonProblem {
+    /// A ring has fewer than three vertices.
+    #[error("A polygon ring needs at least 3 vertices, but {ring} has {count}.")]
+    TooFewVertices {
+        /// The short ring.
+        ring: RingName,
+        /// Its number of vertices.
+        count: usize,
+    },
+    /// A coordinate is NaN, infinite, or so large (beyond ±1e100) that distances would
+    /// overflow.
+    #[error("Vertex {vertex} of {ring} has a coordinate that is NaN, infinite or beyond ±1e100.")]
+    NonFinite {
+        /// The ring of the bad vertex.
+        ring: RingName,
+        /// The bad vertex's index in its ring.
+        vertex: usize,
+    },
+    /// The polygon's area is below about 1e-12 times its squared diameter: all vertices
+    /// coincide or are collinear, or the outer ring encloses (almost) nothing.
+    #[error("The polygon has (almost) zero area: its vertices coincide or lie on one line.")]
+    ZeroArea,
+    /// A vertex is further from the best-fit plane than the tolerance allows.
+    #[error(
+        "The polygon is not planar: vertex {vertex} lies {dev} from the best-fit plane, \
+         {pct} % of the polygon's diameter of {dia}.",
+        dev = number_text(.max_deviation),
+        dia = number_text(.diameter),
+        pct = percent_text(.max_deviation, .diameter)
+    )]
+    NonPlanar {
+        /// Largest distance of a vertex from the best-fit plane.
+        max_deviation: f64,
+        /// The polygon's diameter (largest distance between two vertices).
+        diameter: f64,
+        /// Index of the furthest vertex in the outer-then-holes order of
+        /// [`PlanarPolygon::points`].
+        vertex: usize,
+    },
+    /// Two edges cross, touch or overlap (within a ring or between rings), or an edge folds
+    /// back onto the previous one.
+    #[error("Edge {edge_a} of {ring_a} crosses, touches or overlaps edge {edge_b} of {ring_b}.")]
+    SelfIntersecting {
+        /// The ring of the first edge.
+        ring_a: RingName,
+        /// The first edge's index in its ring.
+        edge_a: usize,
+        /// The ring of the second edge.
+        ring_b: RingName,
+        /// The second edge's index in its ring.
+        edge_b: usize,
+    },
+    /// A hole is not inside the outer ring, or lies inside another hole.
+    #[error("Hole {hole} does not lie inside the outer ring, or it lies inside another hole.")]
+    HoleOutside {
+        /// The 0-based index of the misplaced hole.
+        hole: usize,
+    },
+    /// A vertex coincides with the next one in its ring (the last vertex is followed by the
+    /// first).
+    #[error("Vertex {vertex} of {ring} coincides with the vertex that follows it in the ring.")]
+    DuplicateVertex {
+        /// The ring of the repeated vertex.
+        ring: RingName,
+        /// The index of the first of the two coincident vertices.
+        vertex: usize,
+    },
+}
+
+impl PolygonProblem {
+    /// A one-sentence suggestion of how to fix the polygon in the scene file.
+    pub fn fix(&self) -> String {
+        match self {
+            Self::TooFewVertices {
+                ring: RingName::Outer,
+                ..
+            } => "Give the outer ring at least 3 distinct vertices, or remove the polygon."
+                .to_string(),
+            Self::TooFewVertices { ring, .. } => {
+                format!("Give {ring} at least 3 distinct vertices, or remove the hole.")
+            }
+            Self::NonFinite { ring, vertex } => format!(
+                "Replace vertex {vertex} of {ring} with finite coordinates in scene units (metres)."
+            ),
+            Self::ZeroArea => {
+                "Remove the degenerate polygon, or give its vertices an extent in two \
+                               directions."
+                    .to_string()
+            }
+            Self::NonPlanar { vertex, .. } => format!(
+                "Move vertex {vertex} onto the plane of the others, or split the polygon into \
+                 planar pieces such as triangles."
+            ),
+            Self::SelfIntersecting {
+                ring_a,
+                ring_b,
+                edge_a,
+                edge_b,
+            } => match (ring_a, ring_b) {
+                (a, b) if a == b => format!(
+                    "Move or reorder the vertices of {a} so that its edges meet only at shared \
+                     corners (edges {edge_a} and {edge_b} must not cross, touch or fold back; \
+                     split a figure-eight into two polygons)."
+                ),
+                (RingName::Outer, hole) | (hole, RingName::Outer) => format!(
+                    "Shrink or move {hole} so that it lies strictly inside the outer ring \
+                     without touching it."
+                ),
+                (a, b) => format!(
+                    "Separate {a} and {b} so that they neither touch nor overlap, or merge them \
+                     into one hole."
+                ),
+            },
+            Self::HoleOutside { hole } => format!(
+                "Move hole {hole} strictly inside the outer ring and outside every other hole, \
+                 or remove it."
+            ),
+            Self::DuplicateVertex { ring, vertex } => format!(
+                "Remove the repeated vertex {vertex} of {ring}; do not close a ring by repeating \
+                 its first vertex at the end."
+            ),
+        }
+    }
+}
+
+/// Four significant digits, in plain notation for everyday magnitudes.
+fn number_text(x: &f64) -> String {
+    let magnitude = x.abs();
+    if magnitude == 0.0 || !magnitude.is_finite() {
+        format!("{x}")
+    } else if (1e-3..1e7).contains(&magnitude) {
+        let decimals = (3 - magnitude.log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// `part` as a percentage of `whole`, with one decimal.
+fn percent_text(part: &f64, whole: &f64) -> String {
+    format!("{:.1}", 100.0 * part / whole)
+}
+
+/// Validates a polygon and triangulates it.
+///
+/// `outer` is the outer boundary, counter-clockwise seen from the front (the normal follows
+/// it by the right-hand rule); `holes` may run in either direction. Rings are implicitly
+/// closed: do not repeat the first vertex at the end.
+///
+/// Never panics: every problem with the input is reported as a [`PolygonProblem`].
+pub fn build_polygon(
+    outer: &[DVec3],
+    holes: &[Vec<DVec3>],
+    tolerance: PlanarityTolerance,
+) -> Result<PlanarPolygon, PolygonProblem> {
+    let rings: Vec<&[DVec3]> = std::iter::once(outer)
+        .chain(holes.iter().map(Vec::as_slice))
+        .collect();
+
+    // 1. Sizes and finite coordinates.
+    for (r, ring) in rings.iter().enumerate() {
+        if ring.len() < 3 {
+            return Err(PolygonProblem::TooFewVertices {
+                ring: RingName::from_index(r),
+                count: ring.len(),
+            });
+        }
+    }
+    for (r, ring) in rings.iter().enumerate() {
+        let bad = |p: &DVec3| !(p.is_finite() && p.abs().max_element() <= MAX_COORDINATE);
+        if let Some(vertex) = ring.iter().position(bad) {
+            return Err(PolygonProblem::NonFinite {
+                ring: RingName::from_index(r),
+                vertex,
+            });
+        }
+    }
+    let mut points = Vec::with_capacity(rings.iter().map(|r| r.len()).sum());
+    let mut ring_starts = Vec::with_capacity(rings.len());
+    for ring in &rings {
+        ring_starts.push(points.len());
+        points.extend_from_slice(ring);
+    }
+    let ranges = ring_ranges(&ring_starts, points.len());
+
+    // 2. Scale and position. Everything geometric below works on coordinates relative to the
+    // centroid and divided by the diameter, so tolerances are relative to the polygon's size
+    // and no intermediate result can overflow or underflow for sane inputs.
+    let diameter = diameter(&points);
+    // Coordinates are finite and bounded, so none of these quantities can be NaN.
+    if diameter <= 0.0 {
+        return Err(PolygonProblem::ZeroArea);
+    }
+    let centroid = points.iter().copied().sum::<DVec3>() / points.len() as f64;
+    let local: Vec<DVec3> = points.iter().map(|p| (*p - centroid) / diameter).collect();
+
+    // 3. Consecutive duplicates in 3-D.
+    if let Some(problem) = find_duplicate(&ranges, |i, j| local[i].distance(local[j])) {
+        return Err(problem);
+    }
+
+    // 4. Best-fit plane. Newell's method sums the projected areas of the outer ring on the
+    // three coordinate planes; the result is the polygon's vector area, exact for any planar
+    // polygon (convex or not) and, for a twisted one, the direction in which its projected area
+    // is largest, so every vertex contributes and no single corner decides. It is zero for a
+    // figure-eight whose lobes cancel, in which case the plane comes from the points
+    // themselves so that the self-intersection can still be found and reported.
+    let newell = newell_normal(&local[ranges[0].clone()]);
+    let outer_area_tiny = 0.5 * newell.length() < AREA_EPS;
+    let normal = if outer_area_tiny {
+        spanning_normal(&local).ok_or(PolygonProblem::ZeroArea)?
+    } else {
+        newell.normalize()
+    };
+
+    // 5. Planarity, measured on the original points.
+    let (vertex, max_plane_deviation) = points
+        .iter()
+        .map(|p| (*p - centroid).dot(normal).abs())
+        .enumerate()
+        .fold(
+            (0, 0.0_f64),
+            |best, (i, d)| if d > best.1 { (i, d) } else { best },
+        );
+    let relative = if tolerance.relative.is_nan() {
+        PlanarityTolerance::default().relative
+    } else {
+        tolerance.relative.max(0.0)
+    };
+    if max_plane_deviation > relative * diameter {
+        return Err(PolygonProblem::NonPlanar {
+            max_deviation: max_plane_deviation,
+            diameter,
+            vertex,
+        });
+    }
+
+    // 6. Projection onto the plane (u × v = normal, so counter-clockwise about the normal is
+    // counter-clockwise in (u, v)) and the 2-D validity tests.
+    let u = normal.any_orthonormal_vector();
+    let v = normal.cross(u);
+    let flat: Vec<DVec2> = local
+        .iter()
+        .map(|l| DVec2::new(l.dot(u), l.dot(v)))
+        .collect();
+    // Vertices distinct in 3-D may still coincide in the plane (an edge along the normal).
+    if let Some(problem) = find_duplicate(&ranges, |i, j| flat[i].distance(flat[j])) {
+        return Err(problem);
+    }
+    let edges = ring_edges(&ranges);
+    if let Some(problem) = find_fold(&flat, &ranges) {
+        return Err(problem);
+    }
+    if let Some((a, b)) = first_contact(&flat, &edges, LINEAR_EPS) {
+        return Err(edges[a].problem_with(&edges[b]));
+    }
+    if outer_area_tiny {
+        return Err(PolygonProblem::ZeroArea);
+    }
+    check_holes(&flat, &ranges)?;
+    let outer_area = ring_area(&flat[ranges[0].clone()]).abs();
+    let hole_area: f64 = ranges[1..]
+        .iter()
+        .map(|r| ring_area(&flat[r.clone()]).abs())
+        .sum();
+    let expected_area = outer_area - hole_area;
+    if expected_area < AREA_EPS {
+        return Err(PolygonProblem::ZeroArea);
+    }
+
+    // 7. Triangulation.
+    let triangulated = triangulate(&points, &flat, &ring_starts, normal, diameter);
+    let covers = triangulated.as_ref().is_some_and(|t| {
+        (t.flat_area - expected_area).abs() <= AREA_MATCH * expected_area && t.area > 0.0
+    });
+    match triangulated {
+        Some(t) if covers => Ok(PlanarPolygon {
+            points,
+            ring_starts,
+            normal,
+            area: t.area,
+            max_plane_deviation,
+            triangles: t.triangles,
+        }),
+        // The validated polygon is simple, so the ear clipper can only fail on a configuration
+        // that is degenerate below the validation tolerances. Report the pair of edges that
+        // comes closest: that is where the polygon needs attention.
+        _ => Err(
+            nearest_contact(&flat, &edges).map_or(PolygonProblem::ZeroArea, |(a, b)| {
+                edges[a].problem_with(&edges[b])
+            }),
+        ),
+    }
+}
+
+/// The index range of each ring in the concatenated point list.
+fn ring_ranges(starts: &[usize], total: usize) -> Vec<Range<usize>> {
+    starts
+        .iter()
+        .enumerate()
+        .map(|(r, &s)| s..starts.get(r + 1).copied().unwrap_or(total))
+        .collect()
+}
+
+/// Largest distance between two points: exact for moderate counts, else the bounding-box
+/// diagonal (an over-estimate by at most √3, harmless for relative tolerances).
+fn diameter(points: &[DVec3]) -> f64 {
+    if points.len() <= EXACT_DIAMETER_MAX_POINTS {
+        let mut max2 = 0.0_f64;
+        for (i, p) in points.iter().enumerate() {
+            for q in &points[i + 1..] {
+                max2 = max2.max(p.distance_squared(*q));
+            }
+        }
+        max2.sqrt()
+    } else {
+        let lo = points.iter().copied().fold(DVec3::INFINITY, DVec3::min);
+        let hi = points.iter().copied().fold(DVec3::NEG_INFINITY, DVec3::max);
+        lo.distance(hi)
+    }
+}
+
+/// The first pair of consecutive vertices (in ring order, wrapping around) closer than
+/// [`LINEAR_EPS`] by the given distance.
+fn find_duplicate(
+    ranges: &[Range<usize>],
+    distance: impl Fn(usize, usize) -> f64,
+) -> Option<PolygonProblem> {
+    ranges.iter().enumerate().find_map(|(r, range)| {
+        let n = range.len();
+        (0..n)
+            .find(|&i| distance(range.start + i, range.start + (i + 1) % n) <= LINEAR_EPS)
+            .map(|vertex| PolygonProblem::DuplicateVertex {
+                ring: RingName::from_index(r),
+                vertex,
+            })
+    })
+}
+
+/// Newell's method: the components of the normal are twice the signed areas of the ring's
+/// projections on the yz, zx and xy planes. Unlike the cross product of two edges it uses
+/// every vertex, so it is correct for non-convex rings and averages out a small twist.
+fn newell_normal(ring: &[DVec3]) -> DVec3 {
+    let mut n = DVec3::ZERO;
+    for (i, a) in ring.iter().enumerate() {
+        let b = ring[(i + 1) % ring.len()];
+        n.x += (a.y - b.y) * (a.z + b.z);
+        n.y += (a.z - b.z) * (a.x + b.x);
+        n.z += (a.x - b.x) * (a.y + b.y);
+    }
+    n
+}
+
+/// A unit normal of the plane spanned by the points, for rings whose Newell vector vanishes.
+/// `None` when the points are (nearly) collinear. Works on normalised coordinates.
+fn spanning_normal(local: &[DVec3]) -> Option<DVec3> {
+    let a = *local.first()?;
+    let far = |best: DVec3, p: &DVec3| {
+        if a.distance_squared(*p) > a.distance_squared(best) {
+            *p
+        } else {
+            best
+        }
+    };
+    let b = local.iter().fold(a, far);
+    let n = local
+        .iter()
+        .map(|p| (b - a).cross(*p - a))
+        .fold(DVec3::ZERO, |best, c| {
+            if c.length_squared() > best.length_squared() {
+                c
+            } else {
+                best
+            }
+        });
+    (0.5 * n.length() >= AREA_EPS).then(|| n.normalize())
+}
+
+/// One edge of a ring: from point `a` to point `b` (indices into the concatenated points).
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    ring: usize,
+    index: usize,
+    a: usize,
+    b: usize,
+}
+
+impl Edge {
+    /// Edges that share a vertex meet by construction and are not tested against each other.
+    fn adjacent(&self, other: &Edge) -> bool {
+        self.a == other.a || self.a == other.b || self.b == other.a || self.b == other.b
+    }
+
+    fn problem_with(&self, other: &Edge) -> PolygonProblem {
+        PolygonProblem::SelfIntersecting {
+            ring_a: RingName::from_index(self.ring),
+            edge_a: self.index,
+            ring_b: RingName::from_index(other.ring),
+            edge_b: other.index,
+        }
+    }
+}
+
+fn ring_edges(ranges: &[Range<usize>]) -> Vec<Edge> {
+    ranges
+        .iter()
+        .enumerate()
+        .flat_map(|(ring, range)| {
+            let n = range.len();
+            let s = range.start;
+            (0..n).map(move |index| Edge {
+                ring,
+                index,
+                a: s + index,
+                b: s + (index + 1) % n,
+            })
+        })
+        .collect()
+}
+
+/// Adjacent edges meet at their shared vertex, but they must not fold back over each other
+/// (a zero-width spike), which the pairwise test of non-adjacent edges cannot see.
+fn find_fold(flat: &[DVec2], ranges: &[Range<usize>]) -> Option<PolygonProblem> {
+    ranges.iter().enumerate().find_map(|(r, range)| {
+        let n = range.len();
+        (0..n).find_map(|i| {
+            let prev = (i + n - 1) % n;
+            let a = flat[range.start + prev];
+            let b = flat[range.start + i];
+            let c = flat[range.start + (i + 1) % n];
+            let folded = point_segment_distance(c, a, b) <= LINEAR_EPS
+                || point_segment_distance(a, b, c) <= LINEAR_EPS;
+            folded.then(|| {
+                let ring = RingName::from_index(r);
+                PolygonProblem::SelfIntersecting {
+                    ring_a: ring,
+                    edge_a: prev.min(i),
+                    ring_b: ring,
+                    edge_b: prev.max(i),
+                }
+            })
+        })
+    })
+}
+
+fn cross2(a: DVec2, b: DVec2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+fn point_segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + t * ab)
+}
+
+/// Whether segments `ab` and `cd` cross, or come within `eps` of each other.
+fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2, eps: f64) -> bool {
+    let apart = a.x.min(b.x) > c.x.max(d.x) + eps
+        || c.x.min(d.x) > a.x.max(b.x) + eps
+        || a.y.min(b.y) > c.y.max(d.y) + eps
+        || c.y.min(d.y) > a.y.max(b.y) + eps;
+    !apart && segment_distance(a, b, c, d) <= eps
+}
+
+/// Distance between segments `ab` and `cd`: zero when they cross, otherwise attained at an
+/// endpoint of one of them.
+fn segment_distance(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> f64 {
+    let o1 = cross2(b - a, c - a);
+    let o2 = cross2(b - a, d - a);
+    let o3 = cross2(d - c, a - c);
+    let o4 = cross2(d - c, b - c);
+    let crossing = ((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0))
+        && ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0));
+    if crossing {
+        0.0
+    } else {
+        point_segment_distance(c, a, b)
+            .min(point_segment_distance(d, a, b))
+            .min(point_segment_distance(a, c, d))
+            .min(point_segment_distance(b, c, d))
+    }
+}
+
+/// The lexicographically first pair `(i, j)`, `i < j`, of non-adjacent edges that cross or
+/// come within `eps`.
+fn first_contact(flat: &[DVec2], edges: &[Edge], eps: f64) -> Option<(usize, usize)> {
+    if edges.len() <= BRUTE_FORCE_MAX_EDGES {
+        first_contact_brute(flat, edges, eps)
+    } else {
+        first_contact_grid(flat, edges, eps)
+    }
+}
+
+fn edges_touch(flat: &[DVec2], e: &Edge, f: &Edge, eps: f64) -> bool {
+    !e.adjacent(f) && segments_touch(flat[e.a], flat[e.b], flat[f.a], flat[f.b], eps)
+}
+
+fn first_contact_brute(flat: &[DVec2], edges: &[Edge], eps: f64) -> Option<(usize, usize)> {
+    edges.iter().enumerate().find_map(|(i, e)| {
+        edges[i + 1..]
+            .iter()
+            .position(|f| edges_touch(flat, e, f, eps))
+            .map(|k| (i, i + 1 + k))
+    })
+}
+
+/// Same answer as [`first_contact_brute`], but each edge is only tested against the edges
+/// that share a cell of a uniform grid over the polygon's bounding box.
+fn first_contact_grid(flat: &[DVec2], edges: &[Edge], eps: f64) -> Option<(usize, usize)> {
+    let lo = flat.iter().copied().fold(DVec2::INFINITY, DVec2::min) - DVec2::splat(eps);
+    let hi = flat.iter().copied().fold(DVec2::NEG_INFINITY, DVec2::max) + DVec2::splat(eps);
+    let k = ((edges.len() as f64).sqrt().ceil() as usize).clamp(1, 1024);
+    let cell = ((hi - lo) / k as f64).max(DVec2::splat(f64::MIN_POSITIVE));
+    let to_cell =
+        |x: f64, lo: f64, size: f64| (((x - lo) / size).floor().max(0.0) as usize).min(k - 1);
+    // Inclusive cell ranges [x0, x1] × [y0, y1] of each edge's bounding box grown by eps.
+    let spans: Vec<[usize; 4]> = edges
+        .iter()
+        .map(|e| {
+            let (p, q) = (flat[e.a], flat[e.b]);
+            [
+                to_cell(p.x.min(q.x) - eps, lo.x, cell.x),
+                to_cell(p.x.max(q.x) + eps, lo.x, cell.x),
+                to_cell(p.y.min(q.y) - eps, lo.y, cell.y),
+                to_cell(p.y.max(q.y) + eps, lo.y, cell.y),
+            ]
+        })
+        .collect();
+    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); k * k];
+    for (i, s) in spans.iter().enumerate() {
+        for cy in s[2]..=s[3] {
+            for cx in s[0]..=s[1] {
+                cells[cy * k + cx].push(i);
+            }
+        }
+    }
+    let mut best: Option<(usize, usize)> = None;
+    for (c, members) in cells.iter().enumerate() {
+        let (cx, cy) = (c % k, c / k);
+        for (m, &i) in members.iter().enumerate() {
+            for &j in &members[m + 1..] {
+                // Members are in increasing order, so i < j. Test each pair only in the first
+                // cell the two edges share.
+                let (si, sj) = (spans[i], spans[j]);
+                if (si[0].max(sj[0]), si[2].max(sj[2])) != (cx, cy)
+                    || best.is_some_and(|b| b <= (i, j))
+                {
+                    continue;
+                }
+                if edges_touch(flat, &edges[i], &edges[j], eps) {
+                    best = Some((i, j));
+                }
+            }
+        }
+    }
+    best
+}
+
+/// The pair of non-adjacent edges that come closest: a diagnostic for the rare triangulation
+/// failure, pointing at the narrowest place of the polygon. Exact for moderate edge counts;
+/// beyond them, the first pair within a growing distance (up to 1 % of the diameter, so that
+/// the grid stays sparse).
+fn nearest_contact(flat: &[DVec2], edges: &[Edge]) -> Option<(usize, usize)> {
+    if edges.len() > BRUTE_FORCE_MAX_EDGES {
+        return (1..=7).find_map(|k| first_contact_grid(flat, edges, LINEAR_EPS * 10f64.powi(k)));
+    }
+    let mut best: Option<(f64, usize, usize)> = None;
+    for (i, e) in edges.iter().enumerate() {
+        for (j, f) in edges.iter().enumerate().skip(i + 1) {
+            if e.adjacent(f) {
+                continue;
+            }
+            let d = segment_distance(flat[e.a], flat[e.b], flat[f.a], flat[f.b]);
+            if best.is_none_or(|b| d < b.0) {
+                best = Some((d, i, j));
+            }
+        }
+    }
+    best.map(|(_, i, j)| (i, j))
+}
+
+/// The signed area of a 2-D ring (shoelace formula), positive when counter-clockwise.
+fn ring_area(ring: &[DVec2]) -> f64 {
+    let n = ring.len();
+    0.5 * (0..n)
+        .map(|i| cross2(ring[i], ring[(i + 1) % n]))
+        .sum::<f64>()
+}
+
+/// Even-odd point-in-ring test. Only used for points well away from the ring's edges (the
+/// contact test has already run), where it is unambiguous.
+fn point_in_ring(p: DVec2, ring: &[DVec2]) -> bool {
+    let n = ring.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        if (a.y > p.y) != (b.y > p.y) {
+            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if p.x < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// With no edges touching, every ring lies entirely inside or entirely outside each other
+/// ring, so one vertex decides: each hole must be inside the outer ring and outside the
+/// other holes.
+fn check_holes(flat: &[DVec2], ranges: &[Range<usize>]) -> Result<(), PolygonProblem> {
+    let outer = &flat[ranges[0].clone()];
+    for (h, hole) in ranges[1..].iter().enumerate() {
+        let probe = flat[hole.start];
+        let nested = ranges[1..]
+            .iter()
+            .enumerate()
+            .any(|(g, other)| g != h && point_in_ring(probe, &flat[other.clone()]));
+        if !point_in_ring(probe, outer) || nested {
+            return Err(PolygonProblem::HoleOutside { hole: h });
+        }
+    }
+    Ok(())
+}
+
+struct Triangulation {
+    triangles: Vec<[u32; 3]>,
+    /// Sum of the 3-D triangle areas.
+    area: f64,
+    /// Sum of the projected triangle areas, in normalised units (comparable to `ring_area`).
+    flat_area: f64,
+}
+
+/// Ear-clips the projected polygon and winds every triangle counter-clockwise about `normal`
+/// on the original 3-D points. `None` if the ear clipper reports an error.
+fn triangulate(
+    points: &[DVec3],
+    flat: &[DVec2],
+    ring_starts: &[usize],
+    normal: DVec3,
+    diameter: f64,
+) -> Option<Triangulation> {
+    let coords: Vec<f64> = flat.iter().flat_map(|q| [q.x, q.y]).collect();
+    let indices = earcutr::earcut(&coords, &ring_starts[1..], 2).ok()?;
+    let degenerate = DEGENERATE_TRIANGLE * diameter * diameter;
+    let mut out = Triangulation {
+        triangles: Vec::with_capacity(indices.len() / 3),
+        area: 0.0,
+        flat_area: 0.0,
+    };
+    for t in indices.chunks_exact(3) {
+        let (i, mut j, mut k) = (t[0], t[1], t[2]);
+        let (Some(a), Some(b), Some(c)) = (points.get(i), points.get(j), points.get(k)) else {
+            continue;
+        };
+        let cross = (*b - *a).cross(*c - *a);
+        let along = cross.dot(normal);
+        if along.abs() <= degenerate {
+            continue;
+        }
+        if along < 0.0 {
+            std::mem::swap(&mut j, &mut k);
+        }
+        let (Ok(ti), Ok(tj), Ok(tk)) = (u32::try_from(i), u32::try_from(j), u32::try_from(k))
+        else {
+            continue;
+        };
+        out.triangles.push([ti, tj, tk]);
+        out.area += 0.5 * cross.length();
+        out.flat_area += 0.5 * cross2(flat[j] - flat[i], flat[k] - flat[i]).abs();
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f64, y: f64, z: f64) -> DVec3 {
+        DVec3::new(x, y, z)
+    }
+
+    fn xy(ring: &[[f64; 2]]) -> Vec<DVec3> {
+        ring.iter().map(|p| v(p[0], p[1], 0.0)).collect()
+    }
+
+    fn build(outer: &[DVec3], holes: &[Vec<DVec3>]) -> Result<PlanarPolygon, PolygonProblem> {
+        build_polygon(outer, holes, PlanarityTolerance::default())
+    }
+
+    fn accept(outer: &[DVec3], holes: &[Vec<DVec3>]) -> PlanarPolygon {
+        match build(outer, holes) {
+            Ok(p) => p,
+            Err(problem) => panic!("rejected: {problem}"),
+        }
+    }
+
+    fn reject(outer: &[DVec3], holes: &[Vec<DVec3>]) -> PolygonProblem {
+        match build(outer, holes) {
+            Ok(p) => panic!("accepted with {} triangles", p.triangles.len()),
+            Err(problem) => problem,
+        }
+    }
+
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * a.abs().max(b.abs())
+    }
+
+    /// Checks the documented invariants of a result: triangle winding, area as the sum of
+    /// the triangles, ring bookkeeping and a unit normal.
+    fn check_invariants(p: &PlanarPolygon) {
+        assert!((p.normal.length() - 1.0).abs() < 1e-12);
+        assert_eq!(p.ring_starts[0], 0);
+        let mut sum = 0.0;
+        for t in &p.triangles {
+            let [a, b, c] = t.map(|i| p.points[i as usize]);
+            let cross = (b - a).cross(c - a);
+            assert!(cross.dot(p.normal) > 0.0, "triangle {t:?} is not CCW");
+            sum += 0.5 * cross.length();
+        }
+        assert!(close(sum, p.area, 1e-12));
+    }
+
+    /// A small deterministic generator (Knuth's MMIX LCG) so the tests need no extra crate.
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next_f64(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.next_f64()
+        }
+
+        /// A random rotation (from a random unit quaternion) and offset.
+        fn placement(&mut self) -> (glam::DQuat, DVec3) {
+            let q = glam::DQuat::from_xyzw(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            )
+            .normalize();
+            let offset = v(
+                self.range(-100.0, 100.0),
+                self.range(-100.0, 100.0),
+                self.range(-100.0, 100.0),
+            );
+            (q, offset)
+        }
+    }
+
+    fn shoelace(ring: &[[f64; 2]]) -> f64 {
+        let n = ring.len();
+        0.5 * (0..n)
+            .map(|i| {
+                let (a, b) = (ring[i], ring[(i + 1) % n]);
+                a[0] * b[1] - a[1] * b[0]
+            })
+            .sum::<f64>()
+    }
+
+    /// A convex polygon: points on a random ellipse at strictly increasing angles.
+    fn random_convex(rng: &mut Lcg, n: usize) -> Vec<[f64; 2]> {
+        let steps: Vec<f64> = (0..n).map(|_| rng.range(0.2, 1.0)).collect();
+        let total: f64 = steps.iter().sum();
+        let (rx, ry) = (rng.range(0.5, 5.0), rng.range(0.5, 5.0));
+        let phase = rng.range(0.0, std::f64::consts::TAU);
+        let mut angle = phase;
+        steps
+            .iter()
+            .map(|s| {
+                angle += s / total * std::f64::consts::TAU;
+                [rx * angle.cos(), ry * angle.sin()]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn unit_square_ccw_has_area_one_and_normal_plus_z() {
+        let p = accept(&xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), &[]);
+        assert!(close(p.area, 1.0, 1e-12));
+        assert!(p.normal.abs_diff_eq(DVec3::Z, 1e-15));
+        assert_eq!(p.triangles.len(), 2);
+        assert_eq!(p.ring_starts, vec![0]);
+        assert_eq!(p.max_plane_deviation, 0.0);
+        check_invariants(&p);
+    }
+
+    #[test]
+    fn unit_square_cw_has_normal_minus_z() {
+        let p = accept(&xy(&[[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]]), &[]);
+        assert!(close(p.area, 1.0, 1e-12));
+        assert!(p.normal.abs_diff_eq(DVec3::NEG_Z, 1e-15));
+        check_invariants(&p);
+    }
+
+    #[test]
+    fn l_shaped_hexagon() {
+        // A 2 × 2 square minus its upper-right 1 × 1 quarter.
+        let ring = [
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 2.0],
+            [0.0, 2.0],
+        ];
+        let p = accept(&xy(&ring), &[]);
+        assert!(close(p.area, 3.0, 1e-12));
+        assert_eq!(p.triangles.len(), 4);
+        assert!(p.normal.abs_diff_eq(DVec3::Z, 1e-15));
+        check_invariants(&p);
+    }
+
+    #[test]
+    fn square_with_square_hole_in_either_orientation() {
+        let outer = xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        let hole_ccw = [[0.25, 0.25], [0.75, 0.25], [0.75, 0.75], [0.25, 0.75]];
+        let mut hole_cw = hole_ccw;
+        hole_cw.reverse();
+        for hole in [hole_ccw, hole_cw] {
+            let p = accept(&outer, &[xy(&hole)]);
+            assert!(close(p.area, 1.0 - 0.25, 1e-12), "area {}", p.area);
+            assert_eq!(p.triangles.len(), 8);
+            assert_eq!(p.ring_starts, vec![0, 4]);
+            assert_eq!(p.points.len(), 8);
+            check_invariants(&p);
+            // The triangles cover exactly the ring between the squares: every triangle's
+            // centroid is in the outer square and outside the hole.
+            for t in &p.triangles {
+                let c = t.map(|i| p.points[i as usize]).iter().sum::<DVec3>() / 3.0;
+                assert!(c.x > 0.0 && c.x < 1.0 && c.y > 0.0 && c.y < 1.0);
+                assert!(!(c.x > 0.25 && c.x < 0.75 && c.y > 0.25 && c.y < 0.75));
+            }
+        }
+    }
+
+    #[test]
+    fn two_holes_and_non_convex_outer() {
+        // A U shape with a hole in each arm.
+        let outer = xy(&[
+            [0.0, 0.0],
+            [3.0, 0.0],
+            [3.0, 3.0],
+            [2.0, 3.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 3.0],
+            [0.0, 3.0],
+        ]);
+        let hole = |x: f64| xy(&[[x, 1.5], [x + 0.5, 1.5], [x + 0.5, 2.5], [x, 2.5]]);
+        let p = accept(&outer, &[hole(0.25), hole(2.25)]);
+        assert!(close(p.area, 7.0 - 2.0 * 0.5, 1e-12));
+        check_invariants(&p);
+    }
+
+    #[test]
+    fn cornell_box_red_wall_is_accepted() {
+        // Measured data, in mm; twisted by a few mm.
+        let wall = [
+            v(552.8, 0.0, 0.0),
+            v(549.6, 0.0, 559.2),
+            v(556.0, 548.8, 559.2),
+            v(556.0, 548.8, 0.0),
+        ];
+        let p = accept(&wall, &[]);
+        assert!(
+            (0.5..20.0).contains(&p.max_plane_deviation),
+            "deviation {}",
+            p.max_plane_deviation
+        );
+        // The wall faces -x (into the box along +x is the other way round), by its winding.
+        assert!(p.normal.x < -0.999);
+        // The original points are kept, not projected.
+        assert_eq!(p.points, wall.to_vec());
+        assert_eq!(p.triangles.len(), 2);
+        check_invariants(&p);
+        // A twisted quad's area depends on the diagonal it is split along; compute both.
+        let tri = |a: DVec3, b: DVec3, c: DVec3| 0.5 * (b - a).cross(c - a).length();
+        let [a, b, c, d] = wall;
+        let split_ac = tri(a, b, c) + tri(a, c, d);
+        let split_bd = tri(a, b, d) + tri(b, c, d);
+        assert!(
+            close(p.area, split_ac, 1e-12) || close(p.area, split_bd, 1e-12),
+            "area {} vs {split_ac} / {split_bd}",
+            p.area
+        );
+        // Both are close to the nominal size: edges of about 559.2 and 548.8 mm.
+        let nominal = 548.8 * 559.2;
+        assert!(close(p.area, nominal, 0.005), "area {}", p.area);
+    }
+
+    #[test]
+    fn slightly_twisted_quad_keeps_its_points() {
+        let quad = [
+            v(0.0, 0.0, 0.0),
+            v(1.0, 0.0, 0.0),
+            v(1.0, 1.0, 0.01),
+            v(0.0, 1.0, 0.0),
+        ];
+        let p = accept(&quad, &[]);
+        assert_eq!(p.points, quad.to_vec());
+        assert!(close(p.max_plane_deviation, 0.0025, 1e-3));
+        check_invariants(&p);
+    }
+
+    #[test]
+    fn quad_with_a_lifted_corner_is_rejected() {
+        // One corner lifted by 10 % of the quad's diameter (its diagonal): every corner is
+        // then about 2.5 % of the diameter from the best-fit plane.
+        let lift = 0.1 * 2f64.sqrt();
+        let quad = [
+            v(0.0, 0.0, 0.0),
+            v(1.0, 0.0, 0.0),
+            v(1.0, 1.0, lift),
+            v(0.0, 1.0, 0.0),
+        ];
+        match build(&quad, &[]) {
+            Err(PolygonProblem::NonPlanar {
+                max_deviation,
+                diameter,
+                ..
+            }) => {
+                assert!(close(max_deviation / diameter, 0.0248, 0.01));
+            }
+            other => panic!("expected NonPlanar, got {other:?}"),
+        }
+        // Lifting by 10 % of the side gives 1.8 % of the diameter: within the default, out
+        // of a 1 % tolerance.
+        let quad = [quad[0], quad[1], v(1.0, 1.0, 0.1), quad[3]];
+        assert!(build(&quad, &[]).is_ok());
+        let strict = PlanarityTolerance { relative: 0.01 };
+        assert!(matches!(
+            build_polygon(&quad, &[], strict),
+            Err(PolygonProblem::NonPlanar { .. })
+        ));
+    }
+
+    #[test]
+    fn nan_tolerance_acts_as_default() {
+        let quad = [
+            v(0.0, 0.0, 0.0),
+            v(1.0, 0.0, 0.0),
+            v(1.0, 1.0, 0.5),
+            v(0.0, 1.0, 0.0),
+        ];
+        let nan = PlanarityTolerance { relative: f64::NAN };
+        assert!(matches!(
+            build_polygon(&quad, &[], nan),
+            Err(PolygonProblem::NonPlanar { .. })
+        ));
+        assert_eq!(PlanarityTolerance::default().relative, 0.02);
+    }
+
+    #[test]
+    fn too_few_vertices() {
+        assert_eq!(
+            reject(&[], &[]),
+            PolygonProblem::TooFewVertices {
+                ring: RingName::Outer,
+                count: 0
+            }
+        );
+        assert_eq!(
+            reject(&xy(&[[0.0, 0.0], [1.0, 0.0]]), &[]),
+            PolygonProblem::TooFewVertices {
+                ring: RingName::Outer,
+                count: 2
+            }
+        );
+        let square = xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        let good_hole = xy(&[[0.2, 0.2], [0.4, 0.2], [0.3, 0.4]]);
+        assert_eq!(
+            reject(&square, &[good_hole, xy(&[[0.5, 0.5]])]),
+            PolygonProblem::TooFewVertices {
+                ring: RingName::Hole(1),
+                count: 1
+            }
+        );
+    }
+
+    #[test]
+    fn non_finite() {
+        let square = xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        let mut bad = square.clone();
+        bad[2].y = f64::NAN;
+        assert_eq!(
+            reject(&bad, &[]),
+            PolygonProblem::NonFinite {
+                ring: RingName::Outer,
+                vertex: 2
+            }
+        );
+        let hole = vec![
+            v(0.2, 0.2, 0.0),
+            v(0.4, 0.2, f64::INFINITY),
+            v(0.3, 0.4, 0.0),
+        ];
+        assert_eq!(
+            reject(&square, &[hole]),
+            PolygonProblem::NonFinite {
+                ring: RingName::Hole(0),
+                vertex: 1
+            }
+        );
+        let mut huge = square.clone();
+        huge[0].x = -1e200;
+        assert!(matches!(
+            build(&huge, &[]),
+            Err(PolygonProblem::NonFinite { vertex: 0, .. })
+        ));
+    }
+
+    #[test]
+    fn zero_area() {
+        let same = vec![v(1.0, 2.0, 3.0); 4];
+        assert_eq!(reject(&same, &[]), PolygonProblem::ZeroArea);
+        let collinear = [v(0.0, 0.0, 0.0), v(1.0, 1.0, 1.0), v(2.0, 2.0, 2.0)];
+        assert_eq!(reject(&collinear, &[]), PolygonProblem::ZeroArea);
+        let sliver = [v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(2.0, 1e-13, 0.0)];
+        assert_eq!(reject(&sliver, &[]), PolygonProblem::ZeroArea);
+    }
+
+    #[test]
+    fn non_planar() {
+        let quad = [
+            v(0.0, 0.0, 0.0),
+            v(1.0, 0.0, 0.0),
+            v(1.0, 1.0, 0.0),
+            v(0.0, 1.0, 1.0),
+        ];
+        match reject(&quad, &[]) {
+            PolygonProblem::NonPlanar {
+                max_deviation,
+                diameter,
+                ..
+            } => {
+                assert!(max_deviation > 0.2 && max_deviation < 0.3);
+                assert!(close(diameter, 3f64.sqrt(), 1e-12));
+            }
+            other => panic!("expected NonPlanar, got {other:?}"),
+        }
+        // A hole out of the outer ring's plane.
+        let square = xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        let hole = vec![v(0.2, 0.2, 0.3), v(0.4, 0.2, 0.3), v(0.3, 0.4, 0.3)];
+        assert!(matches!(
+            build(&square, &[hole]),
+            Err(PolygonProblem::NonPlanar { vertex: 4..=6, .. })
+        ));
+    }
+
+    #[test]
+    fn bow_tie_is_self_intersecting() {
+        let bow_tie = xy(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert_eq!(
+            reject(&bow_tie, &[]),
+            PolygonProblem::SelfIntersecting {
+                ring_a: RingName::Outer,
+                edge_a: 0,
+                ring_b: RingName::Outer,
+                edge_b: 2
+            }
+        );
+        // An asymmetric one, whose Newell normal does not vanish, in a tilted plane.
+        let (q, offset) = Lcg(7).placement();
+        let tilted: Vec<DVec3> = xy(&[[0.0, 0.0], [2.0, 1.0], [2.0, 0.0], [0.0, 1.0]])
+            .iter()
+            .map(|p| q * *p + offset)
+            .collect();
+        assert!(matches!(
+            build(&tilted, &[]),
+            Err(PolygonProblem::SelfIntersecting { .. })
+        ));
+    }
+
+    #[test]
+    fn touching_and_folding_edges_are_self_intersecting() {
+        // Vertex 4 touches edge 1 from inside.
+        let touching = xy(&[
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 2.0],
+            [1.0, 1.0],
+            [2.0, 1.0],
+            [0.0, 2.0],
+        ]);
+        assert!(matches!(
+            build(&touching, &[]),
+            Err(PolygonProblem::SelfIntersecting {
+                ring_a: RingName::Outer,
+                ring_b: RingName::Outer,
+                ..
+            })
+        ));
+        // Edge 2 folds back over edge 1: a zero-width spike.
+        let fold = xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [1.0, 0.5]]);
+        assert_eq!(
+            reject(&fold, &[]),
+            PolygonProblem::SelfIntersecting {
+                ring_a: RingName::Outer,
+                edge_a: 1,
+                ring_b: RingName::Outer,
+                edge_b: 2
+            }
+        );
+        // Two non-consecutive vertices at the same place.
+        let pinched = xy(&[
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [0.5, 0.5],
+            [1.0, 1.0],
+            [0.0, 1.0],
+            [0.5, 0.5],
+        ]);
+        assert!(matches!(
+            build(&pinched, &[]),
+            Err(PolygonProblem::SelfIntersecting { .. })
+        ));
+    }
+
+    #[test]
+    fn holes_crossing_rings_are_self_intersecting() {
+        let square = xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        let crossing = xy(&[[0.5, 0.5], [1.5, 0.5], [1.5, 0.7], [0.5, 0.7]]);
+        assert_eq!(
+            reject(&square, &[crossing]),
+            PolygonProblem::SelfIntersecting {
+                ring_a: RingName::Outer,
+                edge_a: 1,
+                ring_b: RingName::Hole(0),
+                edge_b: 0
+            }
+        );
+        let a = xy(&[[0.1, 0.1], [0.6, 0.1], [0.6, 0.6], [0.1, 0.6]]);
+        let b = xy(&[[0.4, 0.4], [0.9, 0.4], [0.9, 0.9], [0.4, 0.9]]);
+        assert!(matches!(
+            build(&square, &[a, b]),
+            Err(PolygonProblem::SelfIntersecting {
+                ring_a: RingName::Hole(0),
+                ring_b: RingName::Hole(1),
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn hole_outside() {
+        let square = xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        let inside = xy(&[[0.1, 0.1], [0.2, 0.1], [0.2, 0.2]]);
+        let outside = xy(&[[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]]);
+        assert_eq!(
+            reject(&square, &[inside.clone(), outside]),
+            PolygonProblem::HoleOutside { hole: 1 }
+        );
+        // A hole inside another hole.
+        let big = xy(&[[0.3, 0.3], [0.9, 0.3], [0.9, 0.9], [0.3, 0.9]]);
+        let small = xy(&[[0.5, 0.5], [0.6, 0.5], [0.6, 0.6]]);
+        assert_eq!(
+            reject(&square, &[inside, big, small]),
+            PolygonProblem::HoleOutside { hole: 2 }
+        );
+        // A hole that contains the whole outer ring.
+        let around = xy(&[[-1.0, -1.0], [2.0, -1.0], [2.0, 2.0], [-1.0, 2.0]]);
+        assert_eq!(
+            reject(&square, &[around]),
+            PolygonProblem::HoleOutside { hole: 0 }
+        );
+    }
+
+    #[test]
+    fn duplicate_vertex() {
+        let doubled = xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        assert_eq!(
+            reject(&doubled, &[]),
+            PolygonProblem::DuplicateVertex {
+                ring: RingName::Outer,
+                vertex: 1
+            }
+        );
+        // A ring "closed" by repeating its first vertex.
+        let closed = xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0]]);
+        assert_eq!(
+            reject(&closed, &[]),
+            PolygonProblem::DuplicateVertex {
+                ring: RingName::Outer,
+                vertex: 4
+            }
+        );
+        let square = xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        let hole = xy(&[[0.2, 0.2], [0.4, 0.2], [0.4, 0.4], [0.4, 0.4]]);
+        assert_eq!(
+            reject(&square, &[hole]),
+            PolygonProblem::DuplicateVertex {
+                ring: RingName::Hole(0),
+                vertex: 2
+            }
+        );
+    }
+
+    #[test]
+    fn messages_are_single_sentences() {
+        let problems = [
+            PolygonProblem::TooFewVertices {
+                ring: RingName::Outer,
+                count: 2,
+            },
+            PolygonProblem::TooFewVertices {
+                ring: RingName::Hole(2),
+                count: 1,
+            },
+            PolygonProblem::NonFinite {
+                ring: RingName::Hole(0),
+                vertex: 3,
+            },
+            PolygonProblem::ZeroArea,
+            PolygonProblem::NonPlanar {
+                max_deviation: 12.5,
+                diameter: 500.0,
+                vertex: 2,
+            },
+            PolygonProblem::SelfIntersecting {
+                ring_a: RingName::Outer,
+                edge_a: 0,
+                ring_b: RingName::Outer,
+                edge_b: 2,
+            },
+            PolygonProblem::SelfIntersecting {
+                ring_a: RingName::Outer,
+                edge_a: 0,
+                ring_b: RingName::Hole(1),
+                edge_b: 2,
+            },
+            PolygonProblem::SelfIntersecting {
+                ring_a: RingName::Hole(0),
+                edge_a: 0,
+                ring_b: RingName::Hole(1),
+                edge_b: 2,
+            },
+            PolygonProblem::HoleOutside { hole: 1 },
+            PolygonProblem::DuplicateVertex {
+                ring: RingName::Outer,
+                vertex: 4,
+            },
+        ];
+        for p in &problems {
+            for text in [p.to_string(), p.fix()] {
+                assert!(text.starts_with(char::is_uppercase), "{text}");
+                assert!(text.ends_with('.'), "{text}");
+                assert!(!text.contains(". "), "more than one sentence: {text}");
+            }
+        }
+        assert_eq!(RingName::Outer.to_string(), "the outer ring");
+        assert_eq!(RingName::Hole(2).to_string(), "hole 2");
+        assert_eq!(
+            problems[4].to_string(),
+            "The polygon is not planar: vertex 2 lies 12.50 from the best-fit plane, 2.5 % of \
+             the polygon's diameter of 500.0."
+        );
+        assert!(problems[6].fix().contains("hole 1"));
+    }
+
+    #[test]
+    fn random_convex_polygons_triangulate_to_n_minus_2() {
+        let mut rng = Lcg(12345);
+        for round in 0..300 {
+            let n = 3 + round % 40;
+            let ring = random_convex(&mut rng, n);
+            let expected = shoelace(&ring);
+            let (q, offset) = rng.placement();
+            let outer: Vec<DVec3> = ring
+                .iter()
+                .map(|p| q * v(p[0], p[1], 0.0) + offset)
+                .collect();
+            let p = accept(&outer, &[]);
+            assert_eq!(p.triangles.len(), n - 2);
+            assert!(close(p.area, expected, 1e-9), "{} vs {expected}", p.area);
+            assert!(p.normal.abs_diff_eq(q * DVec3::Z, 1e-9));
+            check_invariants(&p);
+        }
+    }
+
+    #[test]
+    fn large_polygons_use_the_grid_and_bounding_box() {
+        // 5000 vertices: more than both the exact-diameter and brute-force limits.
+        let mut rng = Lcg(99);
+        let ring = random_convex(&mut rng, 5000);
+        let outer = xy(&ring);
+        let hole = xy(&[[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]]);
+        let p = accept(&outer, &[hole]);
+        assert!(close(p.area, shoelace(&ring) - 0.04, 1e-9));
+        check_invariants(&p);
+        // A large figure-eight is still found.
+        let mut crossed = outer.clone();
+        crossed.swap(100, 2600);
+        assert!(matches!(
+            build(&crossed, &[]),
+            Err(PolygonProblem::SelfIntersecting { .. })
+        ));
+    }
+
+    /// Random star-shaped rings, with random edges swapped to make some of them
+    /// self-intersecting.
+    fn random_star(rng: &mut Lcg, n: usize, scramble: bool) -> Vec<DVec2> {
+        let mut ring: Vec<DVec2> = (0..n)
+            .map(|i| {
+                let angle = (i as f64 + rng.range(0.0, 0.8)) / n as f64 * std::f64::consts::TAU;
+                DVec2::from_angle(angle) * rng.range(0.2, 1.0)
+            })
+            .collect();
+        if scramble {
+            for _ in 0..3 {
+                let i = (rng.next_f64() * n as f64) as usize % n;
+                let j = (rng.next_f64() * n as f64) as usize % n;
+                ring.swap(i, j);
+            }
+        }
+        ring
+    }
+
+    #[test]
+    fn nearest_contact_points_at_the_narrowest_place() {
+        // A 2 × 1 rectangle whose top edge dips down to 0.01 above the bottom edge.
+        let ring: Vec<DVec2> = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 0.01], [0.0, 1.0]]
+            .iter()
+            .map(|p| DVec2::new(p[0], p[1]))
+            .collect();
+        let edges = ring_edges(std::slice::from_ref(&(0..5)));
+        assert_eq!(first_contact(&ring, &edges, LINEAR_EPS), None);
+        let (a, b) = nearest_contact(&ring, &edges).unwrap_or((9, 9));
+        assert_eq!((edges[a].index, edges[b].index), (0, 2));
+        // A lone triangle has no non-adjacent edges.
+        let triangle = &ring[..3];
+        assert_eq!(
+            nearest_contact(triangle, &ring_edges(std::slice::from_ref(&(0..3)))),
+            None
+        );
+    }
+
+    #[test]
+    fn grid_and_brute_force_find_the_same_first_contact() {
+        let mut rng = Lcg(2024);
+        for round in 0..40 {
+            let n = 50 + round * 60;
+            let ring = random_star(&mut rng, n, round % 4 != 0);
+            let edges = ring_edges(std::slice::from_ref(&(0..n)));
+            for eps in [LINEAR_EPS, 1e-3] {
+                assert_eq!(
+                    first_contact_brute(&ring, &edges, eps),
+                    first_contact_grid(&ring, &edges, eps),
+                    "round {round}, eps {eps}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn random_polygons_with_holes_satisfy_the_invariants() {
+        let mut rng = Lcg(31337);
+        let mut accepted = 0;
+        for round in 0..400 {
+            let n = 3 + round % 30;
+            let outer = random_star(&mut rng, n, round % 3 == 0);
+            let holes: Vec<Vec<DVec2>> = (0..round % 4)
+                .map(|_| {
+                    let centre = DVec2::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
+                    let size = rng.range(0.02, 0.3);
+                    let mut hole: Vec<DVec2> = random_star(&mut rng, 3 + round % 7, false)
+                        .iter()
+                        .map(|p| centre + *p * size)
+                        .collect();
+                    if rng.next_f64() < 0.5 {
+                        hole.reverse();
+                    }
+                    hole
+                })
+                .collect();
+            let (q, offset) = rng.placement();
+            let lift = |p: &DVec2| q * v(p.x, p.y, 0.0) + offset;
+            let outer3: Vec<DVec3> = outer.iter().map(lift).collect();
+            let holes3: Vec<Vec<DVec3>> =
+                holes.iter().map(|h| h.iter().map(lift).collect()).collect();
+            if let Ok(p) = build(&outer3, &holes3) {
+                accepted += 1;
+                let area = |r: &[DVec2]| {
+                    let n = r.len();
+                    0.5 * (0..n).map(|i| cross2(r[i], r[(i + 1) % n])).sum::<f64>()
+                };
+                let expected =
+                    area(&outer).abs() - holes.iter().map(|h| area(h).abs()).sum::<f64>();
+                assert!(close(p.area, expected, 1e-9), "round {round}");
+                check_invariants(&p);
+            }
+        }
+        assert!(accepted > 100, "only {accepted} accepted");
+    }
+
+    #[test]
+    fn garbage_never_panics() {
+        let mut rng = Lcg(1);
+        let specials = [f64::NAN, f64::INFINITY, 0.0, 1.0, -1.0, 1e-300, 1e99, 1e300];
+        for round in 0..2000 {
+            let coordinate = |rng: &mut Lcg| {
+                if rng.next_f64() < 0.05 {
+                    specials[(rng.next_f64() * specials.len() as f64) as usize % specials.len()]
+                } else {
+                    // Few distinct values, so duplicates and collinear points are common.
+                    (rng.next_f64() * 4.0).floor()
+                }
+            };
+            let ring = |rng: &mut Lcg| -> Vec<DVec3> {
+                let n = (rng.next_f64() * 7.0) as usize;
+                (0..n)
+                    .map(|_| {
+                        let z = if round % 2 == 0 { 0.0 } else { coordinate(rng) };
+                        v(coordinate(rng), coordinate(rng), z)
+                    })
+                    .collect()
+            };
+            let outer = ring(&mut rng);
+            let holes: Vec<Vec<DVec3>> = (0..round % 3).map(|_| ring(&mut rng)).collect();
+            if let Ok(p) = build(&outer, &holes) {
+                check_invariants(&p);
+            }
+        }
+    }
+}

@@ -1,0 +1,221 @@
+//! Solving the radiosity equation B_i = E_i + ρ_i Σ_j F_ij B_j, i.e. M·B = E with
+//! M_ii = 1 − ρ_i F_ii and M_ij = −ρ_i F_ij, per colour channel (METHOD.md).
+//!
+//! The iterative solvers stop when the relative residual ‖E − M·B‖₂ / ‖E‖₂ of every channel
+//! is at most the tolerance, starting from B = E.
+
+mod direct;
+mod iterative;
+
+use crate::error::{Error, Result};
+use crate::formfactor::FormFactors;
+use crate::mesh::Mesh;
+use crate::progress::Monitor;
+use crate::scene::Scene;
+use std::time::Instant;
+
+/// Which solver to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolverKind {
+    /// Every B_j on the right from the previous sweep; rows in parallel.
+    Jacobi,
+    /// Updates in place, B_j from this sweep for j < i; converges faster.
+    GaussSeidel,
+    /// LU factorisation with partial pivoting: exact up to rounding, O(n³), small scenes only.
+    Direct,
+}
+
+impl SolverKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Jacobi => "jacobi",
+            SolverKind::GaussSeidel => "gauss-seidel",
+            SolverKind::Direct => "direct",
+        }
+    }
+}
+
+/// Settings of the solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveOptions {
+    pub solver: SolverKind,
+    /// Stop when ‖E − M·B‖₂ / ‖E‖₂ ≤ tolerance in every channel.
+    pub tolerance: f64,
+    /// Give up (with [`Error::NotConverged`]) after this many sweeps.
+    pub max_iterations: usize,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            solver: SolverKind::GaussSeidel,
+            tolerance: 1e-4,
+            max_iterations: 10_000,
+        }
+    }
+}
+
+/// What the solve did.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SolveReport {
+    pub solver: &'static str,
+    /// Sweeps performed (0 for the direct solver).
+    pub iterations: usize,
+    /// Final relative residual, the largest over the channels.
+    pub residual: f64,
+    /// Relative residual before the first sweep and after each sweep.
+    pub residual_history: Vec<f64>,
+    /// Wall time in seconds.
+    pub seconds: f64,
+    pub tolerance: f64,
+}
+
+/// Radiosity per element, in W/m² per RGB channel.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    pub radiosity: Vec<[f64; 3]>,
+    pub report: SolveReport,
+}
+
+/// The linear system: form factors with each element's reflectance and emission.
+pub struct System<'a> {
+    pub form_factors: &'a FormFactors,
+    /// ρ_i per channel.
+    pub reflectance: Vec<[f64; 3]>,
+    /// E_i in W/m² per channel.
+    pub emission: Vec<[f64; 3]>,
+}
+
+impl<'a> System<'a> {
+    /// The system of a meshed scene.
+    pub fn new(scene: &Scene, mesh: &Mesh, form_factors: &'a FormFactors) -> System<'a> {
+        let (reflectance, emission) = mesh
+            .elements
+            .iter()
+            .map(|e| {
+                let m = scene.material_of(e.surface);
+                (m.reflectance, m.emission)
+            })
+            .unzip();
+        System {
+            form_factors,
+            reflectance,
+            emission,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.emission.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.emission.is_empty()
+    }
+
+    /// Σ_j F_ij B_j for row i, per channel.
+    fn gather(&self, i: usize, b: &[[f64; 3]]) -> [f64; 3] {
+        let mut sum = [0.0; 3];
+        for (&f, bj) in self.form_factors.row(i).iter().zip(b) {
+            let f = f64::from(f);
+            sum[0] += f * bj[0];
+            sum[1] += f * bj[1];
+            sum[2] += f * bj[2];
+        }
+        sum
+    }
+
+    /// ‖E − M·B‖₂ / ‖E‖₂ per channel, the largest over channels with emission.
+    pub fn relative_residual(&self, b: &[[f64; 3]]) -> f64 {
+        use rayon::prelude::*;
+        let squares = (0..self.len())
+            .into_par_iter()
+            .map(|i| {
+                let g = self.gather(i, b);
+                let mut r = [0.0; 3];
+                for c in 0..3 {
+                    let residual = self.emission[i][c] - b[i][c] + self.reflectance[i][c] * g[c];
+                    r[c] = residual * residual;
+                }
+                r
+            })
+            .reduce(|| [0.0; 3], |a, b| [a[0] + b[0], a[1] + b[1], a[2] + b[2]]);
+        self.relative(squares)
+    }
+
+    /// Relative residual from per-channel sums of squared residuals.
+    fn relative(&self, squares: [f64; 3]) -> f64 {
+        let mut e2 = [0.0; 3];
+        for e in &self.emission {
+            for c in 0..3 {
+                e2[c] += e[c] * e[c];
+            }
+        }
+        (0..3)
+            .filter(|&c| e2[c] > 0.0)
+            .map(|c| (squares[c] / e2[c]).sqrt())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Solves the system with the chosen solver.
+pub fn solve(
+    system: &System<'_>,
+    options: &SolveOptions,
+    monitor: Monitor<'_>,
+) -> Result<Solution> {
+    if !(options.tolerance > 0.0 && options.tolerance.is_finite()) {
+        return Err(Error::InvalidOption {
+            problem: format!(
+                "the tolerance {} is not a positive number",
+                options.tolerance
+            ),
+            fix: "give a relative residual tolerance such as 1e-4".into(),
+        });
+    }
+    let start = Instant::now();
+    let (radiosity, iterations, history) = match options.solver {
+        SolverKind::Jacobi => iterative::jacobi(system, options, monitor)?,
+        SolverKind::GaussSeidel => iterative::gauss_seidel(system, options, monitor)?,
+        SolverKind::Direct => {
+            let b = direct::solve_direct(system, monitor)?;
+            let residual = system.relative_residual(&b);
+            (b, 0, vec![residual])
+        }
+    };
+    let residual = history.last().copied().unwrap_or(0.0);
+    Ok(Solution {
+        radiosity,
+        report: SolveReport {
+            solver: options.solver.name(),
+            iterations,
+            residual,
+            residual_history: history,
+            seconds: start.elapsed().as_secs_f64(),
+            tolerance: options.tolerance,
+        },
+    })
+}
+
+/// Area-averaged radiosity of each surface, in W/m² per channel.
+pub fn surface_radiosity(mesh: &Mesh, radiosity: &[[f64; 3]]) -> Vec<(f64, [f64; 3])> {
+    mesh.surface_elements
+        .iter()
+        .map(|ids| {
+            let mut area = 0.0;
+            let mut sum = [0.0; 3];
+            for id in ids {
+                let e = mesh.element(*id);
+                area += e.area;
+                for c in 0..3 {
+                    sum[c] += e.area * radiosity[id.0 as usize][c];
+                }
+            }
+            let mean = if area > 0.0 {
+                sum.map(|s| s / area)
+            } else {
+                [0.0; 3]
+            };
+            (area, mean)
+        })
+        .collect()
+}
