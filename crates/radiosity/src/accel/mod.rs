@@ -3,12 +3,14 @@
 //! twin that tests check it against.
 //!
 //! Geometry is stored in f32 relative to the scene's centre, which keeps the most precision
-//! where the scene is. Segment tests trim both ends by a small epsilon proportional to the
-//! scene size, so that a ray between two points on surfaces does not hit those surfaces.
+//! where the scene is, and scaled so that the scene's diagonal is [`BVH_UNITS`] long: obvhs
+//! culls BVH nodes entered before t = 1e-4 in its own units, which must stay far below the
+//! segment epsilon. Segment tests trim both ends by a small epsilon proportional to the scene
+//! size, so that a ray between two points on surfaces does not hit those surfaces.
 
 mod brute_force;
 
-pub use brute_force::BruteForce;
+pub use brute_force::{BruteForce, intersect_triangle};
 
 use crate::mesh::Mesh;
 use glam::{DVec3, Vec3A};
@@ -18,6 +20,10 @@ use obvhs::cwbvh::builder::build_cwbvh_from_tris;
 use obvhs::ray::{Ray, RayHit};
 use obvhs::triangle::Triangle;
 use std::time::Duration;
+
+/// Length of the scene's diagonal in the BVH's coordinates: obvhs's fixed node epsilon of 1e-4
+/// is then 1e-7 of the scene, a hundred times below [`SEGMENT_EPSILON`].
+pub const BVH_UNITS: f64 = 1000.0;
 
 /// Relative size of the epsilon that trims segment ends (times the scene diagonal).
 pub const SEGMENT_EPSILON: f64 = 1e-5;
@@ -47,12 +53,15 @@ pub struct RayCaster {
     /// Mesh triangle index of each BVH-order triangle.
     mesh_index: Vec<u32>,
     origin: DVec3,
+    /// BVH units per metre.
+    units_per_metre: f64,
     epsilon: f64,
 }
 
 impl RayCaster {
     pub fn new(mesh: &Mesh) -> RayCaster {
-        let (origin, tris) = relative_triangles(mesh);
+        let units_per_metre = BVH_UNITS / mesh.scale;
+        let (origin, tris) = relative_triangles(mesh, units_per_metre);
         let mut build_time = Duration::ZERO;
         let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut build_time);
         let triangles = bvh
@@ -66,16 +75,18 @@ impl RayCaster {
             triangles,
             mesh_index,
             origin,
+            units_per_metre,
             epsilon: SEGMENT_EPSILON * mesh.scale,
         }
     }
 
+    /// A ray in BVH units; `tmin` and `tmax` in metres.
     fn ray(&self, origin: DVec3, direction: DVec3, tmin: f64, tmax: f64) -> Ray {
         Ray::new(
-            to_f32(origin - self.origin),
+            to_f32((origin - self.origin) * self.units_per_metre),
             to_f32(direction),
-            tmin as f32,
-            tmax as f32,
+            (tmin * self.units_per_metre) as f32,
+            (tmax * self.units_per_metre).min(f64::from(f32::MAX)) as f32,
         )
     }
 }
@@ -93,7 +104,7 @@ impl RayQuery for RayCaster {
     }
 
     fn closest_hit(&self, origin: DVec3, direction: DVec3) -> Option<Hit> {
-        let ray = self.ray(origin, direction, 0.0, f64::from(f32::MAX));
+        let ray = self.ray(origin, direction, 0.0, f64::INFINITY);
         let mut hit = RayHit::none();
         if self
             .bvh
@@ -101,7 +112,7 @@ impl RayQuery for RayCaster {
         {
             Some(Hit {
                 triangle: self.mesh_index[hit.primitive_id as usize],
-                t: f64::from(hit.t),
+                t: f64::from(hit.t) / self.units_per_metre,
             })
         } else {
             None
@@ -113,8 +124,8 @@ fn to_f32(v: DVec3) -> Vec3A {
     Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
 }
 
-/// The mesh's triangles in f32, relative to the centre of its bounds.
-fn relative_triangles(mesh: &Mesh) -> (DVec3, Vec<Triangle>) {
+/// The mesh's triangles in f32, relative to the centre of its bounds, in BVH units.
+fn relative_triangles(mesh: &Mesh, units_per_metre: f64) -> (DVec3, Vec<Triangle>) {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     for p in &mesh.vertices {
@@ -130,7 +141,9 @@ fn relative_triangles(mesh: &Mesh) -> (DVec3, Vec<Triangle>) {
         .triangles
         .iter()
         .map(|t| {
-            let p = |k: usize| to_f32(mesh.vertices[t.vertices[k].0 as usize] - origin);
+            let p = |k: usize| {
+                to_f32((mesh.vertices[t.vertices[k].0 as usize] - origin) * units_per_metre)
+            };
             Triangle {
                 v0: p(0),
                 v1: p(1),

@@ -139,7 +139,8 @@ pub fn compute_form_factors(
     let areas: Vec<f64> = mesh.elements.iter().map(|e| e.area).collect();
     ff.report.reciprocity_error_max = reciprocity_error(&ff, &areas);
     if options.enforce_reciprocity {
-        enforce_reciprocity(&mut ff, &areas);
+        let sizes: Vec<f64> = mesh.elements.iter().map(|e| e.diameter).collect();
+        enforce_reciprocity(&mut ff, &areas, &sizes);
         ff.report.reciprocity_enforced = true;
     }
     ff.report_row_sums();
@@ -175,10 +176,14 @@ struct RowContext<'a> {
 }
 
 /// Quadrature fine enough for a pair at this distance, relative to the larger element.
+///
+/// The centroid rule's relative error on a pair is about 0.15·(size/distance)² (measured on
+/// opposed unit squares), so it is used only beyond 12 sizes, where that is below 0.1 %; the
+/// degree-2 rule's error falls as (size/distance)⁴ and serves down to 2 sizes.
 fn quadrature_level(distance: f64, size: f64) -> QuadratureLevel {
-    if distance > 4.0 * size {
+    if distance > 12.0 * size {
         QuadratureLevel::Centroid
-    } else if distance > 1.5 * size {
+    } else if distance > 2.0 * size {
         QuadratureLevel::Degree2
     } else {
         QuadratureLevel::Fine
@@ -210,88 +215,93 @@ impl RowContext<'_> {
 
     /// Fills row i with the contour estimator; returns the rays cast.
     fn contour_row(&self, i: usize, row: &mut [f32]) -> u64 {
-        let mesh = self.mesh;
-        let ei = &mesh.elements[i];
-        let mut rng = Pcg32::new(self.options.seed, i as u64);
-        let levels = [
-            QuadratureLevel::Centroid,
-            QuadratureLevel::Degree2,
-            QuadratureLevel::Fine,
-        ];
-        let mut rules: [Vec<QuadraturePoint>; 3] = Default::default();
-        for (rule, level) in rules.iter_mut().zip(levels) {
-            quadrature(mesh, ElementId(i as u32), level, rule);
-        }
-        let mut strata = Vec::new();
-        let mut point_values = Vec::new();
-        let mut rays_cast = 0u64;
+        let mut scratch = ContourScratch::new(self.mesh, i, self.options.seed);
         for (j, out) in row.iter_mut().enumerate() {
-            *out = 0.0;
-            if j == i || self.cannot_exchange(i, j) {
-                continue;
-            }
-            let ej = &mesh.elements[j];
-            let (poly, corners) = &self.polygons[j];
-            let poly = &poly[..*corners];
-            let level = quadrature_level(
-                ei.centroid.distance(ej.centroid),
-                ei.diameter.max(ej.diameter),
-            );
-            let rule = &rules[level as usize];
-            point_values.clear();
-            let mut unoccluded = 0.0;
-            for q in rule {
-                // x must see j's front: behind its plane the contour would count its back.
-                let value = if (q.position - ej.centroid).dot(ej.normal) > 0.0 {
-                    q.weight * point_to_polygon(q.position, q.normal, poly)
-                } else {
-                    0.0
-                };
-                point_values.push(value);
-                unoccluded += value;
-            }
-            if unoccluded <= 0.0 {
-                continue;
-            }
-            // Visibility: the fraction of rays that arrive, each ray weighted by the
-            // contour value of the point it leaves from.
-            let m = self.rays_for(i, j) as usize;
-            stratified_2d(&mut rng, m, &mut strata);
-            let (mut seen, mut total) = (0.0, 0.0);
-            for (k, &(u1, u2)) in strata.iter().enumerate() {
-                let q = k % rule.len();
-                let weight = point_values[q];
-                if weight <= 0.0 {
-                    continue;
-                }
-                let (y, _) = uniform_point(mesh, ElementId(j as u32), u1, u2);
-                rays_cast += 1;
-                total += weight;
-                if self.rays.segment_clear(rule[q].position, y) {
-                    seen += weight;
-                }
-            }
-            let visibility = if total > 0.0 { seen / total } else { 1.0 };
-            *out = (unoccluded * visibility) as f32;
+            *out = if j == i || self.cannot_exchange(i, j) {
+                0.0
+            } else {
+                self.contour_pair(i, j, &mut scratch) as f32
+            };
         }
-        rays_cast
+        scratch.rays_cast
+    }
+
+    /// F_ij by the contour formula from quadrature points of i, times sampled visibility.
+    fn contour_pair(&self, i: usize, j: usize, scratch: &mut ContourScratch) -> f64 {
+        let mesh = self.mesh;
+        let (ei, ej) = (&mesh.elements[i], &mesh.elements[j]);
+        let (poly, corners) = &self.polygons[j];
+        let poly = &poly[..*corners];
+        let level = quadrature_level(
+            ei.centroid.distance(ej.centroid),
+            ei.diameter.max(ej.diameter),
+        );
+        let rule = &scratch.rules[level as usize];
+        scratch.point_values.clear();
+        let mut unoccluded = 0.0;
+        for q in rule {
+            // x must see j's front: behind its plane the contour would count its back.
+            let value = if (q.position - ej.centroid).dot(ej.normal) > 0.0 {
+                q.weight * point_to_polygon(q.position, q.normal, poly)
+            } else {
+                0.0
+            };
+            scratch.point_values.push(value);
+            unoccluded += value;
+        }
+        if unoccluded <= 0.0 {
+            return 0.0;
+        }
+        // Visibility: the fraction of rays that arrive, each ray weighted by the contour value
+        // of the point it leaves from.
+        let m = self.rays_for(i, j) as usize;
+        stratified_2d(&mut scratch.rng, m, &mut scratch.strata);
+        let (mut seen, mut total) = (0.0, 0.0);
+        for (k, &(u1, u2)) in scratch.strata.iter().enumerate() {
+            let q = k % rule.len();
+            let weight = scratch.point_values[q];
+            if weight <= 0.0 {
+                continue;
+            }
+            let (y, _) = uniform_point(mesh, ElementId(j as u32), u1, u2);
+            scratch.rays_cast += 1;
+            total += weight;
+            if self.rays.segment_clear(rule[q].position, y) {
+                seen += weight;
+            }
+        }
+        let visibility = if total > 0.0 { seen / total } else { 1.0 };
+        unoccluded * visibility
+    }
+
+    /// True for pairs closer than the larger element's size. There the area-to-area kernel
+    /// cos θ_i cos θ_j / (π r²) is nearly singular, and for touching elements its variance is
+    /// unbounded: no number of Monte Carlo samples converges, so the Monte Carlo estimator
+    /// hands such pairs to the contour formula.
+    fn is_near_pair(&self, i: usize, j: usize) -> bool {
+        let (ei, ej) = (&self.mesh.elements[i], &self.mesh.elements[j]);
+        ei.centroid.distance(ej.centroid) < ei.diameter.max(ej.diameter)
     }
 
     /// Fills row i with stratified area-to-area Monte Carlo; returns the rays cast.
     fn monte_carlo_row(&self, i: usize, row: &mut [f32]) -> u64 {
         let mesh = self.mesh;
-        let mut rng = Pcg32::new(self.options.seed, i as u64);
+        let mut scratch = ContourScratch::new(mesh, i, self.options.seed);
         let mut strata_i = Vec::new();
         let mut strata_j = Vec::new();
-        let mut rays_cast = 0u64;
         for (j, out) in row.iter_mut().enumerate() {
             *out = 0.0;
             if j == i || self.cannot_exchange(i, j) {
                 continue;
             }
+            if self.is_near_pair(i, j) {
+                *out = self.contour_pair(i, j, &mut scratch) as f32;
+                continue;
+            }
+            let rng = &mut scratch.rng;
             let m = self.rays_for(i, j) as usize;
-            stratified_2d(&mut rng, m, &mut strata_i);
-            stratified_2d(&mut rng, m, &mut strata_j);
+            stratified_2d(rng, m, &mut strata_i);
+            stratified_2d(rng, m, &mut strata_j);
             // Pair the strata of i with a random permutation of the strata of j.
             for k in (1..strata_j.len()).rev() {
                 let r = rng.below(k as u32 + 1) as usize;
@@ -311,14 +321,46 @@ impl RowContext<'_> {
                 if cos_x <= 0.0 || cos_y <= 0.0 {
                     continue;
                 }
-                rays_cast += 1;
+                scratch.rays_cast += 1;
                 if self.rays.segment_clear(x, y) {
+                    // d is not normalised: cos θ_x cos θ_y / r² = (n_x·d)(−n_y·d) / r⁴.
                     sum += cos_x * cos_y / (std::f64::consts::PI * r2 * r2);
                 }
             }
             *out = (sum / strata_i.len() as f64 * mesh.elements[j].area) as f32;
         }
-        rays_cast
+        scratch.rays_cast
+    }
+}
+
+/// Per-row state of the contour estimator: element i's quadrature rules, its random stream,
+/// and buffers reused across the row.
+struct ContourScratch {
+    rules: [Vec<QuadraturePoint>; 3],
+    rng: Pcg32,
+    strata: Vec<(f64, f64)>,
+    point_values: Vec<f64>,
+    rays_cast: u64,
+}
+
+impl ContourScratch {
+    fn new(mesh: &Mesh, i: usize, seed: u64) -> ContourScratch {
+        let levels = [
+            QuadratureLevel::Centroid,
+            QuadratureLevel::Degree2,
+            QuadratureLevel::Fine,
+        ];
+        let mut rules: [Vec<QuadraturePoint>; 3] = Default::default();
+        for (rule, level) in rules.iter_mut().zip(levels) {
+            quadrature(mesh, ElementId(i as u32), level, rule);
+        }
+        ContourScratch {
+            rules,
+            rng: Pcg32::new(seed, i as u64),
+            strata: Vec::new(),
+            point_values: Vec::new(),
+            rays_cast: 0,
+        }
     }
 }
 
@@ -340,15 +382,22 @@ fn reciprocity_error(ff: &FormFactors, areas: &[f64]) -> f64 {
         .reduce(|| 0.0, f64::max)
 }
 
-/// Replaces A_i F_ij and A_j F_ji by their mean, in cache-friendly tiles.
-fn enforce_reciprocity(ff: &mut FormFactors, areas: &[f64]) {
+/// Replaces A_i F_ij and A_j F_ji by one weighted mean, in cache-friendly tiles.
+///
+/// The contour formula is exact over the element seen; the error of F_ij comes from the
+/// quadrature over element i and grows with its size as size², so an estimate's weight is
+/// size⁻⁴ (inverse-variance weighting): the smaller element's estimate dominates, and
+/// same-size pairs are averaged, which also halves their visibility noise.
+fn enforce_reciprocity(ff: &mut FormFactors, areas: &[f64], sizes: &[f64]) {
     const TILE: usize = 64;
     let n = ff.n;
     for bi in (0..n).step_by(TILE) {
         for bj in (bi..n).step_by(TILE) {
             for i in bi..(bi + TILE).min(n) {
                 for j in bj.max(i + 1)..(bj + TILE).min(n) {
-                    let g = 0.5 * (areas[i] * ff.get(i, j) + areas[j] * ff.get(j, i));
+                    let (wi, wj) = (sizes[j].powi(4), sizes[i].powi(4));
+                    let g =
+                        (wi * areas[i] * ff.get(i, j) + wj * areas[j] * ff.get(j, i)) / (wi + wj);
                     ff.data[i * n + j] = (g / areas[i]) as f32;
                     ff.data[j * n + i] = (g / areas[j]) as f32;
                 }

@@ -6,6 +6,7 @@
 pub mod builtin;
 pub mod desc;
 pub mod polygon;
+pub mod shapes;
 
 use crate::error::{Error, Result};
 use desc::{CameraDesc, SceneDesc, Spectrum};
@@ -183,8 +184,17 @@ impl Scene {
             };
             let outer = to_metres(&s.polygon);
             let holes: Vec<Vec<DVec3>> = s.holes.iter().map(|h| to_metres(h)).collect();
-            let polygon = build_polygon(&outer, &holes, PlanarityTolerance::default())
-                .map_err(|problem| invalid(element.clone(), problem.to_string(), problem.fix()))?;
+            let polygon = build_polygon(&outer, &holes, PlanarityTolerance::default()).map_err(
+                |problem| {
+                    // The polygon module writes whole sentences; the error adds its own stops.
+                    let sentence = |t: String| t.trim_end_matches('.').to_string();
+                    invalid(
+                        element.clone(),
+                        sentence(problem.to_string()),
+                        sentence(problem.fix()),
+                    )
+                },
+            )?;
             surfaces.push(Surface {
                 name: s.name.clone(),
                 material,

@@ -158,7 +158,7 @@ pub enum PolygonProblem {
     /// A vertex is further from the best-fit plane than the tolerance allows.
     #[error(
         "The polygon is not planar: vertex {vertex} lies {dev} from the best-fit plane, \
-         {pct} % of the polygon's diameter of {dia}.",
+         {pct} % of the polygon's diameter of {dia} m.",
         dev = number_text(.max_deviation),
         dia = number_text(.diameter),
         pct = percent_text(.max_deviation, .diameter)
@@ -214,9 +214,9 @@ impl PolygonProblem {
             Self::TooFewVertices { ring, .. } => {
                 format!("Give {ring} at least 3 distinct vertices, or remove the hole.")
             }
-            Self::NonFinite { ring, vertex } => format!(
-                "Replace vertex {vertex} of {ring} with finite coordinates in scene units (metres)."
-            ),
+            Self::NonFinite { ring, vertex } => {
+                format!("Replace vertex {vertex} of {ring} with finite coordinates.")
+            }
             Self::ZeroArea => {
                 "Remove the degenerate polygon, or give its vertices an extent in two \
                                directions."
@@ -1399,7 +1399,7 @@ mod tests {
         assert_eq!(
             problems[4].to_string(),
             "The polygon is not planar: vertex 2 lies 12.50 from the best-fit plane, 2.5 % of \
-             the polygon's diameter of 500.0."
+             the polygon's diameter of 500.0 m."
         );
         assert!(problems[6].fix().contains("hole 1"));
     }

@@ -47,7 +47,7 @@ pub(super) fn jacobi(
         .start("solve (jacobi)", options.max_iterations as u64);
     for sweep in 0..=options.max_iterations {
         monitor.check("solve")?;
-        let squares = next
+        let per_row: Vec<[f64; 3]> = next
             .par_iter_mut()
             .enumerate()
             .map(|(i, out)| {
@@ -60,7 +60,8 @@ pub(super) fn jacobi(
                 *out = update(system, i, g, b[i]);
                 r2
             })
-            .reduce(|| [0.0; 3], |a, b| [a[0] + b[0], a[1] + b[1], a[2] + b[2]]);
+            .collect();
+        let squares = super::sum_in_order(&per_row);
         let residual = system.relative(squares);
         history.push(residual);
         if residual <= options.tolerance {

@@ -127,7 +127,7 @@ impl<'a> System<'a> {
     /// ‖E − M·B‖₂ / ‖E‖₂ per channel, the largest over channels with emission.
     pub fn relative_residual(&self, b: &[[f64; 3]]) -> f64 {
         use rayon::prelude::*;
-        let squares = (0..self.len())
+        let per_row: Vec<[f64; 3]> = (0..self.len())
             .into_par_iter()
             .map(|i| {
                 let g = self.gather(i, b);
@@ -138,7 +138,8 @@ impl<'a> System<'a> {
                 }
                 r
             })
-            .reduce(|| [0.0; 3], |a, b| [a[0] + b[0], a[1] + b[1], a[2] + b[2]]);
+            .collect();
+        let squares = sum_in_order(&per_row);
         self.relative(squares)
     }
 
@@ -155,6 +156,13 @@ impl<'a> System<'a> {
             .map(|c| (squares[c] / e2[c]).sqrt())
             .fold(0.0, f64::max)
     }
+}
+
+/// Sums per-row values sequentially, so that the result does not depend on how rayon split
+/// the rows between threads (floating-point addition is not associative).
+fn sum_in_order(rows: &[[f64; 3]]) -> [f64; 3] {
+    rows.iter()
+        .fold([0.0; 3], |a, r| [a[0] + r[0], a[1] + r[1], a[2] + r[2]])
 }
 
 /// Solves the system with the chosen solver.

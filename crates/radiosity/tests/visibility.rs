@@ -1,0 +1,89 @@
+//! The BVH ray caster agrees with the brute-force one.
+
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)] // tests may panic on failure
+
+use glam::DVec3;
+use radiosity::accel::{BruteForce, RayCaster, RayQuery, SEGMENT_EPSILON, intersect_triangle};
+use radiosity::mesh::{Mesh, MeshOptions};
+use radiosity::rng::Pcg32;
+
+#[test]
+fn bvh_agrees_with_brute_force_on_random_rays_in_the_cornell_box() {
+    let scene = radiosity::scene::builtin::cornell_box();
+    let mesh = Mesh::build(
+        &scene,
+        &MeshOptions {
+            target_elements: 400,
+            max_element_area: None,
+        },
+    )
+    .unwrap();
+    let bvh = RayCaster::new(&mesh);
+    let brute = BruteForce::new(&mesh);
+    let (lo, hi) = scene.bounds();
+    let mut rng = Pcg32::new(42, 0);
+    let mut point = || {
+        // Points in a box a little larger than the scene, so rays also start outside it.
+        let u = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64());
+        lo - (hi - lo) * 0.1 + (hi - lo) * 1.2 * u
+    };
+    let triangles: Vec<[DVec3; 3]> = mesh
+        .triangles
+        .iter()
+        .map(|t| t.vertices.map(|v| mesh.vertices[v.0 as usize]))
+        .collect();
+    let epsilon = SEGMENT_EPSILON * mesh.scale;
+    let (mut blocked, mut hits, mut borderline) = (0, 0, 0);
+    for _ in 0..20_000 {
+        let (a, b) = (point(), point());
+        let clear = brute.segment_clear(a, b);
+        // A hit within f32 rounding of a trimmed end may fall either way in f32 traversal.
+        let length = a.distance(b);
+        let near_an_end = triangles.iter().any(|tri| {
+            intersect_triangle(a, (b - a) / length, tri).is_some_and(|t| {
+                (t - epsilon).abs() < 1e-6 || (t - (length - epsilon)).abs() < 1e-6
+            })
+        });
+        if near_an_end {
+            borderline += 1;
+        } else {
+            assert_eq!(bvh.segment_clear(a, b), clear, "segment {a:?} -> {b:?}");
+        }
+        blocked += usize::from(!clear);
+        let d = (b - a).normalize();
+        let expected = brute.closest_hit(a, d);
+        let got = bvh.closest_hit(a, d);
+        match (expected, got) {
+            (None, None) => {}
+            (Some(e), Some(g)) => {
+                hits += 1;
+                // f32 traversal against f64 reference: the distance agrees to f32 precision.
+                assert!((e.t - g.t).abs() < 1e-5, "t {} vs {}", e.t, g.t);
+                // The same triangle, unless the ray hits where two triangles meet.
+                if e.triangle != g.triangle {
+                    let p = a + d * e.t;
+                    let tri = mesh.triangles[g.triangle as usize]
+                        .vertices
+                        .map(|v| mesh.vertices[v.0 as usize]);
+                    let on_edge = (0..3).any(|k| {
+                        let (u, v) = (tri[k], tri[(k + 1) % 3]);
+                        let s = ((p - u).dot(v - u) / (v - u).length_squared()).clamp(0.0, 1.0);
+                        (u + (v - u) * s).distance(p) < 1e-5
+                    });
+                    assert!(
+                        on_edge,
+                        "different triangles hit away from an edge at {p:?}"
+                    );
+                }
+            }
+            (e, g) => panic!("brute force {e:?}, bvh {g:?} for {a:?} along {d:?}"),
+        }
+    }
+    // The test is only meaningful if both outcomes occur often.
+    assert!(
+        blocked > 2_000 && blocked < 18_000,
+        "{blocked} of 20000 blocked"
+    );
+    assert!(hits > 10_000, "{hits} hits");
+    assert!(borderline < 20, "{borderline} borderline segments");
+}
