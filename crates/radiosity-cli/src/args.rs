@@ -24,6 +24,26 @@ pub enum Command {
     Viewfactors(ViewFactorArgs),
     /// List the built-in scenes.
     Scenes,
+    /// Benchmark the pipeline stage by stage on fixed cases (release builds only).
+    Bench(BenchArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Element counts of the Cornell box cases.
+    #[arg(long, value_delimiter = ',', default_values_t = [1000, 4000, 16000])]
+    pub elements: Vec<usize>,
+    /// Render size of each case.
+    #[arg(long, default_value_t = 512)]
+    pub width: usize,
+    #[arg(long, default_value_t = 512)]
+    pub height: usize,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Do not print progress.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 #[derive(Args, Debug)]

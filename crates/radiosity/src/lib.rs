@@ -34,6 +34,7 @@
 //! and emission E in W/m², pixel values are radiance L = B/π in W/(m²·sr).
 
 pub mod accel;
+pub mod bench;
 pub mod error;
 pub mod formfactor;
 pub mod io;
@@ -51,7 +52,7 @@ pub use error::{Error, Result};
 
 /// The names most programs need.
 pub mod prelude {
-    pub use crate::accel::{RayCaster, RayQuery};
+    pub use crate::accel::{Occluders, RayCaster, RayQuery, Visibility};
     pub use crate::error::{Error, Result};
     pub use crate::formfactor::{Estimator, FormFactorOptions, FormFactors, compute_form_factors};
     pub use crate::io::image_file::{Image, read_image, write_image};

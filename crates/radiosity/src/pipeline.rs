@@ -3,7 +3,7 @@
 //! Each stage is also callable alone (see the crate documentation); this module only strings
 //! them together and times them, as the command-line program and the bindings need.
 
-use crate::accel::RayCaster;
+use crate::accel::{Occluders, RayCaster};
 use crate::error::Result;
 use crate::formfactor::{FormFactorOptions, FormFactors, compute_form_factors};
 use crate::io::image_file::Image;
@@ -36,7 +36,10 @@ pub struct StageTimes {
 /// geometry only, so new reflectances or emissions re-run just the solve.
 pub struct Prepared {
     pub mesh: Mesh,
+    /// Closest hits on the mesh, for rendering.
     pub rays: RayCaster,
+    /// Input polygons as occluders, for form factors.
+    pub occluders: Occluders,
     pub form_factors: FormFactors,
     pub times: StageTimes,
 }
@@ -57,12 +60,15 @@ pub fn prepare(scene: &Scene, options: &PipelineOptions, monitor: Monitor<'_>) -
     times.mesh = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let rays = RayCaster::new(&mesh);
+    let occluders = Occluders::new(scene, &mesh);
     times.bvh = t.elapsed().as_secs_f64();
-    let form_factors = compute_form_factors(scene, &mesh, &rays, &options.form_factors, monitor)?;
+    let form_factors =
+        compute_form_factors(scene, &mesh, &occluders, &options.form_factors, monitor)?;
     times.form_factors = form_factors.report.seconds;
     Ok(Prepared {
         mesh,
         rays,
+        occluders,
         form_factors,
         times,
     })

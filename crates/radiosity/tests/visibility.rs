@@ -3,7 +3,9 @@
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)] // tests may panic on failure
 
 use glam::DVec3;
-use radiosity::accel::{BruteForce, RayCaster, RayQuery, SEGMENT_EPSILON, intersect_triangle};
+use radiosity::accel::{
+    BruteForce, Occluders, RayCaster, RayQuery, SEGMENT_EPSILON, Visibility, intersect_triangle,
+};
 use radiosity::mesh::{Mesh, MeshOptions};
 use radiosity::rng::Pcg32;
 
@@ -86,4 +88,56 @@ fn bvh_agrees_with_brute_force_on_random_rays_in_the_cornell_box() {
     );
     assert!(hits > 10_000, "{hits} hits");
     assert!(borderline < 20, "{borderline} borderline segments");
+}
+
+#[test]
+fn input_polygon_occluders_block_exactly_what_the_mesh_blocks() {
+    // Form factors trace against the scene's polygons instead of the mesh: between points on
+    // elements, both must agree.
+    let scene = radiosity::scene::builtin::cornell_box();
+    let mesh = Mesh::build(
+        &scene,
+        &MeshOptions {
+            target_elements: 600,
+            max_element_area: None,
+        },
+    )
+    .unwrap();
+    let occluders = Occluders::new(&scene, &mesh);
+    assert!(
+        occluders.len() < mesh.triangles.len() / 4,
+        "{} occluder triangles",
+        occluders.len()
+    );
+    let brute = BruteForce::new(&mesh);
+    let mut rng = Pcg32::new(5, 0);
+    let n = mesh.len() as u32;
+    let mut blocked = 0;
+    for _ in 0..20_000 {
+        let (i, j) = (rng.below(n), rng.below(n));
+        let (a, na) = radiosity::mesh::sample::uniform_point(
+            &mesh,
+            radiosity::mesh::ElementId(i),
+            rng.next_f64(),
+            rng.next_f64(),
+        );
+        let (b, nb) = radiosity::mesh::sample::uniform_point(
+            &mesh,
+            radiosity::mesh::ElementId(j),
+            rng.next_f64(),
+            rng.next_f64(),
+        );
+        // Segments (nearly) in the plane of an end point carry no light (cos θ ≈ 0), and there
+        // f32 and f64 may round either way: between two surfaces in one plane, or along the
+        // twisted red wall, whose elements see each other at grazing angles only.
+        let d = (b - a).normalize();
+        let same_surface = mesh.elements[i as usize].surface == mesh.elements[j as usize].surface;
+        if same_surface || na.dot(d).abs() < 1e-3 || nb.dot(d).abs() < 1e-3 {
+            continue;
+        }
+        let clear = brute.segment_clear(a, b);
+        blocked += usize::from(!clear);
+        assert_eq!(occluders.segment_clear(a, b), clear, "{a:?} -> {b:?}");
+    }
+    assert!(blocked > 4_000, "{blocked} of 20000 blocked");
 }

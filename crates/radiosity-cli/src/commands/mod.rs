@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+mod bench;
 mod options;
 mod render;
 mod scenes;
@@ -15,5 +16,6 @@ pub fn run(command: Command) -> Result<()> {
         Command::Solve(args) => solve::run(&args),
         Command::Viewfactors(args) => viewfactors::run(&args),
         Command::Scenes => scenes::run(),
+        Command::Bench(args) => bench::run(&args),
     }
 }

@@ -1,6 +1,6 @@
 //! The reference ray caster: every triangle, every ray, in f64. Slow and obviously right.
 
-use super::{Hit, RayQuery, SEGMENT_EPSILON};
+use super::{Hit, RayQuery, SEGMENT_EPSILON, Visibility};
 use crate::mesh::Mesh;
 use glam::DVec3;
 
@@ -46,7 +46,7 @@ pub fn intersect_triangle(o: DVec3, d: DVec3, [a, b, c]: &[DVec3; 3]) -> Option<
     Some(e2.dot(q) * inv)
 }
 
-impl RayQuery for BruteForce {
+impl Visibility for BruteForce {
     fn segment_clear(&self, from: DVec3, to: DVec3) -> bool {
         let d = to - from;
         let length = d.length();
@@ -59,7 +59,9 @@ impl RayQuery for BruteForce {
                 .is_some_and(|t| t >= self.epsilon && t <= length - self.epsilon)
         })
     }
+}
 
+impl RayQuery for BruteForce {
     fn closest_hit(&self, origin: DVec3, direction: DVec3) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         for (index, tri) in self.triangles.iter().enumerate() {

@@ -1,6 +1,16 @@
-//! Ray casting against the meshed scene: a facade over the obvhs compressed wide BVH
+//! Ray casting for visibility and rendering: a facade over the obvhs compressed wide BVH
 //! (Ylitie, Karras & Laine 2017, built with PLOC, Meister & Bittner 2018), and a brute-force
 //! twin that tests check it against.
+//!
+//! Two casters serve two jobs:
+//! - [`RayCaster`] holds the mesh's own triangles, so a closest hit names the element seen
+//!   (rendering);
+//! - [`Occluders`] holds the scene's input polygons, triangulated, for the segment tests of
+//!   form factors. Elements of a planar surface lie in its polygon's plane, so the polygon
+//!   blocks exactly what its elements would, with a small fraction of the triangles: on the
+//!   Cornell box 36 triangles instead of thousands. Surfaces that are not exactly planar (the
+//!   measured Cornell red wall is twisted by 0.8 mm) keep their mesh triangles, so that points
+//!   sampled on their elements lie on the geometry rays are tested against.
 //!
 //! Geometry is stored in f32 relative to the scene's centre, which keeps the most precision
 //! where the scene is, and scaled so that the scene's diagonal is [`BVH_UNITS`] long: obvhs
@@ -9,17 +19,14 @@
 //! size, so that a ray between two points on surfaces does not hit those surfaces.
 
 mod brute_force;
+mod bvh;
 
 pub use brute_force::{BruteForce, intersect_triangle};
 
 use crate::mesh::Mesh;
-use glam::{DVec3, Vec3A};
-use obvhs::BvhBuildParams;
-use obvhs::cwbvh::CwBvh;
-use obvhs::cwbvh::builder::build_cwbvh_from_tris;
-use obvhs::ray::{Ray, RayHit};
-use obvhs::triangle::Triangle;
-use std::time::Duration;
+use crate::scene::Scene;
+use bvh::Bvh;
+use glam::DVec3;
 
 /// Length of the scene's diagonal in the BVH's coordinates: obvhs's fixed node epsilon of 1e-4
 /// is then 1e-7 of the scene, a hundred times below [`SEGMENT_EPSILON`].
@@ -27,6 +34,10 @@ pub const BVH_UNITS: f64 = 1000.0;
 
 /// Relative size of the epsilon that trims segment ends (times the scene diagonal).
 pub const SEGMENT_EPSILON: f64 = 1e-5;
+
+/// Largest distance from its plane, relative to the scene, at which a surface's polygon still
+/// stands in for its elements as an occluder.
+const PLANAR_ENOUGH: f64 = 1e-9;
 
 /// A closest hit: which mesh triangle, at what distance along the (unit) direction.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,119 +48,93 @@ pub struct Hit {
     pub t: f64,
 }
 
-/// What visibility and rendering need from a ray caster.
-pub trait RayQuery: Sync {
+/// Segment visibility, what form factors need.
+pub trait Visibility: Sync {
     /// True when nothing blocks the open segment between `from` and `to` (ends trimmed).
     fn segment_clear(&self, from: DVec3, to: DVec3) -> bool;
-    /// The nearest triangle hit by the ray from `origin` along unit `direction`.
+}
+
+/// Closest hits on the mesh, what rendering needs.
+pub trait RayQuery: Visibility {
+    /// The nearest mesh triangle hit by the ray from `origin` along unit `direction`.
     fn closest_hit(&self, origin: DVec3, direction: DVec3) -> Option<Hit>;
 }
 
 /// BVH ray caster over a mesh's triangles.
 pub struct RayCaster {
-    bvh: CwBvh,
-    /// Triangles in BVH order, relative to `origin`.
-    triangles: Vec<Triangle>,
-    /// Mesh triangle index of each BVH-order triangle.
-    mesh_index: Vec<u32>,
-    origin: DVec3,
-    /// BVH units per metre.
-    units_per_metre: f64,
-    epsilon: f64,
+    bvh: Bvh,
 }
 
 impl RayCaster {
     pub fn new(mesh: &Mesh) -> RayCaster {
-        let units_per_metre = BVH_UNITS / mesh.scale;
-        let (origin, tris) = relative_triangles(mesh, units_per_metre);
-        let mut build_time = Duration::ZERO;
-        let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut build_time);
-        let triangles = bvh
-            .primitive_indices
+        let triangles = mesh
+            .triangles
             .iter()
-            .map(|&i| tris[i as usize])
+            .map(|t| t.vertices.map(|v| mesh.vertices[v.0 as usize]))
             .collect();
-        let mesh_index = bvh.primitive_indices.clone();
         RayCaster {
-            bvh,
-            triangles,
-            mesh_index,
-            origin,
-            units_per_metre,
-            epsilon: SEGMENT_EPSILON * mesh.scale,
+            bvh: Bvh::new(triangles, mesh.scale),
         }
     }
+}
 
-    /// A ray in BVH units; `tmin` and `tmax` in metres.
-    fn ray(&self, origin: DVec3, direction: DVec3, tmin: f64, tmax: f64) -> Ray {
-        Ray::new(
-            to_f32((origin - self.origin) * self.units_per_metre),
-            to_f32(direction),
-            (tmin * self.units_per_metre) as f32,
-            (tmax * self.units_per_metre).min(f64::from(f32::MAX)) as f32,
-        )
+impl Visibility for RayCaster {
+    fn segment_clear(&self, from: DVec3, to: DVec3) -> bool {
+        self.bvh.segment_clear(from, to)
     }
 }
 
 impl RayQuery for RayCaster {
-    fn segment_clear(&self, from: DVec3, to: DVec3) -> bool {
-        let d = to - from;
-        let length = d.length();
-        if length <= 2.0 * self.epsilon {
-            return true;
-        }
-        let ray = self.ray(from, d / length, self.epsilon, length - self.epsilon);
-        self.bvh
-            .ray_traverse_miss(ray, |ray, id| self.triangles[id].intersect(ray))
-    }
-
     fn closest_hit(&self, origin: DVec3, direction: DVec3) -> Option<Hit> {
-        let ray = self.ray(origin, direction, 0.0, f64::INFINITY);
-        let mut hit = RayHit::none();
-        if self
-            .bvh
-            .ray_traverse(ray, &mut hit, |ray, id| self.triangles[id].intersect(ray))
-        {
-            Some(Hit {
-                triangle: self.mesh_index[hit.primitive_id as usize],
-                t: f64::from(hit.t) / self.units_per_metre,
-            })
-        } else {
-            None
+        self.bvh
+            .closest_hit(origin, direction)
+            .map(|(triangle, t)| Hit { triangle, t })
+    }
+}
+
+/// The occluding geometry of a meshed scene: input polygons where they are planar, mesh
+/// triangles where they are not.
+pub struct Occluders {
+    bvh: Bvh,
+}
+
+impl Occluders {
+    pub fn new(scene: &Scene, mesh: &Mesh) -> Occluders {
+        let mut triangles = Vec::new();
+        for (s, surface) in scene.surfaces.iter().enumerate() {
+            let poly = &surface.polygon;
+            if poly.max_plane_deviation <= PLANAR_ENOUGH * mesh.scale {
+                triangles.extend(
+                    poly.triangles
+                        .iter()
+                        .map(|t| t.map(|k| poly.points[k as usize])),
+                );
+            } else {
+                // One sheet is enough: a two-sided surface's back lies on the same triangles.
+                for id in &mesh.surface_elements[s] {
+                    if mesh.element(*id).side == crate::mesh::Side::Front {
+                        triangles.extend(mesh.element_triangle_points(*id));
+                    }
+                }
+            }
+        }
+        Occluders {
+            bvh: Bvh::new(triangles, mesh.scale),
         }
     }
-}
 
-fn to_f32(v: DVec3) -> Vec3A {
-    Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
-}
-
-/// The mesh's triangles in f32, relative to the centre of its bounds, in BVH units.
-fn relative_triangles(mesh: &Mesh, units_per_metre: f64) -> (DVec3, Vec<Triangle>) {
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for p in &mesh.vertices {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
+    /// Triangles in the BVH.
+    pub fn len(&self) -> usize {
+        self.bvh.len()
     }
-    let origin = if mesh.vertices.is_empty() {
-        DVec3::ZERO
-    } else {
-        (lo + hi) * 0.5
-    };
-    let tris = mesh
-        .triangles
-        .iter()
-        .map(|t| {
-            let p = |k: usize| {
-                to_f32((mesh.vertices[t.vertices[k].0 as usize] - origin) * units_per_metre)
-            };
-            Triangle {
-                v0: p(0),
-                v1: p(1),
-                v2: p(2),
-            }
-        })
-        .collect();
-    (origin, tris)
+
+    pub fn is_empty(&self) -> bool {
+        self.bvh.len() == 0
+    }
+}
+
+impl Visibility for Occluders {
+    fn segment_clear(&self, from: DVec3, to: DVec3) -> bool {
+        self.bvh.segment_clear(from, to)
+    }
 }

@@ -2,7 +2,7 @@
 
 use super::analytic::point_to_polygon;
 use super::{Estimator, FormFactorOptions, FormFactorReport};
-use crate::accel::RayQuery;
+use crate::accel::{SEGMENT_EPSILON, Visibility};
 use crate::error::{Error, Result};
 use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature, uniform_point};
 use crate::mesh::{ElementId, Mesh};
@@ -91,7 +91,7 @@ pub fn dense_matrix_bytes(n: usize) -> u64 {
 pub fn compute_form_factors(
     scene: &Scene,
     mesh: &Mesh,
-    rays: &dyn RayQuery,
+    rays: &dyn Visibility,
     options: &FormFactorOptions,
     monitor: Monitor<'_>,
 ) -> Result<FormFactors> {
@@ -169,7 +169,7 @@ fn guard_memory(n: usize) -> Result<()> {
 /// What every row computation reads.
 struct RowContext<'a> {
     mesh: &'a Mesh,
-    rays: &'a dyn RayQuery,
+    rays: &'a dyn Visibility,
     options: &'a FormFactorOptions,
     emits: &'a [bool],
     polygons: &'a [([DVec3; 4], usize)],
@@ -263,15 +263,23 @@ impl RowContext<'_> {
             if weight <= 0.0 {
                 continue;
             }
-            let (y, _) = uniform_point(mesh, ElementId(j as u32), u1, u2);
+            let (y, ny) = uniform_point(mesh, ElementId(j as u32), u1, u2);
             scratch.rays_cast += 1;
             total += weight;
-            if self.rays.segment_clear(rule[q].position, y) {
+            if self.clear_between(rule[q].position, rule[q].normal, y, ny) {
                 seen += weight;
             }
         }
         let visibility = if total > 0.0 { seen / total } else { 1.0 };
         unoccluded * visibility
+    }
+
+    /// True when nothing blocks the segment between two surface points. Both ends are lifted
+    /// off their surfaces along the normals first, so the ray never starts inside the flat
+    /// BVH boxes of its own surface: that alone halves traversal work between walls.
+    fn clear_between(&self, x: DVec3, nx: DVec3, y: DVec3, ny: DVec3) -> bool {
+        let lift = SEGMENT_EPSILON * self.mesh.scale;
+        self.rays.segment_clear(x + nx * lift, y + ny * lift)
     }
 
     /// True for pairs closer than the larger element's size. There the area-to-area kernel
@@ -322,7 +330,7 @@ impl RowContext<'_> {
                     continue;
                 }
                 scratch.rays_cast += 1;
-                if self.rays.segment_clear(x, y) {
+                if self.clear_between(x, nx, y, ny) {
                     // d is not normalised: cos θ_x cos θ_y / r² = (n_x·d)(−n_y·d) / r⁴.
                     sum += cos_x * cos_y / (std::f64::consts::PI * r2 * r2);
                 }

@@ -1,0 +1,168 @@
+//! The benchmark behind `radiosity bench`: the whole pipeline on fixed cases, stage by stage.
+//!
+//! Timings are wall-clock medians where a stage is repeated; the caller prints them. Speed is
+//! measured here, never asserted in tests.
+
+use crate::accel::{Occluders, RayCaster, Visibility};
+use crate::error::Result;
+use crate::formfactor::{FormFactorOptions, compute_form_factors};
+use crate::mesh::sample::uniform_point;
+use crate::mesh::{ElementId, Mesh, MeshOptions};
+use crate::progress::Monitor;
+use crate::render::{RenderOptions, Shaded, render};
+use crate::rng::Pcg32;
+use crate::scene::Scene;
+use crate::shade::vertex_radiosity;
+use crate::solve::{SolveOptions, SolverKind, System, solve};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// One solver's run in a benchmark case.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SolverRun {
+    pub solver: &'static str,
+    pub sweeps: usize,
+    pub seconds: f64,
+    pub residual: f64,
+}
+
+/// The figures of one benchmark case.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct CaseReport {
+    pub name: String,
+    pub elements: usize,
+    pub triangles: usize,
+    /// Triangles of the occluder BVH that form factors trace against.
+    pub occluder_triangles: usize,
+    pub mesh_seconds: f64,
+    pub bvh_seconds: f64,
+    pub form_factor_seconds: f64,
+    /// Visibility rays cast by the form-factor stage, and their number per second of that
+    /// stage (contour evaluation included).
+    pub form_factor_rays: u64,
+    pub form_factor_rays_per_second: f64,
+    /// Occlusion rays per second of pure ray casting: random segments between element points.
+    pub occlusion_rays_per_second: f64,
+    pub solvers: Vec<SolverRun>,
+    pub render_width: usize,
+    pub render_height: usize,
+    pub render_seconds: f64,
+    /// What `radiosity render` at this size costs: mesh + BVH + form factors + Gauss-Seidel
+    /// solve + shading + render.
+    pub pipeline_seconds: f64,
+    pub peak_memory_bytes: Option<u64>,
+}
+
+/// Runs one case: the scene meshed to `elements`, solved by Jacobi and Gauss-Seidel, rendered.
+pub fn run_case(
+    name: &str,
+    scene: &Scene,
+    elements: usize,
+    form_factors: &FormFactorOptions,
+    render_options: &RenderOptions,
+    monitor: Monitor<'_>,
+) -> Result<CaseReport> {
+    let t = Instant::now();
+    let mesh = Mesh::build(
+        scene,
+        &MeshOptions {
+            target_elements: elements,
+            max_element_area: None,
+        },
+    )?;
+    let mesh_seconds = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let rays = RayCaster::new(&mesh);
+    let occluders = Occluders::new(scene, &mesh);
+    let bvh_seconds = t.elapsed().as_secs_f64();
+    let occlusion_rays_per_second = occlusion_rate(&mesh, &occluders, 2_000_000);
+    let ff = compute_form_factors(scene, &mesh, &occluders, form_factors, monitor)?;
+    let system = System::new(scene, &mesh, &ff);
+    let mut solvers = Vec::new();
+    let mut gauss_seidel = None;
+    for solver in [SolverKind::Jacobi, SolverKind::GaussSeidel] {
+        let solution = solve(
+            &system,
+            &SolveOptions {
+                solver,
+                ..Default::default()
+            },
+            monitor,
+        )?;
+        solvers.push(SolverRun {
+            solver: solver.name(),
+            sweeps: solution.report.iterations,
+            seconds: solution.report.seconds,
+            residual: solution.report.residual,
+        });
+        if solver == SolverKind::GaussSeidel {
+            gauss_seidel = Some(solution);
+        }
+    }
+    let Some(solution) = gauss_seidel else {
+        unreachable!("Gauss-Seidel ran above")
+    };
+    let t = Instant::now();
+    let vertex = vertex_radiosity(&mesh, &solution.radiosity);
+    let shaded = Shaded {
+        mesh: &mesh,
+        element_radiosity: &solution.radiosity,
+        vertex_radiosity: &vertex,
+        rays: &rays,
+    };
+    let _image = render(&shaded, &scene.camera(None)?, render_options, monitor)?;
+    let render_seconds = t.elapsed().as_secs_f64();
+    Ok(CaseReport {
+        name: name.to_string(),
+        elements: mesh.len(),
+        triangles: mesh.triangles.len(),
+        occluder_triangles: occluders.len(),
+        mesh_seconds,
+        bvh_seconds,
+        form_factor_seconds: ff.report.seconds,
+        form_factor_rays: ff.report.rays,
+        form_factor_rays_per_second: ff.report.rays_per_second,
+        occlusion_rays_per_second,
+        pipeline_seconds: mesh_seconds
+            + bvh_seconds
+            + ff.report.seconds
+            + solution.report.seconds
+            + render_seconds,
+        solvers,
+        render_width: render_options.width,
+        render_height: render_options.height,
+        render_seconds,
+        peak_memory_bytes: crate::memory::peak_resident_bytes(),
+    })
+}
+
+/// Occlusion rays per second over `count` random segments between points on random pairs of
+/// elements (the rays form factors cast), in parallel. The median of three runs.
+pub fn occlusion_rate(mesh: &Mesh, rays: &dyn Visibility, count: usize) -> f64 {
+    if mesh.is_empty() {
+        return 0.0;
+    }
+    let mut rng = Pcg32::new(1, 0);
+    let n = mesh.len() as u32;
+    let segments: Vec<_> = (0..count)
+        .map(|_| {
+            let (i, j) = (rng.below(n), rng.below(n));
+            let (a, _) = uniform_point(mesh, ElementId(i), rng.next_f64(), rng.next_f64());
+            let (b, _) = uniform_point(mesh, ElementId(j), rng.next_f64(), rng.next_f64());
+            (a, b)
+        })
+        .collect();
+    let mut rates: Vec<f64> = (0..3)
+        .map(|_| {
+            let t = Instant::now();
+            let clear = segments
+                .par_iter()
+                .filter(|(a, b)| rays.segment_clear(*a, *b))
+                .count();
+            std::hint::black_box(clear);
+            count as f64 / t.elapsed().as_secs_f64()
+        })
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    rates[1]
+}
