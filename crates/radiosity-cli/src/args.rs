@@ -57,7 +57,8 @@ pub struct MeshArgs {
     /// Form-factor estimator.
     #[arg(long, value_enum, default_value_t = EstimatorArg::Contour)]
     pub form_factors: EstimatorArg,
-    /// Visibility rays (contour) or sample pairs (Monte Carlo) per element pair.
+    /// Most visibility rays per element pair (contour: pairs get rays in proportion to their
+    /// form factor, at least one), or sample pairs per element pair (Monte Carlo).
     #[arg(long, default_value_t = 4)]
     pub rays_per_pair: u32,
     /// Visibility rays per element pair when one element emits light.

@@ -191,12 +191,19 @@ fn quadrature_level(distance: f64, size: f64) -> QuadratureLevel {
 }
 
 impl RowContext<'_> {
-    fn rays_for(&self, i: usize, j: usize) -> u32 {
+    /// Visibility rays for a pair whose unoccluded form factor is about `f`.
+    ///
+    /// Pairs with an emitter get the full emitter count: direct-light penumbrae are what the
+    /// eye sees. Other pairs get rays in proportion to their share of the row: the variance a
+    /// pair adds to B_i is F_ij² V(1 − V)/m, so m ∝ F_ij spends rays where they reduce the
+    /// error; a pair at twice the mean form factor of the row or more gets the full count.
+    fn rays_for(&self, i: usize, j: usize, f: f64) -> usize {
         if self.emits[i] || self.emits[j] {
-            self.options.emitter_rays_per_pair.max(1)
-        } else {
-            self.options.rays_per_pair.max(1)
+            return self.options.emitter_rays_per_pair.max(1) as usize;
         }
+        let full = self.options.rays_per_pair.max(1) as f64;
+        let mean_factor = 1.0 / self.polygons.len().max(1) as f64;
+        (full * f / (2.0 * mean_factor)).ceil().clamp(1.0, full) as usize
     }
 
     /// True when element j lies wholly on or behind element i's plane, or i behind j's:
@@ -254,7 +261,7 @@ impl RowContext<'_> {
         }
         // Visibility: the fraction of rays that arrive, each ray weighted by the contour value
         // of the point it leaves from.
-        let m = self.rays_for(i, j) as usize;
+        let m = self.rays_for(i, j, unoccluded);
         stratified_2d(&mut scratch.rng, m, &mut scratch.strata);
         let (mut seen, mut total) = (0.0, 0.0);
         for (k, &(u1, u2)) in scratch.strata.iter().enumerate() {
@@ -307,7 +314,7 @@ impl RowContext<'_> {
                 continue;
             }
             let rng = &mut scratch.rng;
-            let m = self.rays_for(i, j) as usize;
+            let m = self.rays_for(i, j, 0.0).max(self.options.rays_per_pair as usize);
             stratified_2d(rng, m, &mut strata_i);
             stratified_2d(rng, m, &mut strata_j);
             // Pair the strata of i with a random permutation of the strata of j.

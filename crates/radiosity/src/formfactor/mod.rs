@@ -40,7 +40,8 @@ impl Estimator {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FormFactorOptions {
     pub estimator: Estimator,
-    /// Visibility rays per element pair (contour) or sample pairs per element pair (Monte Carlo).
+    /// Contour: the most visibility rays an element pair gets; pairs get rays in proportion
+    /// to their form factor, at least one. Monte Carlo: sample pairs per element pair.
     pub rays_per_pair: u32,
     /// Visibility rays per pair when one of the two elements emits: penumbrae of direct light
     /// are what the eye sees, so they get more rays.
