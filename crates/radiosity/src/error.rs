@@ -24,7 +24,7 @@ pub enum Error {
 
     /// A scene file is not valid JSON or does not follow the schema.
     #[error(
-        "{file}:{line}:{column}: {message}. See docs/scene-format.md for every field of the scene format"
+        "{file}:{line}:{column}: {message}. Fix: correct the scene file at that line and column; docs/scene-format.md lists every field, its unit and its default"
     )]
     Parse {
         file: String,

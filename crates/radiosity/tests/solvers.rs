@@ -81,7 +81,7 @@ fn iterative_solvers_agree_with_the_direct_solve_on_the_cornell_box() {
         let e = scene
             .material_of(radiosity::scene::SurfaceId(light as u32))
             .emission[c];
-        assert!((per_surface[light].1[c] - e).abs() < 1e-9 * e);
+        assert!((per_surface[light].front[c] - e).abs() < 1e-9 * e);
     }
 }
 

@@ -54,7 +54,10 @@ pub fn solution_json(scene: &Scene, solved: &Solved) -> serde_json::Value {
         .surfaces
         .iter()
         .zip(&per_surface)
-        .map(|(s, (area, b))| json!({ "name": s.name, "area": area, "radiosity": b }))
+        .map(|(s, r)| match r.back {
+            Some(back) => json!({ "name": s.name, "area": r.area, "radiosity": r.front, "back_radiosity": back }),
+            None => json!({ "name": s.name, "area": r.area, "radiosity": r.front }),
+        })
         .collect();
     json!({
         "scene": scene.name,

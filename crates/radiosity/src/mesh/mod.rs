@@ -75,7 +75,8 @@ pub struct MeshTriangle {
 /// How finely to mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeshOptions {
-    /// Aim for about this many elements per side over the whole scene.
+    /// Aim for about this many elements over the whole scene (the back sheet of a two-sided
+    /// surface comes on top).
     pub target_elements: usize,
     /// Never make an element larger than this many m² (applied together with the target).
     pub max_element_area: Option<f64>,

@@ -15,12 +15,46 @@ pub struct SceneDesc {
     #[serde(default = "default_units")]
     pub units: String,
     /// Materials by name.
+    #[serde(deserialize_with = "unique_names")]
     pub materials: BTreeMap<String, MaterialDesc>,
     /// Planar polygons, each with a material.
     pub surfaces: Vec<SurfaceDesc>,
     /// Named pinhole cameras; optional.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique_names")]
     pub cameras: BTreeMap<String, CameraDesc>,
+}
+
+/// A JSON object read into a map, refusing a name given twice: a plain map would keep the last
+/// one silently, and a user who pasted a material twice would not learn which one counts.
+fn unique_names<'de, D, T>(deserializer: D) -> Result<BTreeMap<String, T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    struct UniqueNames<T>(std::marker::PhantomData<T>);
+    impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for UniqueNames<T> {
+        type Value = BTreeMap<String, T>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("an object of named entries")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some(name) = map.next_key::<String>()? {
+                if out.contains_key(&name) {
+                    return Err(serde::de::Error::custom(format!(
+                        "the name {name:?} is given twice; give each entry a unique name"
+                    )));
+                }
+                let value = map.next_value()?;
+                out.insert(name, value);
+            }
+            Ok(out)
+        }
+    }
+    deserializer.deserialize_map(UniqueNames(std::marker::PhantomData))
 }
 
 fn default_units() -> String {

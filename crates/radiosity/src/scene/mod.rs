@@ -179,13 +179,15 @@ impl Scene {
                     ),
                 )
             })?;
-            let to_metres = |ring: &[[f64; 3]]| -> Vec<DVec3> {
-                ring.iter().map(|p| DVec3::from_array(*p) * scale).collect()
+            // Validate in the file's own unit, so that messages quote its numbers; then scale.
+            let points = |ring: &[[f64; 3]]| -> Vec<DVec3> {
+                ring.iter().map(|p| DVec3::from_array(*p)).collect()
             };
-            let outer = to_metres(&s.polygon);
-            let holes: Vec<Vec<DVec3>> = s.holes.iter().map(|h| to_metres(h)).collect();
-            let polygon = build_polygon(&outer, &holes, PlanarityTolerance::default()).map_err(
-                |problem| {
+            let outer = points(&s.polygon);
+            let holes: Vec<Vec<DVec3>> = s.holes.iter().map(|h| points(h)).collect();
+            let polygon = build_polygon(&outer, &holes, PlanarityTolerance::default())
+                .map(|p| p.scaled(scale))
+                .map_err(|problem| {
                     // The polygon module writes whole sentences; the error adds its own stops.
                     let sentence = |t: String| t.trim_end_matches('.').to_string();
                     invalid(
@@ -193,8 +195,7 @@ impl Scene {
                         sentence(problem.to_string()),
                         sentence(problem.fix()),
                     )
-                },
-            )?;
+                })?;
             surfaces.push(Surface {
                 name: s.name.clone(),
                 material,

@@ -98,6 +98,19 @@ pub struct PlanarPolygon {
     pub triangles: Vec<[u32; 3]>,
 }
 
+impl PlanarPolygon {
+    /// The same polygon with every length multiplied by `factor` (> 0), e.g. from the scene
+    /// file's unit to metres.
+    pub fn scaled(mut self, factor: f64) -> PlanarPolygon {
+        for p in &mut self.points {
+            *p *= factor;
+        }
+        self.area *= factor * factor;
+        self.max_plane_deviation *= factor;
+        self
+    }
+}
+
 /// Names a ring of a polygon in messages. Hole numbers are 0-based indices into the `holes`
 /// slice given to [`build_polygon`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -158,7 +171,7 @@ pub enum PolygonProblem {
     /// A vertex is further from the best-fit plane than the tolerance allows.
     #[error(
         "The polygon is not planar: vertex {vertex} lies {dev} from the best-fit plane, \
-         {pct} % of the polygon's diameter of {dia} m.",
+         {pct} % of the polygon's diameter of {dia} (in the scene's length unit).",
         dev = number_text(.max_deviation),
         dia = number_text(.diameter),
         pct = percent_text(.max_deviation, .diameter)
@@ -1399,7 +1412,7 @@ mod tests {
         assert_eq!(
             problems[4].to_string(),
             "The polygon is not planar: vertex 2 lies 12.50 from the best-fit plane, 2.5 % of \
-             the polygon's diameter of 500.0 m."
+             the polygon's diameter of 500.0 (in the scene's length unit)."
         );
         assert!(problems[6].fix().contains("hole 1"));
     }

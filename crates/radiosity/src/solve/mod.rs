@@ -9,7 +9,7 @@ mod iterative;
 
 use crate::error::{Error, Result};
 use crate::formfactor::FormFactors;
-use crate::mesh::Mesh;
+use crate::mesh::{Mesh, Side};
 use crate::progress::Monitor;
 use crate::scene::Scene;
 use std::time::Instant;
@@ -204,26 +204,46 @@ pub fn solve(
     })
 }
 
-/// Area-averaged radiosity of each surface, in W/m² per channel.
-pub fn surface_radiosity(mesh: &Mesh, radiosity: &[[f64; 3]]) -> Vec<(f64, [f64; 3])> {
-    mesh.surface_elements
-        .iter()
-        .map(|ids| {
-            let mut area = 0.0;
-            let mut sum = [0.0; 3];
-            for id in ids {
-                let e = mesh.element(*id);
-                area += e.area;
-                for c in 0..3 {
-                    sum[c] += e.area * radiosity[id.0 as usize][c];
-                }
+/// The area-averaged radiosity of one surface.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct SurfaceRadiosity {
+    /// Geometric area in m² (one side).
+    pub area: f64,
+    /// Mean radiosity of the front side, W/m² per channel.
+    pub front: [f64; 3],
+    /// Mean radiosity of the back side of a two-sided surface.
+    pub back: Option<[f64; 3]>,
+}
+
+/// Area-averaged radiosity of each surface, in [`Scene::surfaces`] order.
+pub fn surface_radiosity(mesh: &Mesh, radiosity: &[[f64; 3]]) -> Vec<SurfaceRadiosity> {
+    let mean = |ids: &mut dyn Iterator<Item = &crate::mesh::ElementId>| -> (f64, [f64; 3]) {
+        let mut area = 0.0;
+        let mut sum = [0.0; 3];
+        for id in ids {
+            let e = mesh.element(*id);
+            area += e.area;
+            for c in 0..3 {
+                sum[c] += e.area * radiosity[id.0 as usize][c];
             }
-            let mean = if area > 0.0 {
+        }
+        (
+            area,
+            if area > 0.0 {
                 sum.map(|s| s / area)
             } else {
                 [0.0; 3]
-            };
-            (area, mean)
+            },
+        )
+    };
+    mesh.surface_elements
+        .iter()
+        .map(|ids| {
+            let side = |s: Side| ids.iter().filter(move |e| mesh.element(**e).side == s);
+            let (area, front) = mean(&mut side(Side::Front));
+            let has_back = side(Side::Back).next().is_some();
+            let back = has_back.then(|| mean(&mut side(Side::Back)).1);
+            SurfaceRadiosity { area, front, back }
         })
         .collect()
 }
