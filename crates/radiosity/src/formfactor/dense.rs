@@ -314,7 +314,9 @@ impl RowContext<'_> {
                 continue;
             }
             let rng = &mut scratch.rng;
-            let m = self.rays_for(i, j, 0.0).max(self.options.rays_per_pair as usize);
+            let m = self
+                .rays_for(i, j, 0.0)
+                .max(self.options.rays_per_pair as usize);
             stratified_2d(rng, m, &mut strata_i);
             stratified_2d(rng, m, &mut strata_j);
             // Pair the strata of i with a random permutation of the strata of j.
