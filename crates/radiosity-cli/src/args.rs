@@ -26,6 +26,8 @@ pub enum Command {
     Scenes,
     /// Benchmark the pipeline stage by stage on fixed cases (release builds only).
     Bench(BenchArgs),
+    /// Solve a scene and export the lit mesh (.glb, .gltf or .ply) with per-vertex radiance.
+    Export(ExportArgs),
 }
 
 #[derive(Args, Debug)]
@@ -48,6 +50,10 @@ pub struct BenchArgs {
 
 #[derive(Args, Debug)]
 pub struct MeshArgs {
+    /// Length unit of an OBJ file given as SCENE (mm, cm, m, in, ft; default m). glTF is
+    /// always metres.
+    #[arg(long)]
+    pub units: Option<String>,
     /// Target number of elements over the whole scene.
     #[arg(long, default_value_t = 2000)]
     pub elements: usize,
@@ -121,6 +127,22 @@ pub struct SolveArgs {
     /// Output JSON file (default: standard output).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// Also write one CSV row per element: id, surface, area, centroid, normal, radiosity.
+    #[arg(long)]
+    pub elements_out: Option<PathBuf>,
+    #[command(flatten)]
+    pub mesh: MeshArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// A scene file, or the name of a built-in scene.
+    pub scene: String,
+    /// Output file: .glb, .gltf (with a .bin beside it) or .ply.
+    #[arg(short, long)]
+    pub output: PathBuf,
     #[command(flatten)]
     pub mesh: MeshArgs,
     #[command(flatten)]

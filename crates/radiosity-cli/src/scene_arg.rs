@@ -1,15 +1,30 @@
 //! Turning the SCENE argument into a scene: a file path, or a built-in scene's name.
 
+use crate::args::MeshArgs;
 use anyhow::{Result, bail};
-use radiosity::io::scene_file::load_scene;
+use radiosity::io::scene_file::{LoadOptions, load_scene_with};
 use radiosity::scene::Scene;
 use radiosity::scene::builtin::{BUILTIN_SCENES, builtin_scene};
 use std::path::Path;
 
-pub fn load(argument: &str) -> Result<Scene> {
+/// Loads the scene and prints its warnings (unless `--quiet`).
+pub fn load(argument: &str, args: &MeshArgs) -> Result<Scene> {
+    let scene = load_quietly(argument, args)?;
+    if !args.quiet {
+        for warning in &scene.warnings {
+            eprintln!("warning: {warning}");
+        }
+    }
+    Ok(scene)
+}
+
+fn load_quietly(argument: &str, args: &MeshArgs) -> Result<Scene> {
     let path = Path::new(argument);
-    if path.exists() {
-        return Ok(load_scene(path)?);
+    let options = LoadOptions {
+        mesh_units: args.units.clone(),
+    };
+    if path.exists() || radiosity::io::import::MeshFormat::of(path).is_some() {
+        return Ok(load_scene_with(path, &options)?);
     }
     if let Some(scene) = builtin_scene(argument) {
         return Ok(scene?);

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 mod bench;
+mod export;
 mod options;
 mod render;
 mod scenes;
@@ -17,5 +18,6 @@ pub fn run(command: Command) -> Result<()> {
         Command::Viewfactors(args) => viewfactors::run(&args),
         Command::Scenes => scenes::run(),
         Command::Bench(args) => bench::run(&args),
+        Command::Export(args) => export::run(&args),
     }
 }

@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 pub fn run(args: &RenderArgs) -> Result<()> {
-    let scene = scene_arg::load(args.scene.as_deref().unwrap_or("cornell"))?;
+    let scene = scene_arg::load(args.scene.as_deref().unwrap_or("cornell"), &args.mesh)?;
     let output = args
         .output
         .clone()

@@ -12,7 +12,7 @@ use radiosity::solve::surface_radiosity;
 use serde_json::json;
 
 pub fn run(args: &SolveArgs) -> Result<()> {
-    let scene = scene_arg::load(&args.scene)?;
+    let scene = scene_arg::load(&args.scene, &args.mesh)?;
     let opts = options::pipeline(&args.mesh, Some(&args.solver));
     let bars = Bars::new(args.mesh.quiet);
     let solved = solve_scene(
@@ -23,6 +23,14 @@ pub fn run(args: &SolveArgs) -> Result<()> {
             cancel: None,
         },
     )?;
+    if let Some(path) = &args.elements_out {
+        let csv = elements_csv(&scene, &solved);
+        radiosity::io::atomic::write_bytes_atomically(
+            path,
+            "writing the element table",
+            csv.as_bytes(),
+        )?;
+    }
     let document = solution_json(&scene, &solved);
     let mut text = serde_json::to_string_pretty(&document)?;
     text.push('\n');
@@ -83,4 +91,27 @@ pub fn summary(solved: &Solved) -> String {
         r.residual,
         r.seconds
     )
+}
+
+/// One row per element: id, surface, side, area (m²), centroid (m), unit normal and
+/// radiosity (W/m²).
+fn elements_csv(scene: &Scene, solved: &Solved) -> String {
+    use std::fmt::Write as _;
+    let mesh = &solved.prepared.mesh;
+    let mut out = String::from("element,surface,side,area_m2,cx,cy,cz,nx,ny,nz,r,g,b\n");
+    for (i, e) in mesh.elements.iter().enumerate() {
+        let b = solved.solution.radiosity[i];
+        let side = match e.side {
+            radiosity::mesh::Side::Front => "front",
+            radiosity::mesh::Side::Back => "back",
+        };
+        let name = super::viewfactors::csv_field(&scene.surfaces[e.surface.0 as usize].name);
+        let (c, n) = (e.centroid, e.normal);
+        let _ = writeln!(
+            out,
+            "{i},{name},{side},{},{},{},{},{},{},{},{},{},{}",
+            e.area, c.x, c.y, c.z, n.x, n.y, n.z, b[0], b[1], b[2]
+        );
+    }
+    out
 }

@@ -11,7 +11,7 @@ use radiosity::progress::Monitor;
 use std::fmt::Write as _;
 
 pub fn run(args: &ViewFactorArgs) -> Result<()> {
-    let scene = scene_arg::load(&args.scene)?;
+    let scene = scene_arg::load(&args.scene, &args.mesh)?;
     let format = args.format.unwrap_or_else(|| match &args.output {
         Some(p)
             if p.extension()
@@ -84,7 +84,7 @@ fn to_csv(vf: &SurfaceViewFactors) -> String {
 }
 
 /// Quotes a CSV field when it needs it (RFC 4180).
-fn csv_field(s: &str) -> String {
+pub(super) fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {

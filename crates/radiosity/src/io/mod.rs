@@ -1,5 +1,7 @@
 //! Files in and out: scene files, images, atomic writes.
 
 pub mod atomic;
+pub mod export;
 pub mod image_file;
+pub mod import;
 pub mod scene_file;

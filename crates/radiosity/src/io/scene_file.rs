@@ -1,11 +1,14 @@
-//! Reading scene files (JSON) into validated [`Scene`]s.
+//! Reading scene files (JSON, or a mesh file on its own) into validated [`Scene`]s.
 
 use crate::error::{Error, Result};
+use crate::io::import::MeshFormat;
 use crate::scene::Scene;
-use crate::scene::desc::SceneDesc;
+use crate::scene::desc::{MeshIncludeDesc, SceneDesc};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Parses scene JSON. `name` is the scene's short name, `source` names it in messages.
+/// Mesh includes are not allowed (there is no file to be relative to): see [`load_scene`].
 pub fn parse_scene(json: &str, name: &str, source: &str) -> Result<Scene> {
     let desc = parse_scene_desc(json, source)?;
     Scene::from_desc(&desc, name, source)
@@ -29,17 +32,65 @@ fn strip_position(message: &str) -> String {
     }
 }
 
-/// Reads and validates a scene file.
+/// How to read a scene file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LoadOptions {
+    /// The length unit of a mesh file given as the scene (OBJ has none; glTF is metres).
+    pub mesh_units: Option<String>,
+}
+
+/// Reads and validates a scene file: JSON, or an `.obj`, `.gltf` or `.glb` on its own.
 pub fn load_scene(path: &Path) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        action: "reading the scene",
-        fix: "check the path, or run `radiosity scenes` for the built-in scene names",
-        source,
-    })?;
+    load_scene_with(path, &LoadOptions::default())
+}
+
+/// [`load_scene`] with options.
+pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "scene".into());
-    parse_scene(&text, &name, &path.display().to_string())
+    let source = path.display().to_string();
+    let base_dir = path.parent().unwrap_or(Path::new("."));
+    if MeshFormat::of(path).is_some() {
+        if !path.exists() {
+            return Err(missing(path));
+        }
+        let desc = SceneDesc {
+            units: "m".into(),
+            materials: BTreeMap::new(),
+            surfaces: Vec::new(),
+            meshes: vec![MeshIncludeDesc {
+                mesh: path
+                    .file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                units: options.mesh_units.clone(),
+                transform: Default::default(),
+                materials: BTreeMap::new(),
+            }],
+            cameras: BTreeMap::new(),
+        };
+        return Scene::from_desc_in(&desc, &name, &source, Some(base_dir));
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| match source.kind() {
+        std::io::ErrorKind::NotFound => missing(path),
+        _ => Error::Io {
+            path: path.to_path_buf(),
+            action: "reading the scene",
+            fix: "check that the file is readable",
+            source,
+        },
+    })?;
+    let desc = parse_scene_desc(&text, &source)?;
+    Scene::from_desc_in(&desc, &name, &source, Some(base_dir))
+}
+
+fn missing(path: &Path) -> Error {
+    Error::Io {
+        path: path.to_path_buf(),
+        action: "reading the scene",
+        fix: "check the path, or run `radiosity scenes` for the built-in scene names",
+        source: std::io::Error::from(std::io::ErrorKind::NotFound),
+    }
 }

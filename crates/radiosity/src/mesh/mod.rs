@@ -11,6 +11,7 @@
 
 mod adjacency;
 mod grid;
+pub mod reflectance;
 pub mod sample;
 mod subdivide;
 

@@ -18,7 +18,11 @@ pub struct SceneDesc {
     #[serde(deserialize_with = "unique_names")]
     pub materials: BTreeMap<String, MaterialDesc>,
     /// Planar polygons, each with a material.
+    #[serde(default)]
     pub surfaces: Vec<SurfaceDesc>,
+    /// Mesh files (OBJ/MTL, glTF) placed in the scene.
+    #[serde(default)]
+    pub meshes: Vec<MeshIncludeDesc>,
     /// Named pinhole cameras; optional.
     #[serde(default, deserialize_with = "unique_names")]
     pub cameras: BTreeMap<String, CameraDesc>,
@@ -127,4 +131,37 @@ pub struct CameraDesc {
 
 fn default_up() -> [f64; 3] {
     [0.0, 1.0, 0.0]
+}
+
+/// A mesh file placed in the scene: its polygons become surfaces, its materials materials.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MeshIncludeDesc {
+    /// Path of an `.obj`, `.gltf` or `.glb` file, relative to the scene file.
+    pub mesh: String,
+    /// Length unit of the mesh file. Default: "m" for glTF (metric by definition), the scene's
+    /// `units` for OBJ (which has none).
+    #[serde(default)]
+    pub units: Option<String>,
+    /// Placement in the scene, applied after the unit conversion.
+    #[serde(default)]
+    pub transform: TransformDesc,
+    /// Replacements for the file's materials, by the file's material names.
+    #[serde(default, deserialize_with = "unique_names")]
+    pub materials: BTreeMap<String, MaterialDesc>,
+}
+
+/// Scale, then rotate (degrees about x, then y, then z), then translate (in the scene's units).
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TransformDesc {
+    /// A uniform factor or one per axis. Default 1.
+    #[serde(default)]
+    pub scale: Option<Spectrum>,
+    /// Rotation angles in degrees about the x, y and z axes, applied in that order. Default 0.
+    #[serde(default)]
+    pub rotate: Option<[f64; 3]>,
+    /// Translation in the scene's units. Default 0.
+    #[serde(default)]
+    pub translate: Option<[f64; 3]>,
 }

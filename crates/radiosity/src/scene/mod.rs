@@ -5,14 +5,18 @@
 
 pub mod builtin;
 pub mod desc;
+mod import;
 pub mod polygon;
 pub mod shapes;
 
 use crate::error::{Error, Result};
-use desc::{CameraDesc, SceneDesc, Spectrum};
+use crate::io::import::Texture;
+use desc::{CameraDesc, MaterialDesc, SceneDesc, Spectrum};
 use glam::DVec3;
+pub use import::MAX_IMPORTED_REFLECTANCE;
 use polygon::{PlanarPolygon, PlanarityTolerance, build_polygon};
 use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
 
 /// Index of a surface in [`Scene::surfaces`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -47,6 +51,17 @@ pub struct Surface {
     pub polygon: PlanarPolygon,
     /// Both sides are live (each has its own radiosity); otherwise the back is black.
     pub two_sided: bool,
+    /// A texture that multiplies the material's reflectance, averaged over each element.
+    pub texture: Option<SurfaceTexture>,
+}
+
+/// A texture mapped onto a surface.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SurfaceTexture {
+    /// Index into [`Scene::textures`].
+    pub texture: usize,
+    /// Texture coordinates of each polygon point (OBJ convention: v up, (0, 0) bottom-left).
+    pub uvs: Vec<[f64; 2]>,
 }
 
 /// A pinhole camera, in metres.
@@ -72,6 +87,11 @@ pub struct Scene {
     pub surfaces: Vec<Surface>,
     /// Cameras by name, in metres.
     pub cameras: BTreeMap<String, Camera>,
+    /// Textures of imported materials (linear RGB).
+    pub textures: Vec<Texture>,
+    /// What the user should know about the input that did not stop loading it (dropped
+    /// degenerate polygons, clamped reflectances, ignored texture maps).
+    pub warnings: Vec<String>,
 }
 
 /// Metres per unit for the unit names the format accepts.
@@ -87,8 +107,19 @@ pub fn metres_per_unit(units: &str) -> Option<f64> {
 }
 
 impl Scene {
-    /// Validates a scene description. `name` is the short name, `source` says where it came from.
+    /// Validates a scene description. `name` is the short name, `source` says where it came
+    /// from. Mesh includes are not allowed: use [`Scene::from_desc_in`].
     pub fn from_desc(desc: &SceneDesc, name: &str, source: &str) -> Result<Scene> {
+        Scene::from_desc_in(desc, name, source, None)
+    }
+
+    /// Validates a scene description whose mesh includes are relative to `base_dir`.
+    pub fn from_desc_in(
+        desc: &SceneDesc,
+        name: &str,
+        source: &str,
+        base_dir: Option<&Path>,
+    ) -> Result<Scene> {
         let invalid = |element: String, problem: String, fix: String| Error::InvalidScene {
             file: source.to_string(),
             element,
@@ -103,47 +134,25 @@ impl Scene {
             )
         })?;
 
-        let mut materials = Vec::with_capacity(desc.materials.len());
+        let mut parts = import::Parts::default();
         let mut material_ids = HashMap::new();
         for (mat_name, mat) in &desc.materials {
-            let element = format!("material {mat_name:?}");
-            let reflectance = mat.reflectance.map(Spectrum::rgb).unwrap_or([0.0; 3]);
-            let emission = mat.emission.map(Spectrum::rgb).unwrap_or([0.0; 3]);
-            if let Some(bad) = reflectance
-                .iter()
-                .find(|r| !r.is_finite() || **r < 0.0 || **r >= 1.0)
-            {
-                return Err(invalid(
-                    element,
-                    format!("reflectance {bad} is outside [0, 1)"),
-                    "give each reflectance channel a value of at least 0 and below 1 (a real \
-                     white paint is about 0.8); a value of 1 or more would create energy"
-                        .into(),
-                ));
-            }
-            if let Some(bad) = emission.iter().find(|e| !e.is_finite() || **e < 0.0) {
-                return Err(invalid(
-                    element,
-                    format!("emission {bad} is negative or not finite"),
-                    "give emission as an exitance of 0 or more W/m² per channel".into(),
-                ));
-            }
-            material_ids.insert(mat_name.clone(), MaterialId(materials.len() as u32));
-            materials.push(Material {
-                name: mat_name.clone(),
-                reflectance,
-                emission,
-            });
+            let material = material_from_desc(mat_name, mat).map_err(|(problem, fix)| {
+                invalid(format!("material {mat_name:?}"), problem, fix)
+            })?;
+            material_ids.insert(mat_name.clone(), MaterialId(parts.materials.len() as u32));
+            parts.materials.push(material);
         }
 
-        if desc.surfaces.is_empty() {
+        if desc.surfaces.is_empty() && desc.meshes.is_empty() {
             return Err(invalid(
                 "\"surfaces\"".into(),
                 "the scene has no surfaces".into(),
-                "add at least one surface with a \"name\", a \"material\" and a \"polygon\"".into(),
+                "add at least one surface with a \"name\", a \"material\" and a \"polygon\", \
+                 or a mesh file under \"meshes\""
+                    .into(),
             ));
         }
-        let mut surfaces = Vec::with_capacity(desc.surfaces.len());
         let mut seen_names = HashMap::new();
         for (index, s) in desc.surfaces.iter().enumerate() {
             let element = format!(
@@ -196,12 +205,31 @@ impl Scene {
                         sentence(problem.fix()),
                     )
                 })?;
-            surfaces.push(Surface {
+            parts.surfaces.push(Surface {
                 name: s.name.clone(),
                 material,
                 polygon,
                 two_sided: s.two_sided,
+                texture: None,
             });
+        }
+
+        for include in &desc.meshes {
+            let Some(dir) = base_dir else {
+                return Err(invalid(
+                    format!("mesh {:?}", include.mesh),
+                    "a mesh include needs a scene file to be relative to".into(),
+                    "load the scene from a file (or give the mesh file itself as the scene)".into(),
+                ));
+            };
+            import::place_mesh(include, &desc.units, dir, source, &mut parts)?;
+        }
+        if parts.surfaces.is_empty() {
+            return Err(invalid(
+                "the scene".into(),
+                "no usable surface is left after dropping degenerate polygons".into(),
+                "check that the mesh files hold faces with an area".into(),
+            ));
         }
 
         let mut cameras = BTreeMap::new();
@@ -216,9 +244,11 @@ impl Scene {
             name: name.to_string(),
             source: source.to_string(),
             metres_per_unit: scale,
-            materials,
-            surfaces,
+            materials: parts.materials,
+            surfaces: parts.surfaces,
             cameras,
+            textures: parts.textures,
+            warnings: parts.warnings,
         })
     }
 
@@ -292,20 +322,88 @@ impl Scene {
         }
     }
 
-    /// A camera looking at the scene's centre from the -z side, far enough to see its bounds.
+    /// A camera that frames the scene from the side where most surface area faces it (an
+    /// open box is seen through its opening); inside the scene's centre when no side shows a
+    /// front (a closed room).
     fn framing_camera(&self) -> Camera {
         let (lo, hi) = self.bounds();
         let centre = (lo + hi) * 0.5;
         let radius = ((hi - lo).length() * 0.5).max(1e-6);
         let fov_y_degrees: f64 = 40.0;
         let distance = radius / (fov_y_degrees.to_radians() * 0.5).sin();
-        Camera {
-            eye: centre - DVec3::Z * distance,
-            target: centre,
-            up: DVec3::Y,
-            fov_y_degrees,
+        let views = [
+            (DVec3::Z, DVec3::Y),
+            (-DVec3::Z, DVec3::Y),
+            (DVec3::X, DVec3::Y),
+            (-DVec3::X, DVec3::Y),
+            (-DVec3::Y, DVec3::Z),
+            (DVec3::Y, DVec3::Z),
+        ];
+        // Projected area of fronts facing the camera minus that of backs facing it: a wall
+        // seen from behind hides what lies beyond, so a closed room nets zero from outside.
+        let facing = |forward: DVec3| -> f64 {
+            self.surfaces
+                .iter()
+                .filter(|s| !s.two_sided)
+                .map(|s| -s.polygon.normal.dot(forward) * s.polygon.area)
+                .sum()
+        };
+        let (best, score) = views
+            .iter()
+            .map(|&(forward, up)| ((forward, up), facing(forward)))
+            .fold(((DVec3::Z, DVec3::Y), f64::NEG_INFINITY), |a, b| {
+                if b.1 > a.1 { b } else { a }
+            });
+        let ((forward, up), _) = (best, score);
+        // From outside, a closed room shows only the backs of its walls.
+        let outside_sees_fronts = score > 0.05 * self.total_area();
+        if outside_sees_fronts {
+            Camera {
+                eye: centre - forward * distance,
+                target: centre,
+                up,
+                fov_y_degrees,
+            }
+        } else {
+            Camera {
+                eye: centre,
+                target: centre + DVec3::Z,
+                up: DVec3::Y,
+                fov_y_degrees: 90.0,
+            }
         }
     }
+}
+
+/// A material from its description, or (problem, fix).
+pub(crate) fn material_from_desc(
+    name: &str,
+    mat: &MaterialDesc,
+) -> std::result::Result<Material, (String, String)> {
+    let reflectance = mat.reflectance.map(Spectrum::rgb).unwrap_or([0.0; 3]);
+    let emission = mat.emission.map(Spectrum::rgb).unwrap_or([0.0; 3]);
+    if let Some(bad) = reflectance
+        .iter()
+        .find(|r| !r.is_finite() || **r < 0.0 || **r >= 1.0)
+    {
+        return Err((
+            format!("reflectance {bad} is outside [0, 1)"),
+            "give each reflectance channel a value of at least 0 and below 1 (a real \
+             white paint is about 0.8); a value of 1 or more would create energy"
+                .into(),
+        ));
+    }
+    if let Some(bad) = emission.iter().find(|e| !e.is_finite() || **e < 0.0) {
+        return Err((
+            format!("emission {bad} is negative or not finite"),
+            "give emission as an exitance of 0 or more W/m² per channel".into(),
+        ));
+    }
+    Ok(Material {
+        name: name.to_string(),
+        reflectance,
+        emission,
+    })
 }
 
 fn validate_camera(cam: &CameraDesc, scale: f64) -> std::result::Result<Camera, (&str, &str)> {

@@ -29,6 +29,7 @@ fn scene(materials: Vec<(&str, MaterialDesc)>, surfaces: Vec<SurfaceDesc>) -> Sc
             .map(|(n, m)| (n.to_string(), m))
             .collect::<BTreeMap<_, _>>(),
         surfaces,
+        meshes: Vec::new(),
         cameras: BTreeMap::new(),
     }
 }

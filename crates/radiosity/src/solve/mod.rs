@@ -89,14 +89,12 @@ pub struct System<'a> {
 impl<'a> System<'a> {
     /// The system of a meshed scene.
     pub fn new(scene: &Scene, mesh: &Mesh, form_factors: &'a FormFactors) -> System<'a> {
-        let (reflectance, emission) = mesh
+        let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
+        let emission = mesh
             .elements
             .iter()
-            .map(|e| {
-                let m = scene.material_of(e.surface);
-                (m.reflectance, m.emission)
-            })
-            .unzip();
+            .map(|e| scene.material_of(e.surface).emission)
+            .collect();
         System {
             form_factors,
             reflectance,

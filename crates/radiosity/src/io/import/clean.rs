@@ -1,0 +1,128 @@
+//! Clean-up of imported polygons, the same for every file format: real files carry zero-area
+//! slivers (the living-room glTF: 3 537 of its 5 088 triangles) and faces stored twice.
+//!
+//! Dropped: polygons whose area is (numerically) zero, and polygons whose vertex set, after
+//! welding positions to a grid of 1e-6 of the scene's diagonal, repeats an earlier polygon's
+//! with the same winding. A face repeated back to back (opposite winding) is kept: it is a
+//! surface seen from both sides, not a duplicate.
+
+use super::ImportedPolygon;
+use glam::DVec3;
+use std::collections::HashSet;
+
+/// What [`clean_polygons`] removed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CleanReport {
+    pub degenerate: usize,
+    pub duplicate: usize,
+}
+
+/// Relative area below which a polygon counts as degenerate: (1e-6 of the diagonal)².
+const DEGENERATE_AREA: f64 = 1e-12;
+
+/// Removes degenerate and duplicate polygons in place.
+pub fn clean_polygons(polygons: &mut Vec<ImportedPolygon>) -> CleanReport {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for p in polygons.iter().flat_map(|p| &p.vertices) {
+        let v = DVec3::from_array(*p);
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    let diagonal = (hi - lo).length();
+    if !diagonal.is_finite() || diagonal <= 0.0 {
+        let degenerate = polygons.len();
+        polygons.clear();
+        return CleanReport {
+            degenerate,
+            duplicate: 0,
+        };
+    }
+    let weld = 1e-6 * diagonal;
+    let key = |p: &[f64; 3]| -> [i64; 3] { p.map(|c| (c / weld).round() as i64) };
+    let mut seen: HashSet<Vec<[i64; 3]>> = HashSet::new();
+    let mut report = CleanReport::default();
+    polygons.retain(|poly| {
+        if newell_area(&poly.vertices) <= DEGENERATE_AREA * diagonal * diagonal {
+            report.degenerate += 1;
+            return false;
+        }
+        // The same cycle of welded vertices, from any starting vertex, is the same face.
+        let mut cycle: Vec<[i64; 3]> = poly.vertices.iter().map(key).collect();
+        let start = (0..cycle.len()).min_by_key(|&k| cycle[k]).unwrap_or(0);
+        cycle.rotate_left(start);
+        if seen.insert(cycle) {
+            true
+        } else {
+            report.duplicate += 1;
+            false
+        }
+    });
+    report
+}
+
+/// Area of a (near-)planar polygon by Newell's method; NaN coordinates give NaN (not kept).
+fn newell_area(vertices: &[[f64; 3]]) -> f64 {
+    let mut n = DVec3::ZERO;
+    for k in 0..vertices.len() {
+        let a = DVec3::from_array(vertices[k]);
+        let b = DVec3::from_array(vertices[(k + 1) % vertices.len()]);
+        n += a.cross(b);
+    }
+    let area = 0.5 * n.length();
+    if area.is_finite() { area } else { 0.0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri(vertices: [[f64; 3]; 3]) -> ImportedPolygon {
+        ImportedPolygon {
+            vertices: vertices.to_vec(),
+            uvs: None,
+            material: 0,
+            group: "g".into(),
+        }
+    }
+
+    #[test]
+    fn drops_slivers_and_same_winding_duplicates_but_keeps_back_to_back_faces() {
+        let a = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]];
+        let rotated = [[1., 0., 0.], [0., 1., 0.], [0., 0., 0.]];
+        let flipped = [[0., 0., 0.], [0., 1., 0.], [1., 0., 0.]];
+        let sliver = [[0., 0., 0.], [1., 0., 0.], [2., 0., 0.]];
+        let point = [[0.5, 0.5, 0.], [0.5, 0.5, 0.], [0.5, 0.5, 0.]];
+        let mut polys = vec![
+            tri(a),
+            tri(rotated),
+            tri(flipped),
+            tri(sliver),
+            tri(point),
+            tri(a),
+        ];
+        let report = clean_polygons(&mut polys);
+        assert_eq!(
+            report,
+            CleanReport {
+                degenerate: 2,
+                duplicate: 2
+            }
+        );
+        assert_eq!(polys.len(), 2);
+        assert_eq!(polys[1].vertices, flipped.to_vec());
+    }
+
+    #[test]
+    fn non_finite_polygons_are_degenerate() {
+        let mut polys = vec![
+            tri([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+            tri([[f64::NAN, 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+        ];
+        let report = clean_polygons(&mut polys);
+        assert_eq!(report.degenerate, 1);
+        assert_eq!(polys.len(), 1);
+    }
+}

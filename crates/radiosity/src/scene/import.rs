@@ -1,0 +1,256 @@
+//! Mesh files placed in a scene: their polygons become surfaces and their materials
+//! materials, with the clean-up and clamping that real files need.
+
+use super::desc::{MaterialDesc, MeshIncludeDesc, Spectrum, TransformDesc};
+use super::polygon::{PlanarityTolerance, build_polygon};
+use super::{Material, MaterialId, Surface, SurfaceTexture, metres_per_unit};
+use crate::error::{Error, Result};
+use crate::io::import::clean::clean_polygons;
+use crate::io::import::{MeshDesc, MeshFormat, Texture, read_mesh_file};
+use glam::{DMat4, DQuat, DVec3};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// The largest reflectance an imported material keeps: files often say 1 (a perfect white
+/// that would never converge); real white paints reflect about 0.8–0.9.
+pub const MAX_IMPORTED_REFLECTANCE: f64 = 0.95;
+
+/// What a scene is assembled from.
+#[derive(Default)]
+pub(super) struct Parts {
+    pub materials: Vec<Material>,
+    pub surfaces: Vec<Surface>,
+    pub textures: Vec<Texture>,
+    pub warnings: Vec<String>,
+}
+
+/// Reads `include.mesh` (relative to `base_dir`) and appends its surfaces to `parts`.
+/// `scene_scale` is the JSON scene's metres per unit, `scene_units` its unit name.
+pub(super) fn place_mesh(
+    include: &MeshIncludeDesc,
+    scene_units: &str,
+    base_dir: &Path,
+    scene_source: &str,
+    parts: &mut Parts,
+) -> Result<()> {
+    let path = base_dir.join(&include.mesh);
+    let element = format!("mesh {:?}", include.mesh);
+    let invalid = |problem: String, fix: String| Error::InvalidScene {
+        file: scene_source.to_string(),
+        element: element.clone(),
+        problem,
+        fix,
+    };
+    let format = MeshFormat::of(&path).ok_or_else(|| {
+        invalid(
+            "the file is not a mesh file this engine reads".into(),
+            "give an .obj (with its .mtl), .gltf or .glb file".into(),
+        )
+    })?;
+    let units = match (&include.units, format) {
+        (Some(u), _) => u.as_str(),
+        (None, MeshFormat::Gltf) => "m",
+        (None, MeshFormat::Obj) => scene_units,
+    };
+    let mesh_scale = metres_per_unit(units).ok_or_else(|| {
+        invalid(
+            format!("unknown length unit {units:?}"),
+            "use one of \"mm\", \"cm\", \"m\", \"in\", \"ft\"".into(),
+        )
+    })?;
+    let scene_scale = metres_per_unit(scene_units).unwrap_or(1.0);
+    let transform = transform_matrix(&include.transform, scene_scale)
+        .map_err(|p| invalid(p, "give finite numbers; a scale must not be 0".into()))?;
+    let mut mesh = read_mesh_file(&path)?;
+    append(
+        &mut mesh,
+        mesh_scale,
+        transform,
+        &include.materials,
+        scene_source,
+        parts,
+    )
+}
+
+/// The placement as a matrix acting on points in metres.
+fn transform_matrix(t: &TransformDesc, scene_scale: f64) -> std::result::Result<DMat4, String> {
+    let scale = DVec3::from_array(t.scale.map(Spectrum::rgb).unwrap_or([1.0; 3]));
+    let [rx, ry, rz] = t.rotate.unwrap_or([0.0; 3]).map(f64::to_radians);
+    let rotation =
+        DQuat::from_rotation_z(rz) * DQuat::from_rotation_y(ry) * DQuat::from_rotation_x(rx);
+    let translation = DVec3::from_array(t.translate.unwrap_or([0.0; 3])) * scene_scale;
+    if !(scale.is_finite() && rotation.is_finite() && translation.is_finite())
+        || scale.x * scale.y * scale.z == 0.0
+    {
+        return Err("the transform has a non-finite number or a zero scale".into());
+    }
+    Ok(DMat4::from_scale_rotation_translation(
+        scale,
+        rotation,
+        translation,
+    ))
+}
+
+/// Appends a read mesh: cleans it, converts units, applies the transform, clamps materials.
+fn append(
+    mesh: &mut MeshDesc,
+    mesh_scale: f64,
+    transform: DMat4,
+    overrides: &std::collections::BTreeMap<String, MaterialDesc>,
+    scene_source: &str,
+    parts: &mut Parts,
+) -> Result<()> {
+    let source = mesh.source.clone();
+    parts.warnings.append(&mut mesh.warnings);
+    let report = clean_polygons(&mut mesh.polygons);
+    if report.degenerate + report.duplicate > 0 {
+        parts.warnings.push(format!(
+            "{source}: dropped {} degenerate (zero-area) and {} duplicate polygons",
+            report.degenerate, report.duplicate
+        ));
+    }
+
+    let texture_base = parts.textures.len();
+    parts.textures.append(&mut mesh.textures);
+    let material_ids = append_materials(mesh, overrides, scene_source, &source, parts)?;
+    for name in overrides.keys() {
+        if !mesh.materials.iter().any(|m| &m.name == name) {
+            parts.warnings.push(format!(
+                "{scene_source}: the override for material {name:?} matches no material of {source}"
+            ));
+        }
+    }
+
+    // A mirroring transform turns counter-clockwise into clockwise: restore the winding.
+    let mirrored = transform.determinant() < 0.0;
+    let mut per_group: HashMap<String, usize> = HashMap::new();
+    let (mut split, mut dropped) = (0usize, 0usize);
+    for poly in &mesh.polygons {
+        let mut points: Vec<DVec3> = poly
+            .vertices
+            .iter()
+            .map(|p| transform.transform_point3(DVec3::from_array(*p) * mesh_scale))
+            .collect();
+        let mut uvs = poly.uvs.clone();
+        if mirrored {
+            points.reverse();
+            if let Some(uv) = uvs.as_mut() {
+                uv.reverse();
+            }
+        }
+        let material = material_ids[poly.material.min(material_ids.len().saturating_sub(1))];
+        let texture = mesh
+            .materials
+            .get(poly.material)
+            .and_then(|m| m.reflectance_texture)
+            .filter(|_| !overrides.contains_key(&mesh.materials[poly.material].name));
+        let counter = per_group.entry(poly.group.clone()).or_default();
+        let mut push =
+            |points: Vec<DVec3>, uvs: Option<Vec<[f64; 2]>>, counter: &mut usize| -> bool {
+                match build_polygon(&points, &[], PlanarityTolerance::default()) {
+                    Ok(polygon) => {
+                        let texture = match (texture, uvs) {
+                            (Some(t), Some(uvs)) if uvs.len() == polygon.points.len() => {
+                                Some(SurfaceTexture {
+                                    texture: texture_base + t,
+                                    uvs,
+                                })
+                            }
+                            _ => None,
+                        };
+                        parts.surfaces.push(Surface {
+                            name: format!("{}#{}", poly.group, *counter),
+                            material,
+                            polygon,
+                            two_sided: false,
+                            texture,
+                        });
+                        *counter += 1;
+                        true
+                    }
+                    Err(_) => false,
+                }
+            };
+        if push(points.clone(), uvs.clone(), counter) {
+            continue;
+        }
+        // A non-planar or self-overlapping face: split it into a triangle fan, keeping the
+        // triangles that are valid on their own.
+        if points.len() > 3 {
+            split += 1;
+            for k in 1..points.len() - 1 {
+                let tri = vec![points[0], points[k], points[k + 1]];
+                let tri_uv = uvs.as_ref().map(|u| vec![u[0], u[k], u[k + 1]]);
+                if !push(tri, tri_uv, counter) {
+                    dropped += 1;
+                }
+            }
+        } else {
+            dropped += 1;
+        }
+    }
+    if split > 0 || dropped > 0 {
+        parts.warnings.push(format!(
+            "{source}: split {split} non-planar polygons into triangles and dropped {dropped} invalid ones"
+        ));
+    }
+    Ok(())
+}
+
+/// Converts the file's materials (or their overrides) and returns their ids, in file order.
+fn append_materials(
+    mesh: &MeshDesc,
+    overrides: &std::collections::BTreeMap<String, MaterialDesc>,
+    scene_source: &str,
+    source: &str,
+    parts: &mut Parts,
+) -> Result<Vec<MaterialId>> {
+    let mut ids = Vec::with_capacity(mesh.materials.len());
+    for m in &mesh.materials {
+        let material = match overrides.get(&m.name) {
+            Some(o) => super::material_from_desc(&m.name, o).map_err(|(problem, fix)| {
+                Error::InvalidScene {
+                    file: scene_source.to_string(),
+                    element: format!("override of material {:?}", m.name),
+                    problem,
+                    fix,
+                }
+            })?,
+            None => {
+                let mut reflectance = m
+                    .reflectance
+                    .map(|r| if r.is_finite() { r.max(0.0) } else { 0.0 });
+                if reflectance.iter().any(|&r| r > MAX_IMPORTED_REFLECTANCE) {
+                    parts.warnings.push(format!(
+                        "{source}: material {:?} has reflectance {:?}; clamped to at most {MAX_IMPORTED_REFLECTANCE} (a reflectance of 1 or more creates energy)",
+                        m.name, m.reflectance
+                    ));
+                    reflectance = reflectance.map(|r| r.min(MAX_IMPORTED_REFLECTANCE));
+                }
+                let emission = m.emitted_radiance.map(|l| {
+                    if l.is_finite() && l > 0.0 {
+                        std::f64::consts::PI * l
+                    } else {
+                        0.0
+                    }
+                });
+                Material {
+                    name: m.name.clone(),
+                    reflectance,
+                    emission,
+                }
+            }
+        };
+        ids.push(MaterialId(parts.materials.len() as u32));
+        parts.materials.push(material);
+    }
+    if ids.is_empty() {
+        ids.push(MaterialId(parts.materials.len() as u32));
+        parts.materials.push(Material {
+            name: format!("{source} default"),
+            reflectance: [0.8; 3],
+            emission: [0.0; 3],
+        });
+    }
+    Ok(ids)
+}

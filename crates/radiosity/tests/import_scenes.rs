@@ -1,0 +1,157 @@
+//! Real third-party scenes (scenes/third-party/, copied from ../shared/scenes with their
+//! licences): they load, their defects give warnings, and they solve.
+
+#![allow(clippy::unwrap_used)] // tests may panic on failure
+
+use radiosity::io::scene_file::{LoadOptions, load_scene_with};
+use radiosity::prelude::*;
+use std::path::PathBuf;
+
+fn repo(path: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).join(path)
+}
+
+fn small() -> PipelineOptions {
+    PipelineOptions {
+        mesh: MeshOptions {
+            target_elements: 300,
+            max_element_area: None,
+        },
+        ..Default::default()
+    }
+}
+
+#[test]
+fn cornell_obj_drops_its_duplicate_faces_and_solves() {
+    let scene = load_scene(&repo(
+        "scenes/third-party/cornell-box/CornellBox-Original.obj",
+    ))
+    .unwrap();
+    // The short and tall boxes' "Bottom Face" quads repeat a side face with the same winding.
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("2 duplicate")),
+        "{:?}",
+        scene.warnings
+    );
+    let solved = solve_scene(&scene, &small(), Monitor::none()).unwrap();
+    assert!(solved.solution.report.residual <= 1e-4);
+    // The light is a pure emitter of radiance (17, 12, 4): B = π·L.
+    let light = scene
+        .surfaces
+        .iter()
+        .position(|s| s.name.starts_with("light"))
+        .unwrap();
+    let e = scene
+        .material_of(radiosity::scene::SurfaceId(light as u32))
+        .emission;
+    for (c, l) in [17.0, 12.0, 4.0].into_iter().enumerate() {
+        assert!((e[c] - std::f64::consts::PI * l).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn reflectance_of_one_is_clamped_with_a_warning_naming_the_material() {
+    let scene = load_scene(&repo(
+        "scenes/third-party/cornell-box/CornellBox-Empty-White.obj",
+    ))
+    .unwrap();
+    let clamped: Vec<_> = scene
+        .warnings
+        .iter()
+        .filter(|w| w.contains("clamped"))
+        .collect();
+    assert!(!clamped.is_empty(), "{:?}", scene.warnings);
+    assert!(clamped.iter().all(|w| w.contains("material \"")));
+    for m in &scene.materials {
+        assert!(
+            m.reflectance
+                .iter()
+                .all(|&r| r <= radiosity::scene::MAX_IMPORTED_REFLECTANCE)
+        );
+    }
+}
+
+#[test]
+fn a_model_without_lights_cannot_be_solved_but_has_view_factors() {
+    let path = repo("scenes/third-party/living-room/living_room.glb");
+    let scene = load_scene(&path).unwrap();
+    // 3 537 of its 5 088 triangles have zero area (scenes README).
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("3537 degenerate")),
+        "{:?}",
+        scene.warnings
+    );
+    let err = solve_scene(&scene, &small(), Monitor::none())
+        .err()
+        .unwrap();
+    let text = err.to_string();
+    assert!(
+        text.contains("no surface emits light") && text.contains("\"emission\""),
+        "{text}"
+    );
+    assert!(prepare(&scene, &small(), Monitor::none()).is_ok());
+}
+
+#[test]
+fn json_lights_combine_with_an_included_mesh() {
+    let scene = load_scene(&repo("scenes/living-room.json")).unwrap();
+    let lights = scene
+        .surfaces
+        .iter()
+        .filter(|s| s.name.starts_with("bulb"))
+        .count();
+    assert_eq!(lights, 2);
+    assert!(scene.surfaces.len() > 1000);
+    let solved = solve_scene(&scene, &small(), Monitor::none()).unwrap();
+    // Energy goes somewhere: the room's surfaces are lit.
+    let lit = solved
+        .solution
+        .radiosity
+        .iter()
+        .filter(|b| b[1] > 0.0)
+        .count();
+    assert!(lit > solved.solution.radiosity.len() / 2);
+}
+
+#[test]
+fn obj_units_scale_the_geometry() {
+    let path = repo("scenes/third-party/cornell-box/CornellBox-Original.obj");
+    let metres = load_scene_with(&path, &LoadOptions::default()).unwrap();
+    let cm = load_scene_with(
+        &path,
+        &LoadOptions {
+            mesh_units: Some("cm".into()),
+        },
+    )
+    .unwrap();
+    let ratio = metres.total_area() / cm.total_area();
+    assert!((ratio - 1e4).abs() < 1e-6 * 1e4, "area ratio {ratio}");
+    assert!(
+        load_scene_with(
+            &path,
+            &LoadOptions {
+                mesh_units: Some("furlong".into())
+            }
+        )
+        .is_err()
+    );
+}
+
+#[test]
+fn holodeck_loads_with_its_texture_and_warnings() {
+    let scene = load_scene_with(
+        &repo("scenes/third-party/holodeck/holodeck.obj"),
+        &LoadOptions {
+            mesh_units: Some("cm".into()),
+        },
+    )
+    .unwrap();
+    assert_eq!(scene.textures.len(), 1, "wall.png only");
+    assert!(scene.surfaces.iter().any(|s| s.texture.is_some()));
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("map_Ks")),
+        "{:?}",
+        scene.warnings
+    );
+    assert!(scene.has_emitter());
+}
