@@ -48,7 +48,7 @@ pub enum Error {
     InvalidOption { problem: String, fix: String },
 
     /// The work would need more memory than is available.
-    #[error("{what} would need {needed_bytes} bytes ({}), more than the {available_bytes} bytes ({}) available. Fix: {fix}", human_bytes(*needed_bytes), human_bytes(*available_bytes))]
+    #[error("{what} would need {needed_bytes} bytes ({}), more than the {available_bytes} bytes ({}) it may use (half of the memory available). Fix: {fix}", human_bytes(*needed_bytes), human_bytes(*available_bytes))]
     OutOfMemory {
         what: String,
         needed_bytes: u64,

@@ -135,3 +135,19 @@ fn cancellation_stops_the_form_factors() {
     );
     assert!(matches!(result, Err(Error::Cancelled { .. })));
 }
+
+#[test]
+fn the_dense_matrix_is_refused_before_it_would_take_half_the_memory() {
+    use radiosity::formfactor::{check_dense_fits, dense_matrix_bytes};
+    // 16k elements need 1 GiB of f32 form factors.
+    assert_eq!(dense_matrix_bytes(16_384), 1 << 30);
+    assert!(check_dense_fits(16_384, Some(4 << 30)).is_ok());
+    assert!(check_dense_fits(16_384, None).is_ok());
+    let err = check_dense_fits(16_384, Some(1 << 30)).unwrap_err();
+    assert!(matches!(err, Error::OutOfMemory { needed_bytes, .. } if needed_bytes == 1 << 30));
+    let text = err.to_string();
+    assert!(
+        text.contains("1.0 GiB") && text.contains("--elements"),
+        "{text}"
+    );
+}

@@ -150,17 +150,27 @@ pub fn compute_form_factors(
     Ok(ff)
 }
 
-/// Refuses a matrix that would not fit in memory, before allocating it.
+/// Refuses a matrix that would not fit in memory, before allocating it. Half of the memory
+/// available is the limit: the rest of the pipeline and the rest of the machine need room,
+/// and a matrix near that size already means hours of form factors.
 fn guard_memory(n: usize) -> Result<()> {
+    check_dense_fits(n, crate::memory::available_bytes())
+}
+
+/// [`guard_memory`] with the available memory given (`None`: unknown, allow).
+pub fn check_dense_fits(n: usize, available: Option<u64>) -> Result<()> {
     let needed = dense_matrix_bytes(n);
-    if let Some(available) = crate::memory::available_bytes()
-        && needed > available
+    if let Some(available) = available
+        && needed > available / 2
     {
         return Err(Error::OutOfMemory {
             what: format!("the dense form-factor matrix for {n} elements"),
             needed_bytes: needed,
-            available_bytes: available,
-            fix: "ask for fewer elements (--elements)".into(),
+            available_bytes: available / 2,
+            fix: "ask for fewer elements (--elements; a mesh file has at least one element per \
+                  face, so a model with many faces needs a hierarchical solver, which this \
+                  version does not have yet)"
+                .into(),
         });
     }
     Ok(())

@@ -16,7 +16,7 @@ pub mod analytic;
 mod dense;
 pub mod surfaces;
 
-pub use dense::{FormFactors, compute_form_factors};
+pub use dense::{FormFactors, check_dense_fits, compute_form_factors, dense_matrix_bytes};
 
 /// Which estimator computes the element-to-element form factors.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
