@@ -273,7 +273,8 @@ impl Scene {
             fix: "add a light: a material with an \"emission\" (W/m², e.g. \"lamp\": \
                   {\"emission\": [50, 50, 50]}) and a surface using it, e.g. a small \
                   \"polygon\" just below the ceiling whose vertices run counter-clockwise \
-                  seen from below"
+                  seen from below; for a model file, write a JSON scene that includes it under \
+                  \"meshes\" and adds the light (docs/scene-format.md shows one)"
                 .into(),
         })
     }
