@@ -28,6 +28,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Solve a scene and export the lit mesh (.glb, .gltf or .ply) with per-vertex radiance.
     Export(ExportArgs),
+    /// Compare two images (EXR, PFM, HDR or PNG): relative errors, worst tiles, a difference image.
+    Compare(CompareArgs),
 }
 
 #[derive(Args, Debug)]
@@ -134,6 +136,26 @@ pub struct SolveArgs {
     pub mesh: MeshArgs,
     #[command(flatten)]
     pub solver: SolverArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// The image under test.
+    pub a: PathBuf,
+    /// The reference image.
+    pub b: PathBuf,
+    /// Write a false-colour image of |A − B| / mean(B) with a colour bar (PNG).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Tile size in pixels for the worst-tiles list.
+    #[arg(long, default_value_t = 4)]
+    pub tile: usize,
+    /// How many of the worst tiles to list.
+    #[arg(long, default_value_t = 5)]
+    pub worst: usize,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]

@@ -35,6 +35,7 @@
 
 pub mod accel;
 pub mod bench;
+pub mod compare;
 pub mod error;
 pub mod formfactor;
 pub mod io;

@@ -54,6 +54,10 @@ pub struct Solved {
 
 /// Meshes the scene, builds the BVH and computes the form factors.
 pub fn prepare(scene: &Scene, options: &PipelineOptions, monitor: Monitor<'_>) -> Result<Prepared> {
+    // Refuse what cannot fit before spending time on it.
+    let estimated = options.mesh.estimated_elements(scene)?;
+    crate::formfactor::check_dense_fits(estimated, crate::memory::available_bytes())?;
+    options.form_factors.validate()?;
     let mut times = StageTimes::default();
     let t = Instant::now();
     let mesh = Mesh::build(scene, &options.mesh)?;
@@ -100,6 +104,9 @@ pub fn solve_scene(
     monitor: Monitor<'_>,
 ) -> Result<Solved> {
     scene.require_emitter()?;
+    options
+        .solve
+        .validate(options.mesh.estimated_elements(scene)?)?;
     let prepared = prepare(scene, options, monitor)?;
     solve_prepared(scene, prepared, &options.solve, monitor)
 }

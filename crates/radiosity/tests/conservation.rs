@@ -30,8 +30,10 @@ fn furnace_case(
     let rays = RayCaster::new(&mesh);
     let options = FormFactorOptions {
         estimator,
-        rays_per_pair: 16,
-        emitter_rays_per_pair: 16,
+        // Monte Carlo noise falls as 1/√samples; 64 sample pairs per element pair keep every
+        // element of the furnace within 0.5 % (16 left some at 0.5 %).
+        rays_per_pair: 64,
+        emitter_rays_per_pair: 64,
         ..Default::default()
     };
     let ff = compute_form_factors(&scene, &mesh, &rays, &options, Monitor::none()).unwrap();
@@ -179,5 +181,22 @@ fn cornell_box_energy_balance() {
             escaped > 0.05 * emitted && escaped < 0.6 * emitted,
             "the open front lets some light out"
         );
+    }
+}
+
+#[test]
+fn huge_and_tiny_emissions_converge_like_ordinary_ones() {
+    // The residual norms are taken on values scaled by the largest emission, so E = 1e200
+    // (whose square overflows) and E = 1e-200 (whose square underflows) solve like E = 1.
+    for e in [1e200, 1e-200] {
+        furnace_case(
+            [1.0; 3],
+            0.5,
+            e,
+            60,
+            Estimator::Contour,
+            SolverKind::GaussSeidel,
+        );
+        furnace_case([1.0; 3], 0.5, e, 60, Estimator::Contour, SolverKind::Jacobi);
     }
 }

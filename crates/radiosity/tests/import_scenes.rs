@@ -155,3 +155,53 @@ fn holodeck_loads_with_its_texture_and_warnings() {
     );
     assert!(scene.has_emitter());
 }
+
+#[test]
+fn a_model_included_twice_keeps_surface_names_unique() {
+    let dir = std::env::temp_dir().join(format!("radiosity-twice-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = repo("scenes/third-party/cornell-box/CornellBox-Original.obj");
+    let mtl = repo("scenes/third-party/cornell-box/CornellBox-Original.mtl");
+    std::fs::copy(&obj, dir.join("box.obj")).unwrap();
+    std::fs::copy(&mtl, dir.join("CornellBox-Original.mtl")).unwrap();
+    let scene_json = r#"{"materials": {}, "meshes": [
+        {"mesh": "box.obj"},
+        {"mesh": "box.obj", "transform": {"translate": [5, 0, 0]}}]}"#;
+    std::fs::write(dir.join("two.json"), scene_json).unwrap();
+    let scene = load_scene(&dir.join("two.json")).unwrap();
+    let mut names: Vec<&str> = scene.surfaces.iter().map(|s| s.name.as_str()).collect();
+    let count = names.len();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), count, "duplicate surface names");
+    assert!(names.iter().any(|n| n.ends_with("~2")));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_concave_non_planar_face_is_triangulated_inside_its_outline() {
+    // An L-shaped hexagon with one corner lifted out of the plane: split by ear clipping in
+    // its best-fit plane, its triangles cover the L (area 3 when flat) and face +z.
+    let dir = std::env::temp_dir().join(format!("radiosity-ell-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = "v 2 1 0\nv 1 1 0.3\nv 1 2 0\nv 0 2 0\nv 0 0 0\nv 2 0 0\nf 1 2 3 4 5 6\n";
+    std::fs::write(dir.join("ell.obj"), obj).unwrap();
+    let scene = load_scene(&dir.join("ell.obj")).unwrap();
+    assert!(
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("split 1 non-planar")),
+        "{:?}",
+        scene.warnings
+    );
+    assert_eq!(scene.surfaces.len(), 4);
+    let area = scene.total_area();
+    // (A fan from the first vertex would cover 4 in projection, one triangle facing down.)
+    assert!(area > 3.0 && area < 3.3, "area {area}");
+    assert!(
+        scene.surfaces.iter().all(|s| s.polygon.normal.z > 0.5),
+        "every triangle faces up"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

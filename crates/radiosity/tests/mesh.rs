@@ -102,9 +102,29 @@ fn maximum_element_area_is_honoured() {
         },
     )
     .unwrap();
-    // Grid cells are the polygon's area split evenly, so they stay within rounding of the cap.
+    // The cap holds for the mean cell of each grid; cells of a trapezoid (the Cornell floor
+    // tapers by 0.6 %) differ by its taper, so allow 1 %.
     let largest = mesh.elements.iter().map(|e| e.area).fold(0.0, f64::max);
-    assert!(largest < 0.002 * 1.6, "largest element {largest} m²");
+    assert!(largest <= 0.002 * 1.01, "largest element {largest} m²");
+    // And a polygon meshed by subdivision (a square with a hole) honours it too.
+    let json = r#"{"materials": {"m": {"reflectance": 0.5}},
+        "surfaces": [{"name": "frame", "material": "m",
+                      "polygon": [[0,0,0],[2,0,0],[2,2,0],[0,2,0]],
+                      "holes": [[[0.5,0.5,0],[0.5,1.5,0],[1.5,1.5,0],[1.5,0.5,0]]]}]}"#;
+    let framed = radiosity::io::scene_file::parse_scene(json, "f", "f.json").unwrap();
+    let mesh = Mesh::build(
+        &framed,
+        &MeshOptions {
+            target_elements: 1,
+            max_element_area: Some(0.05),
+        },
+    )
+    .unwrap();
+    let largest = mesh.elements.iter().map(|e| e.area).fold(0.0, f64::max);
+    assert!(
+        largest <= 0.05 * (1.0 + 1e-9),
+        "largest element {largest} m²"
+    );
 }
 
 #[test]

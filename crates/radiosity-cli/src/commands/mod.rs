@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 mod bench;
+mod compare;
 mod export;
 mod options;
 mod render;
@@ -19,5 +20,6 @@ pub fn run(command: Command) -> Result<()> {
         Command::Scenes => scenes::run(),
         Command::Bench(args) => bench::run(&args),
         Command::Export(args) => export::run(&args),
+        Command::Compare(args) => compare::run(&args),
     }
 }

@@ -34,12 +34,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         },
         seed: args.mesh.seed,
     };
-    if render_options.width == 0
-        || render_options.height == 0
-        || render_options.samples_per_pixel == 0
-    {
-        anyhow::bail!("--width, --height and --samples must be at least 1");
-    }
+    render_options.validate()?;
 
     let total = Instant::now();
     let bars = Bars::new(args.mesh.quiet);

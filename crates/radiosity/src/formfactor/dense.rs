@@ -78,7 +78,7 @@ fn empty_report(estimator: &'static str, n: usize) -> FormFactorReport {
         row_sum_mean: 0.0,
         reciprocity_error_max: 0.0,
         reciprocity_enforced: false,
-        matrix_bytes: (n * n * 4) as u64,
+        matrix_bytes: dense_matrix_bytes(n),
     }
 }
 
@@ -269,26 +269,25 @@ impl RowContext<'_> {
         if unoccluded <= 0.0 {
             return 0.0;
         }
-        // Visibility: the fraction of rays that arrive, each ray weighted by the contour value
-        // of the point it leaves from.
+        // Visibility: the fraction of rays that arrive. Each ray leaves from a quadrature point
+        // chosen in proportion to its contour value (stratified over the rays, so with m rays
+        // the points are visited evenly by weight), towards a stratified point of j. That
+        // estimates Σ_q w_q F_q V_q / Σ_q w_q F_q without bias, and never starts a ray from a
+        // point that sees nothing of j.
         let m = self.rays_for(i, j, unoccluded);
         stratified_2d(&mut scratch.rng, m, &mut scratch.strata);
-        let (mut seen, mut total) = (0.0, 0.0);
+        let offset = scratch.rng.next_f64();
+        let mut seen = 0usize;
         for (k, &(u1, u2)) in scratch.strata.iter().enumerate() {
-            let q = k % rule.len();
-            let weight = scratch.point_values[q];
-            if weight <= 0.0 {
-                continue;
-            }
+            let target = (k as f64 + offset) / m as f64 * unoccluded;
+            let q = pick_by_weight(&scratch.point_values, target);
             let (y, ny) = uniform_point(mesh, ElementId(j as u32), u1, u2);
             scratch.rays_cast += 1;
-            total += weight;
             if self.clear_between(rule[q].position, rule[q].normal, y, ny) {
-                seen += weight;
+                seen += 1;
             }
         }
-        let visibility = if total > 0.0 { seen / total } else { 1.0 };
-        unoccluded * visibility
+        unoccluded * seen as f64 / m as f64
     }
 
     /// True when nothing blocks the segment between two surface points. Both ends are lifted
@@ -360,6 +359,23 @@ impl RowContext<'_> {
     }
 }
 
+/// The index whose cumulative weight first reaches `target` (weights ≥ 0, target within
+/// their sum); the last positive weight when rounding leaves the target past the end.
+fn pick_by_weight(weights: &[f64], target: f64) -> usize {
+    let mut cumulative = 0.0;
+    let mut last_positive = 0;
+    for (q, &w) in weights.iter().enumerate() {
+        if w > 0.0 {
+            cumulative += w;
+            last_positive = q;
+            if cumulative >= target {
+                return q;
+            }
+        }
+    }
+    last_positive
+}
+
 /// Per-row state of the contour estimator: element i's quadrature rules, its random stream,
 /// and buffers reused across the row.
 struct ContourScratch {
@@ -422,7 +438,9 @@ fn enforce_reciprocity(ff: &mut FormFactors, areas: &[f64], sizes: &[f64]) {
         for bj in (bi..n).step_by(TILE) {
             for i in bi..(bi + TILE).min(n) {
                 for j in bj.max(i + 1)..(bj + TILE).min(n) {
-                    let (wi, wj) = (sizes[j].powi(4), sizes[i].powi(4));
+                    // Weights size⁻⁴ as a ratio, which cannot overflow for any pair of sizes
+                    // a scene can hold.
+                    let (wi, wj) = (1.0, (sizes[i] / sizes[j]).powi(4).min(1e300));
                     let g =
                         (wi * areas[i] * ff.get(i, j) + wj * areas[j] * ff.get(j, i)) / (wi + wj);
                     ff.data[i * n + j] = (g / areas[i]) as f32;

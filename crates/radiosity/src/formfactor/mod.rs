@@ -64,6 +64,28 @@ impl Default for FormFactorOptions {
     }
 }
 
+/// The most rays or samples a pair may ask for: far beyond any useful accuracy, and small
+/// enough that the per-pair buffers stay small.
+pub const MAX_RAYS_PER_PAIR: u32 = 65_536;
+
+impl FormFactorOptions {
+    /// Checks the options before any work is done.
+    pub fn validate(&self) -> crate::Result<()> {
+        for (name, value) in [
+            ("--rays-per-pair", self.rays_per_pair),
+            ("--emitter-rays-per-pair", self.emitter_rays_per_pair),
+        ] {
+            if value == 0 || value > MAX_RAYS_PER_PAIR {
+                return Err(crate::Error::InvalidOption {
+                    problem: format!("{name} {value} is outside 1..={MAX_RAYS_PER_PAIR}"),
+                    fix: "ask for between 1 and a few hundred rays per element pair".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// What the form-factor stage did.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct FormFactorReport {

@@ -30,18 +30,29 @@ pub(crate) fn bilinear(p: &[DVec3; 4], s: f64, t: f64) -> DVec3 {
 }
 
 /// Meshes the quad into nu × nv cells of about `element_area` m² each, as square as the
-/// quad's proportions allow.
+/// quad's proportions allow; with `cap`, no cell is larger than `element_area`.
 pub(super) fn mesh_quad(
     builder: &mut MeshBuilder,
     surface: SurfaceId,
     p: [DVec3; 4],
     element_area: f64,
+    cap: bool,
 ) {
     let side = element_area.sqrt();
     let len_s = 0.5 * (p[0].distance(p[1]) + p[3].distance(p[2]));
     let len_t = 0.5 * (p[0].distance(p[3]) + p[1].distance(p[2]));
-    let nu = cells_along(len_s, side);
-    let nv = cells_along(len_t, side);
+    let (mut nu, mut nv) = (cells_along(len_s, side), cells_along(len_t, side));
+    // Rounding can leave cells above the area asked for (a hard cap when the user gave
+    // --max-element-area): refine the coarser direction until the cells fit.
+    let quad_area = 0.5
+        * ((p[1] - p[0]).cross(p[3] - p[0]).length() + (p[1] - p[2]).cross(p[3] - p[2]).length());
+    while cap && quad_area / ((nu * nv) as f64) > element_area * (1.0 + 1e-9) {
+        if len_s / nu as f64 >= len_t / nv as f64 {
+            nu += 1;
+        } else {
+            nv += 1;
+        }
+    }
     let mut ids = Vec::with_capacity((nu + 1) * (nv + 1));
     for j in 0..=nv {
         for i in 0..=nu {

@@ -79,7 +79,8 @@ pub struct MeshOptions {
     /// Aim for about this many elements over the whole scene (the back sheet of a two-sided
     /// surface comes on top).
     pub target_elements: usize,
-    /// Never make an element larger than this many m² (applied together with the target).
+    /// Make no element larger than this many m² (applied together with the target; the
+    /// cells of a tapering quad differ from the mean cell by its taper).
     pub max_element_area: Option<f64>,
 }
 
@@ -89,6 +90,42 @@ impl Default for MeshOptions {
             target_elements: 2000,
             max_element_area: None,
         }
+    }
+}
+
+impl MeshOptions {
+    /// The element area the options ask for, in m².
+    pub fn element_area(&self, scene: &Scene) -> Result<f64> {
+        if self.target_elements == 0 {
+            return Err(Error::InvalidOption {
+                problem: "the element target is 0".into(),
+                fix: "ask for at least 1 element (--elements N)".into(),
+            });
+        }
+        let mut element_area = scene.total_area() / self.target_elements as f64;
+        if let Some(max) = self.max_element_area {
+            if !(max > 0.0 && max.is_finite()) {
+                return Err(Error::InvalidOption {
+                    problem: format!("the maximum element area {max} is not positive"),
+                    fix: "give a positive area in m²".into(),
+                });
+            }
+            element_area = element_area.min(max);
+        }
+        Ok(element_area)
+    }
+
+    /// About how many elements meshing will make (every surface has at least one), so that
+    /// memory can be checked before meshing.
+    pub fn estimated_elements(&self, scene: &Scene) -> Result<usize> {
+        let element_area = self.element_area(scene)?;
+        let sides = |s: &crate::scene::Surface| if s.two_sided { 2.0 } else { 1.0 };
+        let estimate: f64 = scene
+            .surfaces
+            .iter()
+            .map(|s| sides(s) * (s.polygon.area / element_area).max(1.0))
+            .sum();
+        Ok(estimate.min(usize::MAX as f64 / 2.0) as usize)
     }
 }
 
@@ -123,18 +160,8 @@ impl Mesh {
                 fix: "ask for at least 1 element (--elements N)".into(),
             });
         }
-        let total_area = scene.total_area();
-        let mut element_area = total_area / options.target_elements as f64;
-        if let Some(max) = options.max_element_area {
-            if !(max > 0.0 && max.is_finite()) {
-                return Err(Error::InvalidOption {
-                    problem: format!("the maximum element area {max} is not positive"),
-                    fix: "give a positive area in m²".into(),
-                });
-            }
-            element_area = element_area.min(max);
-        }
-        let estimated = (total_area / element_area) as usize;
+        let element_area = options.element_area(scene)?;
+        let estimated = options.estimated_elements(scene)?;
         if estimated > MAX_ELEMENTS {
             return Err(Error::InvalidOption {
                 problem: format!("about {estimated} elements were asked for"),
@@ -147,10 +174,13 @@ impl Mesh {
             let id = SurfaceId(index as u32);
             let front = builder.elements.len();
             let poly = &surface.polygon;
+            let cap = options
+                .max_element_area
+                .is_some_and(|max| max <= element_area * (1.0 + 1e-12));
             if let Some(quad) = grid::convex_quad(poly) {
-                grid::mesh_quad(&mut builder, id, quad, element_area);
+                grid::mesh_quad(&mut builder, id, quad, element_area, cap);
             } else {
-                subdivide::mesh_triangulated(&mut builder, id, poly, element_area);
+                subdivide::mesh_triangulated(&mut builder, id, poly, element_area, cap);
             }
             let front_range = front..builder.elements.len();
             let mut ids: Vec<ElementId> =

@@ -14,13 +14,27 @@ pub(super) fn mesh_triangulated(
     surface: SurfaceId,
     poly: &PlanarPolygon,
     element_area: f64,
+    cap: bool,
 ) {
     let triangles = &poly.triangles;
     if triangles.is_empty() {
         return;
     }
     let mean_triangle_area = poly.area / triangles.len() as f64;
-    let s = ((mean_triangle_area / element_area).sqrt().round() as usize).clamp(1, 1 << 12);
+    // With a cap the largest triangle decides, so that no element exceeds it.
+    let s = if cap {
+        let largest = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| poly.points[i as usize]);
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .fold(0.0, f64::max);
+        (largest / element_area).sqrt().ceil() as usize
+    } else {
+        (mean_triangle_area / element_area).sqrt().round() as usize
+    }
+    .clamp(1, 1 << 12);
 
     // Corner points of the triangulation, then points on its edges keyed by
     // (low index, high index, steps from the low end), then interior points per triangle.

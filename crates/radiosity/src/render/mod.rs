@@ -41,6 +41,41 @@ impl Default for RenderOptions {
     }
 }
 
+/// The most samples per pixel a render may ask for.
+pub const MAX_SAMPLES_PER_PIXEL: usize = 1 << 16;
+
+impl RenderOptions {
+    /// Checks the options before any work is done: sizes, samples, and the image's memory.
+    pub fn validate(&self) -> Result<()> {
+        let pixels = self.width.checked_mul(self.height);
+        let bytes = pixels.and_then(|p| p.checked_mul(std::mem::size_of::<[f32; 3]>()));
+        let too_big = match (bytes, crate::memory::available_bytes()) {
+            (None, _) => true,
+            (Some(b), Some(available)) => b as u64 > available / 2,
+            (Some(_), None) => false,
+        };
+        if self.width == 0 || self.height == 0 || too_big {
+            return Err(Error::InvalidOption {
+                problem: format!(
+                    "an image of {}×{} pixels was asked for",
+                    self.width, self.height
+                ),
+                fix: "give a positive --width and --height whose image fits in memory".into(),
+            });
+        }
+        if self.samples_per_pixel == 0 || self.samples_per_pixel > MAX_SAMPLES_PER_PIXEL {
+            return Err(Error::InvalidOption {
+                problem: format!(
+                    "{} samples per pixel were asked for",
+                    self.samples_per_pixel
+                ),
+                fix: format!("give --samples between 1 and {MAX_SAMPLES_PER_PIXEL}"),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// What the renderer reads: the mesh, its radiosity per element and per vertex, and rays.
 pub struct Shaded<'a> {
     pub mesh: &'a Mesh,
@@ -103,15 +138,7 @@ pub fn render(
     options: &RenderOptions,
     monitor: Monitor<'_>,
 ) -> Result<Image> {
-    if options.width == 0 || options.height == 0 || options.samples_per_pixel == 0 {
-        return Err(Error::InvalidOption {
-            problem: format!(
-                "an image of {}×{} pixels with {} samples per pixel was asked for",
-                options.width, options.height, options.samples_per_pixel
-            ),
-            fix: "give a positive --width, --height and --samples".into(),
-        });
-    }
+    options.validate()?;
     let generator = RayGenerator::new(camera, options.width, options.height);
     let mut image = Image::new(options.width, options.height);
     monitor.progress.start("render", options.height as u64);

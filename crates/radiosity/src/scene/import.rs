@@ -22,6 +22,23 @@ pub(super) struct Parts {
     pub surfaces: Vec<Surface>,
     pub textures: Vec<Texture>,
     pub warnings: Vec<String>,
+    /// Every surface name so far: outputs are keyed by name, so names must stay unique even
+    /// when one model is included twice or a JSON surface borrows a mesh's naming.
+    pub names: std::collections::HashSet<String>,
+}
+
+impl Parts {
+    /// `name`, or `name~2`, `name~3`, ... if it is taken; recorded as taken.
+    pub fn unique_name(&mut self, name: String) -> String {
+        let mut candidate = name.clone();
+        let mut k = 2;
+        while self.names.contains(&candidate) {
+            candidate = format!("{name}~{k}");
+            k += 1;
+        }
+        self.names.insert(candidate.clone());
+        candidate
+    }
 }
 
 /// Reads `include.mesh` (relative to `base_dir`) and appends its surfaces to `parts`.
@@ -158,8 +175,9 @@ fn append(
                             }
                             _ => None,
                         };
+                        let name = parts.unique_name(format!("{}#{}", poly.group, *counter));
                         parts.surfaces.push(Surface {
-                            name: format!("{}#{}", poly.group, *counter),
+                            name,
                             material,
                             polygon,
                             two_sided: false,
@@ -174,19 +192,25 @@ fn append(
         if push(points.clone(), uvs.clone(), counter) {
             continue;
         }
-        // A non-planar or self-overlapping face: split it into a triangle fan, keeping the
-        // triangles that are valid on their own.
-        if points.len() > 3 {
-            split += 1;
-            for k in 1..points.len() - 1 {
-                let tri = vec![points[0], points[k], points[k + 1]];
-                let tri_uv = uvs.as_ref().map(|u| vec![u[0], u[k], u[k + 1]]);
-                if !push(tri, tri_uv, counter) {
-                    dropped += 1;
+        // A non-planar face: triangulate it in its best-fit plane (ear clipping, so concave
+        // faces stay inside their outline), keeping the original 3-D points, and keep the
+        // triangles that are valid on their own. Self-intersecting faces are dropped.
+        let any_plane = PlanarityTolerance {
+            relative: f64::INFINITY,
+        };
+        match build_polygon(&points, &[], any_plane) {
+            Ok(flat) if points.len() > 3 => {
+                split += 1;
+                for t in &flat.triangles {
+                    let [a, b, c] = t.map(|k| k as usize);
+                    let tri = vec![flat.points[a], flat.points[b], flat.points[c]];
+                    let tri_uv = uvs.as_ref().map(|u| vec![u[a], u[b], u[c]]);
+                    if !push(tri, tri_uv, counter) {
+                        dropped += 1;
+                    }
                 }
             }
-        } else {
-            dropped += 1;
+            _ => dropped += 1,
         }
     }
     if split > 0 || dropped > 0 {

@@ -205,6 +205,7 @@ impl Scene {
                         sentence(problem.fix()),
                     )
                 })?;
+            parts.names.insert(s.name.clone());
             parts.surfaces.push(Surface {
                 name: s.name.clone(),
                 material,

@@ -22,10 +22,15 @@ fn update(system: &System<'_>, i: usize, gather: [f64; 3], bi: [f64; 3]) -> [f64
     out
 }
 
-fn not_converged(solver: &'static str, options: &SolveOptions, residual: f64) -> Error {
+fn not_converged(
+    solver: &'static str,
+    options: &SolveOptions,
+    residual: f64,
+    sweeps: usize,
+) -> Error {
     Error::NotConverged {
         solver,
-        iterations: options.max_iterations,
+        iterations: sweeps,
         residual,
         tolerance: options.tolerance,
     }
@@ -47,6 +52,7 @@ pub(super) fn jacobi(
         .start("solve (jacobi)", options.max_iterations as u64);
     for sweep in 0..=options.max_iterations {
         monitor.check("solve")?;
+        let scale = system.channel_scale();
         let per_row: Vec<[f64; 3]> = next
             .par_iter_mut()
             .enumerate()
@@ -54,7 +60,8 @@ pub(super) fn jacobi(
                 let g = system.gather(i, &b);
                 let mut r2 = [0.0; 3];
                 for c in 0..3 {
-                    let r = system.emission[i][c] - b[i][c] + system.reflectance[i][c] * g[c];
+                    let r = (system.emission[i][c] - b[i][c] + system.reflectance[i][c] * g[c])
+                        * scale[c];
                     r2[c] = r * r;
                 }
                 *out = update(system, i, g, b[i]);
@@ -64,6 +71,9 @@ pub(super) fn jacobi(
         let squares = super::sum_in_order(&per_row);
         let residual = system.relative(squares);
         history.push(residual);
+        if !residual.is_finite() {
+            break;
+        }
         if residual <= options.tolerance {
             monitor.progress.finish();
             return Ok((b, sweep, history));
@@ -75,10 +85,12 @@ pub(super) fn jacobi(
         monitor.progress.advance(1);
     }
     monitor.progress.finish();
+    // The history holds the residual before each sweep: one more entry than sweeps made.
     Err(not_converged(
         "jacobi",
         options,
         history.last().copied().unwrap_or(f64::NAN),
+        history.len().saturating_sub(1),
     ))
 }
 
@@ -96,14 +108,13 @@ pub(super) fn gauss_seidel(
         .progress
         .start("solve (gauss-seidel)", options.max_iterations as u64);
     let mut sweeps = 0;
-    while history.last().copied().unwrap_or(0.0) > options.tolerance {
-        if sweeps == options.max_iterations {
+    // A NaN residual must never count as converged, so test "converged" and negate it.
+    let converged = |r: f64| r.is_finite() && r <= options.tolerance;
+    while !converged(history.last().copied().unwrap_or(f64::NAN)) {
+        let residual = history.last().copied().unwrap_or(f64::NAN);
+        if !residual.is_finite() || sweeps == options.max_iterations {
             monitor.progress.finish();
-            return Err(not_converged(
-                "gauss-seidel",
-                options,
-                history.last().copied().unwrap_or(f64::NAN),
-            ));
+            return Err(not_converged("gauss-seidel", options, residual, sweeps));
         }
         monitor.check("solve")?;
         for i in 0..n {

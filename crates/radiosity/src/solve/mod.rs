@@ -55,6 +55,28 @@ impl Default for SolveOptions {
     }
 }
 
+impl SolveOptions {
+    /// Checks the options for a mesh of about `elements` elements, before any work is done.
+    pub fn validate(&self, elements: usize) -> Result<()> {
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return Err(Error::InvalidOption {
+                problem: format!("the tolerance {} is not a positive number", self.tolerance),
+                fix: "give a relative residual tolerance such as 1e-4".into(),
+            });
+        }
+        if self.solver == SolverKind::Direct && elements > direct::MAX_DIRECT_ELEMENTS {
+            return Err(Error::InvalidOption {
+                problem: format!(
+                    "the direct solver is limited to {} elements, the mesh will have about {elements}",
+                    direct::MAX_DIRECT_ELEMENTS
+                ),
+                fix: "use --solver gauss-seidel, or fewer --elements".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// What the solve did.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SolveReport {
@@ -125,13 +147,15 @@ impl<'a> System<'a> {
     /// ‖E − M·B‖₂ / ‖E‖₂ per channel, the largest over channels with emission.
     pub fn relative_residual(&self, b: &[[f64; 3]]) -> f64 {
         use rayon::prelude::*;
+        let scale = self.channel_scale();
         let per_row: Vec<[f64; 3]> = (0..self.len())
             .into_par_iter()
             .map(|i| {
                 let g = self.gather(i, b);
                 let mut r = [0.0; 3];
                 for c in 0..3 {
-                    let residual = self.emission[i][c] - b[i][c] + self.reflectance[i][c] * g[c];
+                    let residual =
+                        (self.emission[i][c] - b[i][c] + self.reflectance[i][c] * g[c]) * scale[c];
                     r[c] = residual * residual;
                 }
                 r
@@ -143,16 +167,36 @@ impl<'a> System<'a> {
 
     /// Relative residual from per-channel sums of squared residuals.
     fn relative(&self, squares: [f64; 3]) -> f64 {
+        let scale = self.channel_scale();
         let mut e2 = [0.0; 3];
         for e in &self.emission {
             for c in 0..3 {
-                e2[c] += e[c] * e[c];
+                let scaled = e[c] * scale[c];
+                e2[c] += scaled * scaled;
             }
         }
         (0..3)
             .filter(|&c| e2[c] > 0.0)
             .map(|c| (squares[c] / e2[c]).sqrt())
-            .fold(0.0, f64::max)
+            .fold(0.0, |a: f64, b| if b.is_nan() || b > a { b } else { a })
+    }
+
+    /// 1 / max_i |E_i| per channel (1 for a dark channel): residuals are squared after this
+    /// scaling, so that neither huge nor tiny emissions overflow or underflow the norms.
+    pub(crate) fn channel_scale(&self) -> [f64; 3] {
+        let mut max = [0.0f64; 3];
+        for e in &self.emission {
+            for c in 0..3 {
+                max[c] = max[c].max(e[c].abs());
+            }
+        }
+        max.map(|m| {
+            if m > 0.0 && m.is_finite() {
+                1.0 / m
+            } else {
+                1.0
+            }
+        })
     }
 }
 
@@ -169,15 +213,7 @@ pub fn solve(
     options: &SolveOptions,
     monitor: Monitor<'_>,
 ) -> Result<Solution> {
-    if !(options.tolerance > 0.0 && options.tolerance.is_finite()) {
-        return Err(Error::InvalidOption {
-            problem: format!(
-                "the tolerance {} is not a positive number",
-                options.tolerance
-            ),
-            fix: "give a relative residual tolerance such as 1e-4".into(),
-        });
-    }
+    options.validate(system.len())?;
     let start = Instant::now();
     let (radiosity, iterations, history) = match options.solver {
         SolverKind::Jacobi => iterative::jacobi(system, options, monitor)?,
