@@ -190,6 +190,7 @@ pub enum SolverArg {
     Jacobi,
     GaussSeidel,
     Direct,
+    Progressive,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

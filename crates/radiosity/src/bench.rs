@@ -17,7 +17,7 @@ use crate::solve::{SolveOptions, SolverKind, System, solve};
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// One solver's run in a benchmark case.
+/// One solver's run in a benchmark case (`sweeps` counts shots for progressive refinement).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct SolverRun {
     pub solver: &'static str,
@@ -80,7 +80,11 @@ pub fn run_case(
     let system = System::new(scene, &mesh, &ff);
     let mut solvers = Vec::new();
     let mut gauss_seidel = None;
-    for solver in [SolverKind::Jacobi, SolverKind::GaussSeidel] {
+    for solver in [
+        SolverKind::Jacobi,
+        SolverKind::GaussSeidel,
+        SolverKind::Progressive,
+    ] {
         let solution = solve(
             &system,
             &SolveOptions {

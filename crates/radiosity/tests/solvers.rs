@@ -151,3 +151,52 @@ fn the_dense_matrix_is_refused_before_it_would_take_half_the_memory() {
         "{text}"
     );
 }
+
+#[test]
+fn progressive_refinement_converges_to_the_gauss_seidel_solution() {
+    let scene = radiosity::scene::builtin::cornell_box();
+    let prepared = prepare(
+        &scene,
+        &PipelineOptions {
+            mesh: MeshOptions {
+                target_elements: 300,
+                max_element_area: None,
+            },
+            ..Default::default()
+        },
+        Monitor::none(),
+    )
+    .unwrap();
+    let system = System::new(&scene, &prepared.mesh, &prepared.form_factors);
+    let run = |solver| {
+        solve(
+            &system,
+            &SolveOptions {
+                solver,
+                tolerance: 1e-6,
+                max_iterations: 10_000,
+            },
+            Monitor::none(),
+        )
+        .unwrap()
+    };
+    let gs = run(SolverKind::GaussSeidel);
+    let progressive = run(SolverKind::Progressive);
+    assert!(progressive.report.residual <= 1e-6);
+    assert_eq!(progressive.report.solver, "progressive");
+    let a = surface_radiosity(&prepared.mesh, &gs.radiosity);
+    let b = surface_radiosity(&prepared.mesh, &progressive.radiosity);
+    for (s, (x, y)) in a.iter().zip(&b).enumerate() {
+        for c in 0..3 {
+            let err = (x.front[c] - y.front[c]).abs() / x.front[c].max(1e-6);
+            assert!(
+                err < 5e-3,
+                "surface {s} channel {c}: {} vs {}",
+                y.front[c],
+                x.front[c]
+            );
+        }
+    }
+    // The light shoots first: after n shots most of the light's power has left it.
+    assert!(progressive.report.iterations >= prepared.mesh.len());
+}

@@ -32,6 +32,7 @@ fn solve(args: &SolverArgs) -> SolveOptions {
             SolverArg::Jacobi => SolverKind::Jacobi,
             SolverArg::GaussSeidel => SolverKind::GaussSeidel,
             SolverArg::Direct => SolverKind::Direct,
+            SolverArg::Progressive => SolverKind::Progressive,
         },
         tolerance: args.tolerance,
         max_iterations: args.max_iterations,

@@ -6,6 +6,7 @@
 
 mod direct;
 mod iterative;
+mod progressive;
 
 use crate::error::{Error, Result};
 use crate::formfactor::FormFactors;
@@ -23,6 +24,8 @@ pub enum SolverKind {
     GaussSeidel,
     /// LU factorisation with partial pivoting: exact up to rounding, O(n³), small scenes only.
     Direct,
+    /// Progressive refinement: shoot the largest unshot power first (Cohen et al. 1988).
+    Progressive,
 }
 
 impl SolverKind {
@@ -31,6 +34,7 @@ impl SolverKind {
             SolverKind::Jacobi => "jacobi",
             SolverKind::GaussSeidel => "gauss-seidel",
             SolverKind::Direct => "direct",
+            SolverKind::Progressive => "progressive",
         }
     }
 }
@@ -81,11 +85,12 @@ impl SolveOptions {
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SolveReport {
     pub solver: &'static str,
-    /// Sweeps performed (0 for the direct solver).
+    /// Sweeps performed (0 for the direct solver, shots for progressive refinement).
     pub iterations: usize,
     /// Final relative residual, the largest over the channels.
     pub residual: f64,
-    /// Relative residual before the first sweep and after each sweep.
+    /// Relative residual before the first sweep and after each sweep (progressive: after
+    /// every n shots, n being the element count).
     pub residual_history: Vec<f64>,
     /// Wall time in seconds.
     pub seconds: f64,
@@ -102,6 +107,8 @@ pub struct Solution {
 /// The linear system: form factors with each element's reflectance and emission.
 pub struct System<'a> {
     pub form_factors: &'a FormFactors,
+    /// A_i in m² (progressive refinement shoots by reciprocity, F_ji = F_ij A_i / A_j).
+    pub areas: Vec<f64>,
     /// ρ_i per channel.
     pub reflectance: Vec<[f64; 3]>,
     /// E_i in W/m² per channel.
@@ -119,6 +126,7 @@ impl<'a> System<'a> {
             .collect();
         System {
             form_factors,
+            areas: mesh.elements.iter().map(|e| e.area).collect(),
             reflectance,
             emission,
         }
@@ -218,6 +226,9 @@ pub fn solve(
     let (radiosity, iterations, history) = match options.solver {
         SolverKind::Jacobi => iterative::jacobi(system, options, monitor)?,
         SolverKind::GaussSeidel => iterative::gauss_seidel(system, options, monitor)?,
+        SolverKind::Progressive => {
+            progressive::progressive(system, &system.areas, options, monitor)?
+        }
         SolverKind::Direct => {
             let b = direct::solve_direct(system, monitor)?;
             let residual = system.relative_residual(&b);
