@@ -299,10 +299,12 @@ fn assert_close_radiosity(
     }
 }
 
-/// The solve document without wall-clock fields (the only ones allowed to vary between runs).
+/// The solve document without wall-clock and memory measurements (the only fields allowed to
+/// vary between runs).
 fn without_timings(mut document: Value) -> Value {
     if let Some(object) = document.as_object_mut() {
         object.remove("times");
+        object.remove("peak_memory_bytes");
     }
     for section in ["report", "form_factors"] {
         if let Some(object) = document[section].as_object_mut() {

@@ -7,6 +7,9 @@
 
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)] // tests may panic on failure
 
+mod common;
+
+use common::base64;
 use radiosity::prelude::*;
 use radiosity::scene::desc::SceneDesc;
 use radiosity::solve::surface_radiosity;
@@ -80,27 +83,6 @@ fn write_obj(desc: &SceneDesc, dir: &Path) -> PathBuf {
     let path = dir.join("cornell.obj");
     std::fs::write(&path, obj).unwrap();
     path
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const ALPHABET: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for k in 0..4 {
-            if k <= chunk.len() {
-                out.push(ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
 }
 
 fn write_gltf(desc: &SceneDesc, dir: &Path) -> PathBuf {

@@ -3,6 +3,8 @@
 
 #![allow(clippy::unwrap_used)] // tests may panic on failure
 
+mod common;
+
 use radiosity::io::scene_file::{LoadOptions, load_scene_with};
 use radiosity::prelude::*;
 use std::path::PathBuf;
@@ -203,5 +205,36 @@ fn a_concave_non_planar_face_is_triangulated_inside_its_outline() {
         scene.surfaces.iter().all(|s| s.polygon.normal.z > 0.5),
         "every triangle faces up"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn gltf_double_sided_materials_give_two_sided_surfaces() {
+    let dir = std::env::temp_dir().join(format!("radiosity-double-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let floats: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    let bytes: Vec<u8> = floats.iter().flat_map(|f| f.to_le_bytes()).collect();
+    for (double, expected) in [(true, true), (false, false)] {
+        let gltf = serde_json::json!({
+            "asset": {"version": "2.0"},
+            "scenes": [{"nodes": [0]}], "scene": 0,
+            "nodes": [{"mesh": 0, "name": "leaf"}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}]}],
+            "materials": [{"name": "paper", "doubleSided": double,
+                           "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0}}],
+            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                           "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]}],
+            "bufferViews": [{"buffer": 0, "byteLength": 36}],
+            "buffers": [{"byteLength": 36, "uri": format!("data:application/octet-stream;base64,{}", common::base64(&bytes))}],
+        });
+        let path = dir.join(format!("leaf-{double}.gltf"));
+        std::fs::write(&path, gltf.to_string()).unwrap();
+        let scene = load_scene(&path).unwrap();
+        assert_eq!(scene.surfaces.len(), 1);
+        assert_eq!(
+            scene.surfaces[0].two_sided, expected,
+            "doubleSided {double}"
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -75,6 +75,8 @@ pub fn solution_json(scene: &Scene, solved: &Solved) -> serde_json::Value {
         "report": solved.solution.report,
         "form_factors": solved.prepared.form_factors.report,
         "times": solved.prepared.times,
+        // Peak resident memory of the process so far (Linux VmHWM), for sizing runs.
+        "peak_memory_bytes": radiosity::memory::peak_resident_bytes(),
     })
 }
 

@@ -126,6 +126,12 @@ fn append(
             report.degenerate, report.duplicate
         ));
     }
+    if report.back_to_back > 0 {
+        parts.warnings.push(format!(
+            "{source}: merged {} back-to-back face pairs into two-sided faces",
+            report.back_to_back
+        ));
+    }
 
     let texture_base = parts.textures.len();
     parts.textures.append(&mut mesh.textures);
@@ -161,6 +167,11 @@ fn append(
             .get(poly.material)
             .and_then(|m| m.reflectance_texture)
             .filter(|_| !overrides.contains_key(&mesh.materials[poly.material].name));
+        let two_sided = poly.two_sided
+            || mesh
+                .materials
+                .get(poly.material)
+                .is_some_and(|m| m.two_sided);
         let counter = per_group.entry(poly.group.clone()).or_default();
         let mut push =
             |points: Vec<DVec3>, uvs: Option<Vec<[f64; 2]>>, counter: &mut usize| -> bool {
@@ -180,7 +191,7 @@ fn append(
                             name,
                             material,
                             polygon,
-                            two_sided: false,
+                            two_sided,
                             texture,
                         });
                         *counter += 1;

@@ -1,20 +1,24 @@
 //! Clean-up of imported polygons, the same for every file format: real files carry zero-area
 //! slivers (the living-room glTF: 3 537 of its 5 088 triangles) and faces stored twice.
 //!
-//! Dropped: polygons whose area is (numerically) zero, and polygons whose vertex set, after
+//! Dropped: polygons whose area is (numerically) zero, and polygons whose vertex cycle, after
 //! welding positions to a grid of 1e-6 of the scene's diagonal, repeats an earlier polygon's
-//! with the same winding. A face repeated back to back (opposite winding) is kept: it is a
-//! surface seen from both sides, not a duplicate.
+//! with the same winding. A face repeated back to back (opposite winding) is a surface seen
+//! from both sides: the first copy becomes two-sided and the second is dropped, since two
+//! coincident one-sided faces would make rays pick either at random (black speckle where the
+//! back is picked).
 
 use super::ImportedPolygon;
 use glam::DVec3;
-use std::collections::HashSet;
+use std::collections::HashMap;
 
 /// What [`clean_polygons`] removed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CleanReport {
     pub degenerate: usize,
     pub duplicate: usize,
+    /// Back-to-back pairs merged into one two-sided face.
+    pub back_to_back: usize,
 }
 
 /// Relative area below which a polygon counts as degenerate: (1e-6 of the diagonal)².
@@ -37,28 +41,50 @@ pub fn clean_polygons(polygons: &mut Vec<ImportedPolygon>) -> CleanReport {
         polygons.clear();
         return CleanReport {
             degenerate,
-            duplicate: 0,
+            ..Default::default()
         };
     }
     let weld = 1e-6 * diagonal;
     let key = |p: &[f64; 3]| -> [i64; 3] { p.map(|c| (c / weld).round() as i64) };
-    let mut seen: HashSet<Vec<[i64; 3]>> = HashSet::new();
-    let mut report = CleanReport::default();
-    polygons.retain(|poly| {
-        if newell_area(&poly.vertices) <= DEGENERATE_AREA * diagonal * diagonal {
-            report.degenerate += 1;
-            return false;
-        }
-        // The same cycle of welded vertices, from any starting vertex, is the same face.
-        let mut cycle: Vec<[i64; 3]> = poly.vertices.iter().map(key).collect();
+    // Canonical cycle: rotated to start at its smallest vertex.
+    let canonical = |mut cycle: Vec<[i64; 3]>| -> Vec<[i64; 3]> {
         let start = (0..cycle.len()).min_by_key(|&k| cycle[k]).unwrap_or(0);
         cycle.rotate_left(start);
-        if seen.insert(cycle) {
-            true
-        } else {
-            report.duplicate += 1;
-            false
+        cycle
+    };
+    let mut seen: HashMap<Vec<[i64; 3]>, usize> = HashMap::new();
+    let mut keep = vec![true; polygons.len()];
+    let mut make_two_sided = Vec::new();
+    let mut report = CleanReport::default();
+    for (index, poly) in polygons.iter().enumerate() {
+        if newell_area(&poly.vertices) <= DEGENERATE_AREA * diagonal * diagonal {
+            report.degenerate += 1;
+            keep[index] = false;
+            continue;
         }
+        let cycle: Vec<[i64; 3]> = poly.vertices.iter().map(key).collect();
+        let forward = canonical(cycle.clone());
+        if seen.contains_key(&forward) {
+            report.duplicate += 1;
+            keep[index] = false;
+            continue;
+        }
+        let backward = canonical(cycle.into_iter().rev().collect());
+        if let Some(&first) = seen.get(&backward) {
+            report.back_to_back += 1;
+            keep[index] = false;
+            make_two_sided.push(first);
+            continue;
+        }
+        seen.insert(forward, index);
+    }
+    for first in make_two_sided {
+        polygons[first].two_sided = true;
+    }
+    let mut index = 0;
+    polygons.retain(|_| {
+        index += 1;
+        keep[index - 1]
     });
     report
 }
@@ -85,11 +111,12 @@ mod tests {
             uvs: None,
             material: 0,
             group: "g".into(),
+            two_sided: false,
         }
     }
 
     #[test]
-    fn drops_slivers_and_same_winding_duplicates_but_keeps_back_to_back_faces() {
+    fn drops_slivers_and_duplicates_and_merges_back_to_back_faces() {
         let a = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]];
         let rotated = [[1., 0., 0.], [0., 1., 0.], [0., 0., 0.]];
         let flipped = [[0., 0., 0.], [0., 1., 0.], [1., 0., 0.]];
@@ -108,11 +135,14 @@ mod tests {
             report,
             CleanReport {
                 degenerate: 2,
-                duplicate: 2
+                duplicate: 2,
+                back_to_back: 1,
             }
         );
-        assert_eq!(polys.len(), 2);
-        assert_eq!(polys[1].vertices, flipped.to_vec());
+        // One face is left, made two-sided by its back-to-back twin.
+        assert_eq!(polys.len(), 1);
+        assert_eq!(polys[0].vertices, a.to_vec());
+        assert!(polys[0].two_sided);
     }
 
     #[test]

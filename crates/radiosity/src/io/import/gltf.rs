@@ -825,6 +825,7 @@ impl Importer<'_> {
                 reflectance: [r, g, b],
                 emitted_radiance: emitted,
                 reflectance_texture: texture,
+                two_sided: material.double_sided(),
             });
         }
         if !metallic.is_empty() {
@@ -914,6 +915,8 @@ impl Importer<'_> {
             reflectance: [1.0; 3],
             emitted_radiance: [0.0; 3],
             reflectance_texture: None,
+            // The glTF default material is single-sided.
+            two_sided: false,
         });
         self.uv_sets.push(None);
         let index = self.desc.materials.len() - 1;
@@ -1045,6 +1048,7 @@ impl Importer<'_> {
                         .map(|uvs| corners.iter().map(|&i| uvs[i]).collect()),
                     material: primitive.material,
                     group: group.clone(),
+                    two_sided: false,
                 });
             }
         }

@@ -37,6 +37,8 @@ pub struct ImportedMaterial {
     /// Index into [`MeshDesc::textures`] of the texture that multiplies `reflectance`
     /// (OBJ `map_Kd`, glTF `baseColorTexture`).
     pub reflectance_texture: Option<usize>,
+    /// Both sides of its faces are live (glTF `doubleSided`; OBJ has no such flag).
+    pub two_sided: bool,
 }
 
 /// One planar face of a mesh file, after the file's transforms, in the file's length unit.
@@ -51,6 +53,9 @@ pub struct ImportedPolygon {
     pub material: usize,
     /// The object or group it belongs to (OBJ `o`/`g`, glTF node or mesh name), for names.
     pub group: String,
+    /// Both sides are live: set by [`clean`] when the file holds the face twice, back to back
+    /// (importers leave it false; a material's `two_sided` applies on top).
+    pub two_sided: bool,
 }
 
 /// Everything read from one mesh file.

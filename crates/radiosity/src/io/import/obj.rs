@@ -835,6 +835,7 @@ impl Library {
             reflectance: [DEFAULT_REFLECTANCE; 3],
             emitted_radiance: [0.0; 3],
             reflectance_texture: None,
+            two_sided: false,
         });
         Some(index)
     }
@@ -1001,6 +1002,7 @@ fn add_undefined_materials(
             reflectance: [DEFAULT_REFLECTANCE; 3],
             emitted_radiance: [0.0; 3],
             reflectance_texture: None,
+            two_sided: false,
         });
         let faces = if *faces == 1 {
             "1 face".to_owned()
@@ -1159,6 +1161,7 @@ impl Assembler {
                     uvs,
                     material,
                     group: group.clone(),
+                    two_sided: false,
                 });
                 start = end;
                 face += 1;
@@ -1196,6 +1199,7 @@ impl Assembler {
             reflectance: [DEFAULT_REFLECTANCE; 3],
             emitted_radiance: [0.0; 3],
             reflectance_texture: None,
+            two_sided: false,
         });
         let index = self.materials.len() - 1;
         self.default_material = Some(index);
