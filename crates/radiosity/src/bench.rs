@@ -3,11 +3,12 @@
 //! Timings are wall-clock medians where a stage is repeated; the caller prints them. Speed is
 //! measured here, never asserted in tests.
 
-use crate::accel::{Occluders, RayCaster, Visibility};
+use crate::accel::Visibility;
 use crate::error::Result;
-use crate::formfactor::{FormFactorOptions, compute_form_factors};
+use crate::formfactor::FormFactorOptions;
 use crate::mesh::sample::uniform_point;
 use crate::mesh::{ElementId, Mesh, MeshOptions};
+use crate::pipeline::{PipelineOptions, prepare};
 use crate::progress::Monitor;
 use crate::render::{RenderOptions, Shaded, render};
 use crate::rng::Pcg32;
@@ -62,22 +63,19 @@ pub fn run_case(
     render_options: &RenderOptions,
     monitor: Monitor<'_>,
 ) -> Result<CaseReport> {
-    let t = Instant::now();
-    let mesh = Mesh::build(
-        scene,
-        &MeshOptions {
+    let options = PipelineOptions {
+        mesh: MeshOptions {
             target_elements: elements,
             max_element_area: None,
         },
-    )?;
-    let mesh_seconds = t.elapsed().as_secs_f64();
-    let t = Instant::now();
-    let rays = RayCaster::new(&mesh);
-    let occluders = Occluders::new(scene, &mesh);
-    let bvh_seconds = t.elapsed().as_secs_f64();
-    let occlusion_rays_per_second = occlusion_rate(&mesh, &occluders, 2_000_000);
-    let ff = compute_form_factors(scene, &mesh, &occluders, form_factors, monitor)?;
-    let system = System::new(scene, &mesh, &ff);
+        form_factors: *form_factors,
+        ..Default::default()
+    };
+    let prepared = prepare(scene, &options, monitor)?;
+    let (mesh, ff, rays) = (&prepared.mesh, &prepared.form_factors, &prepared.rays);
+    let (mesh_seconds, bvh_seconds) = (prepared.times.mesh, prepared.times.bvh);
+    let occlusion_rays_per_second = occlusion_rate(mesh, &prepared.occluders, 2_000_000);
+    let system = System::new(scene, mesh, ff);
     let mut solvers = Vec::new();
     let mut gauss_seidel = None;
     for solver in [
@@ -107,12 +105,12 @@ pub fn run_case(
         unreachable!("Gauss-Seidel ran above")
     };
     let t = Instant::now();
-    let vertex = vertex_radiosity(&mesh, &solution.radiosity);
+    let vertex = vertex_radiosity(mesh, &solution.radiosity);
     let shaded = Shaded {
-        mesh: &mesh,
+        mesh,
         element_radiosity: &solution.radiosity,
         vertex_radiosity: &vertex,
-        rays: &rays,
+        rays,
     };
     let _image = render(&shaded, &scene.camera(None)?, render_options, monitor)?;
     let render_seconds = t.elapsed().as_secs_f64();
@@ -120,7 +118,7 @@ pub fn run_case(
         name: name.to_string(),
         elements: mesh.len(),
         triangles: mesh.triangles.len(),
-        occluder_triangles: occluders.len(),
+        occluder_triangles: prepared.occluders.len(),
         mesh_seconds,
         bvh_seconds,
         form_factor_seconds: ff.report.seconds,

@@ -5,21 +5,27 @@
 use radiosity::prelude::*;
 use radiosity::solve::{System, solve, surface_radiosity};
 
+/// The built-in Cornell box meshed to about `elements` elements, with its form factors.
+fn cornell_prepared(elements: usize) -> Prepared {
+    let options = PipelineOptions {
+        mesh: MeshOptions {
+            target_elements: elements,
+            max_element_area: None,
+        },
+        ..Default::default()
+    };
+    prepare(
+        &radiosity::scene::builtin::cornell_box(),
+        &options,
+        Monitor::none(),
+    )
+    .unwrap()
+}
+
 #[test]
 fn iterative_solvers_agree_with_the_direct_solve_on_the_cornell_box() {
     let scene = radiosity::scene::builtin::cornell_box();
-    let prepared = prepare(
-        &scene,
-        &PipelineOptions {
-            mesh: MeshOptions {
-                target_elements: 300,
-                max_element_area: None,
-            },
-            ..Default::default()
-        },
-        Monitor::none(),
-    )
-    .unwrap();
+    let prepared = cornell_prepared(300);
     let system = System::new(&scene, &prepared.mesh, &prepared.form_factors);
     let run = |solver| {
         solve(
@@ -88,18 +94,7 @@ fn iterative_solvers_agree_with_the_direct_solve_on_the_cornell_box() {
 #[test]
 fn a_solver_that_runs_out_of_sweeps_says_so() {
     let scene = radiosity::scene::builtin::cornell_box();
-    let prepared = prepare(
-        &scene,
-        &PipelineOptions {
-            mesh: MeshOptions {
-                target_elements: 100,
-                max_element_area: None,
-            },
-            ..Default::default()
-        },
-        Monitor::none(),
-    )
-    .unwrap();
+    let prepared = cornell_prepared(100);
     let system = System::new(&scene, &prepared.mesh, &prepared.form_factors);
     for solver in [SolverKind::Jacobi, SolverKind::GaussSeidel] {
         let err = solve(
@@ -155,18 +150,7 @@ fn the_dense_matrix_is_refused_before_it_would_take_half_the_memory() {
 #[test]
 fn progressive_refinement_converges_to_the_gauss_seidel_solution() {
     let scene = radiosity::scene::builtin::cornell_box();
-    let prepared = prepare(
-        &scene,
-        &PipelineOptions {
-            mesh: MeshOptions {
-                target_elements: 300,
-                max_element_area: None,
-            },
-            ..Default::default()
-        },
-        Monitor::none(),
-    )
-    .unwrap();
+    let prepared = cornell_prepared(300);
     let system = System::new(&scene, &prepared.mesh, &prepared.form_factors);
     let run = |solver| {
         solve(
