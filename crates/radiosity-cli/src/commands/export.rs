@@ -4,28 +4,16 @@
 use super::options;
 use super::solve::summary;
 use crate::args::ExportArgs;
-use crate::progress::Bars;
 use crate::scene_arg;
 use anyhow::Result;
 use radiosity::error::human_bytes;
 use radiosity::io::export::{ExportFormat, ExportMesh};
-use radiosity::pipeline::solve_scene;
-use radiosity::progress::Monitor;
 
 pub fn run(args: &ExportArgs) -> Result<()> {
     // Check the output name before the long work: a typo should not cost a solve.
     ExportFormat::from_path(&args.output)?;
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
-    let opts = options::pipeline(&args.mesh, Some(&args.solver));
-    let bars = Bars::new(args.mesh.quiet);
-    let solved = solve_scene(
-        &scene,
-        &opts,
-        Monitor {
-            progress: &bars,
-            cancel: None,
-        },
-    )?;
+    let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver)?;
     let export = ExportMesh::new(&scene, &solved);
     let files = export.write(&args.output)?;
     if !args.mesh.quiet {

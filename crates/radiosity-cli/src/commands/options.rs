@@ -1,9 +1,13 @@
 //! From command-line arguments to library options.
 
 use crate::args::{EstimatorArg, MeshArgs, SolverArg, SolverArgs};
+use crate::progress::Bars;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
 use radiosity::mesh::MeshOptions;
 use radiosity::pipeline::PipelineOptions;
+use radiosity::pipeline::{Solved, solve_scene};
+use radiosity::progress::Monitor;
+use radiosity::scene::Scene;
 use radiosity::solve::{SolveOptions, SolverKind};
 
 pub fn pipeline(mesh: &MeshArgs, solver: Option<&SolverArgs>) -> PipelineOptions {
@@ -37,4 +41,19 @@ fn solve(args: &SolverArgs) -> SolveOptions {
         tolerance: args.tolerance,
         max_iterations: args.max_iterations,
     }
+}
+
+/// Meshes, computes form factors and solves with the command's options, showing progress
+/// bars unless `--quiet`: the shared first half of `solve`, `render` and `export`.
+pub fn solve_with_progress(
+    scene: &Scene,
+    mesh: &MeshArgs,
+    solver: &SolverArgs,
+) -> anyhow::Result<Solved> {
+    let bars = Bars::new(mesh.quiet);
+    let monitor = Monitor {
+        progress: &bars,
+        cancel: None,
+    };
+    Ok(solve_scene(scene, &pipeline(mesh, Some(solver)), monitor)?)
 }

@@ -7,7 +7,6 @@ use crate::progress::Bars;
 use crate::scene_arg;
 use anyhow::Result;
 use radiosity::io::image_file::{format_from_path, write_image};
-use radiosity::pipeline::solve_scene;
 use radiosity::progress::Monitor;
 use radiosity::render::RenderOptions;
 use radiosity::shade::Shading;
@@ -37,13 +36,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     render_options.validate()?;
 
     let total = Instant::now();
+    let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver)?;
     let bars = Bars::new(args.mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
         cancel: None,
     };
-    let opts = options::pipeline(&args.mesh, Some(&args.solver));
-    let solved = solve_scene(&scene, &opts, monitor)?;
     let t = Instant::now();
     let image = solved.render(&camera, &render_options, monitor)?;
     let render_seconds = t.elapsed().as_secs_f64();

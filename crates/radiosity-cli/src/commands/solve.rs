@@ -2,27 +2,16 @@
 
 use super::options;
 use crate::args::SolveArgs;
-use crate::progress::Bars;
 use crate::scene_arg;
 use anyhow::Result;
-use radiosity::pipeline::{Solved, solve_scene};
-use radiosity::progress::Monitor;
+use radiosity::pipeline::Solved;
 use radiosity::scene::Scene;
 use radiosity::solve::surface_radiosity;
 use serde_json::json;
 
 pub fn run(args: &SolveArgs) -> Result<()> {
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
-    let opts = options::pipeline(&args.mesh, Some(&args.solver));
-    let bars = Bars::new(args.mesh.quiet);
-    let solved = solve_scene(
-        &scene,
-        &opts,
-        Monitor {
-            progress: &bars,
-            cancel: None,
-        },
-    )?;
+    let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver)?;
     if let Some(path) = &args.elements_out {
         let csv = elements_csv(&scene, &solved);
         radiosity::io::atomic::write_bytes_atomically(
