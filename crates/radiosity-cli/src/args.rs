@@ -82,9 +82,14 @@ pub struct MeshArgs {
 
 #[derive(Args, Debug)]
 pub struct SolverArgs {
-    /// Linear solver.
-    #[arg(long, value_enum, default_value_t = SolverArg::GaussSeidel)]
+    /// Solver. `auto` picks gauss-seidel up to 10 000 elements and hierarchical beyond (the
+    /// dense matrix grows as n²), and says which it chose.
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
     pub solver: SolverArg,
+    /// Hierarchical solver: refine a link while it carries more than this fraction of the
+    /// emitted power (smaller: more accurate, more links).
+    #[arg(long, default_value_t = radiosity::hierarchy::HierarchicalOptions::default().link_error)]
+    pub link_error: f64,
     /// Stop at this relative residual ‖E − M·B‖ / ‖E‖.
     #[arg(long, default_value_t = 1e-4)]
     pub tolerance: f64,
@@ -187,10 +192,12 @@ pub struct ViewFactorArgs {
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SolverArg {
+    Auto,
     Jacobi,
     GaussSeidel,
     Direct,
     Progressive,
+    Hierarchical,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

@@ -961,3 +961,38 @@ fn jacobi_needs_more_sweeps_than_gauss_seidel_and_all_solvers_agree() {
     assert_close_radiosity(&j, &x, 1e-3, "jacobi vs direct");
     assert_close_radiosity(&g, &x, 1e-3, "gauss-seidel vs direct");
 }
+
+#[test]
+fn auto_solver_says_what_it_chose() {
+    let dir = tempdir();
+    let small = dir.path().join("small.json");
+    let output = run_in(
+        dir.path(),
+        &["solve", "cornell", "--elements", "300", "-o", text(&small)],
+    );
+    assert_success(&output);
+    assert!(
+        stderr_of(&output).contains("solver: gauss-seidel (auto"),
+        "{}",
+        describe(&output)
+    );
+    assert_eq!(read_json(&small)["report"]["solver"], "gauss-seidel");
+
+    // Past the dense limit the hierarchical solver takes over, and no matrix is made.
+    let big = dir.path().join("big.json");
+    let output = run_in(
+        dir.path(),
+        &["solve", "cornell", "--elements", "12000", "-o", text(&big)],
+    );
+    assert_success(&output);
+    assert!(
+        stderr_of(&output).contains("solver: hierarchical (auto"),
+        "{}",
+        describe(&output)
+    );
+    let json = read_json(&big);
+    assert_eq!(json["report"]["solver"], "hierarchical");
+    assert!(json["form_factors"].is_null());
+    assert!(number(&json["hierarchy"]["links"], "links") > 0.0);
+    assert_eq!(json["solver_choice"], "hierarchical");
+}

@@ -69,10 +69,17 @@ pub fn run_case(
             max_element_area: None,
         },
         form_factors: *form_factors,
+        solve: SolveOptions {
+            solver: SolverKind::GaussSeidel,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let prepared = prepare(scene, &options, monitor)?;
-    let (mesh, ff, rays) = (&prepared.mesh, &prepared.form_factors, &prepared.rays);
+    let Some(ff) = prepared.form_factors.as_ref() else {
+        unreachable!("prepared for a dense solver")
+    };
+    let (mesh, rays) = (&prepared.mesh, &prepared.rays);
     let (mesh_seconds, bvh_seconds) = (prepared.times.mesh, prepared.times.bvh);
     let occlusion_rays_per_second = occlusion_rate(mesh, &prepared.occluders, 2_000_000);
     let system = System::new(scene, mesh, ff);

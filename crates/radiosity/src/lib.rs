@@ -38,6 +38,7 @@ pub mod bench;
 pub mod compare;
 pub mod error;
 pub mod formfactor;
+pub mod hierarchy;
 pub mod io;
 pub mod memory;
 pub mod mesh;

@@ -6,13 +6,14 @@
 use crate::accel::{Occluders, RayCaster};
 use crate::error::Result;
 use crate::formfactor::{FormFactorOptions, FormFactors, compute_form_factors};
+use crate::hierarchy::{HierarchicalOptions, HierarchyReport, solve_hierarchical};
 use crate::io::image_file::Image;
 use crate::mesh::{Mesh, MeshOptions};
 use crate::progress::Monitor;
 use crate::render::{RenderOptions, Shaded, render};
 use crate::scene::{Camera, Scene};
 use crate::shade::vertex_radiosity;
-use crate::solve::{Solution, SolveOptions, System, solve};
+use crate::solve::{Solution, SolveOptions, SolverKind, System, solve};
 use std::time::Instant;
 
 /// Settings of every stage up to the solution.
@@ -21,6 +22,7 @@ pub struct PipelineOptions {
     pub mesh: MeshOptions,
     pub form_factors: FormFactorOptions,
     pub solve: SolveOptions,
+    pub hierarchical: HierarchicalOptions,
 }
 
 /// Wall times of the stages, in seconds.
@@ -40,7 +42,13 @@ pub struct Prepared {
     pub rays: RayCaster,
     /// Input polygons as occluders, for form factors.
     pub occluders: Occluders,
-    pub form_factors: FormFactors,
+    /// The dense matrix, computed when the solver is a dense one (`None` for the
+    /// hierarchical solver, whose links depend on the radiosities and are made by the solve).
+    pub form_factors: Option<FormFactors>,
+    /// The solver the options resolve to for this mesh ([`SolverKind::Auto`] decided).
+    pub solver: SolverKind,
+    pub form_factor_options: FormFactorOptions,
+    pub hierarchical: HierarchicalOptions,
     pub times: StageTimes,
 }
 
@@ -48,37 +56,67 @@ pub struct Prepared {
 pub struct Solved {
     pub prepared: Prepared,
     pub solution: Solution,
+    /// Nodes, links and rays of a hierarchical solve.
+    pub hierarchy: Option<HierarchyReport>,
     /// Radiosity at each mesh vertex (METHOD.md's rules), W/m².
     pub vertex_radiosity: Vec<[f64; 3]>,
 }
 
-/// Meshes the scene, builds the BVH and computes the form factors.
+/// Meshes the scene, builds the BVH and, for a dense solver, computes the form factors.
 pub fn prepare(scene: &Scene, options: &PipelineOptions, monitor: Monitor<'_>) -> Result<Prepared> {
     // Refuse what cannot fit before spending time on it.
     let estimated = options.mesh.estimated_elements(scene)?;
-    crate::formfactor::check_dense_fits(estimated, crate::memory::available_bytes())?;
+    if options.solve.solver.resolve(estimated).is_dense() {
+        crate::formfactor::check_dense_fits(estimated, crate::memory::available_bytes())?;
+    }
     options.form_factors.validate()?;
+    options.hierarchical.validate()?;
     let mut times = StageTimes::default();
     let t = Instant::now();
     let mesh = Mesh::build(scene, &options.mesh)?;
     times.mesh = t.elapsed().as_secs_f64();
+    let solver = options.solve.solver.resolve(mesh.len());
     let t = Instant::now();
     let rays = RayCaster::new(&mesh);
     let occluders = Occluders::new(scene, &mesh);
     times.bvh = t.elapsed().as_secs_f64();
-    let form_factors =
-        compute_form_factors(scene, &mesh, &occluders, &options.form_factors, monitor)?;
-    times.form_factors = form_factors.report.seconds;
-    Ok(Prepared {
+    let mut prepared = Prepared {
         mesh,
         rays,
         occluders,
-        form_factors,
+        form_factors: None,
+        solver,
+        form_factor_options: options.form_factors,
+        hierarchical: options.hierarchical,
         times,
-    })
+    };
+    if solver.is_dense() {
+        prepared.compute_form_factors(scene, monitor)?;
+    }
+    Ok(prepared)
 }
 
-/// Solves a prepared scene with the scene's current materials.
+impl Prepared {
+    /// Computes the dense matrix if it is not there yet.
+    fn compute_form_factors(&mut self, scene: &Scene, monitor: Monitor<'_>) -> Result<()> {
+        if self.form_factors.is_none() {
+            let ff = compute_form_factors(
+                scene,
+                &self.mesh,
+                &self.occluders,
+                &self.form_factor_options,
+                monitor,
+            )?;
+            self.times.form_factors = ff.report.seconds;
+            self.form_factors = Some(ff);
+        }
+        Ok(())
+    }
+}
+
+/// Solves a prepared scene with the scene's current materials. `options.solver` is resolved
+/// against the mesh; a dense solver on a scene prepared for the hierarchical one computes its
+/// matrix first.
 pub fn solve_prepared(
     scene: &Scene,
     mut prepared: Prepared,
@@ -86,13 +124,40 @@ pub fn solve_prepared(
     monitor: Monitor<'_>,
 ) -> Result<Solved> {
     scene.require_emitter()?;
-    let system = System::new(scene, &prepared.mesh, &prepared.form_factors);
-    let solution = solve(&system, options, monitor)?;
+    let solver = options.solver.resolve(prepared.mesh.len());
+    prepared.solver = solver;
+    let (solution, hierarchy) = if solver.is_dense() {
+        crate::formfactor::check_dense_fits(prepared.mesh.len(), crate::memory::available_bytes())?;
+        prepared.compute_form_factors(scene, monitor)?;
+        let Some(form_factors) = prepared.form_factors.as_ref() else {
+            unreachable!("computed just above")
+        };
+        let system = System::new(scene, &prepared.mesh, form_factors);
+        let options = SolveOptions { solver, ..*options };
+        (solve(&system, &options, monitor)?, None)
+    } else {
+        let h = solve_hierarchical(
+            scene,
+            &prepared.mesh,
+            &prepared.occluders,
+            &prepared.hierarchical,
+            options,
+            prepared.form_factor_options.seed,
+            monitor,
+        )?;
+        prepared.times.form_factors = h.hierarchy.link_seconds;
+        let solution = Solution {
+            radiosity: h.radiosity,
+            report: h.report,
+        };
+        (solution, Some(h.hierarchy))
+    };
     prepared.times.solve = solution.report.seconds;
     let vertex_radiosity = vertex_radiosity(&prepared.mesh, &solution.radiosity);
     Ok(Solved {
         prepared,
         solution,
+        hierarchy,
         vertex_radiosity,
     })
 }

@@ -26,7 +26,11 @@ fn cornell_prepared(elements: usize) -> Prepared {
 fn iterative_solvers_agree_with_the_direct_solve_on_the_cornell_box() {
     let scene = radiosity::scene::builtin::cornell_box();
     let prepared = cornell_prepared(300);
-    let system = System::new(&scene, &prepared.mesh, &prepared.form_factors);
+    let system = System::new(
+        &scene,
+        &prepared.mesh,
+        prepared.form_factors.as_ref().unwrap(),
+    );
     let run = |solver| {
         solve(
             &system,
@@ -95,7 +99,11 @@ fn iterative_solvers_agree_with_the_direct_solve_on_the_cornell_box() {
 fn a_solver_that_runs_out_of_sweeps_says_so() {
     let scene = radiosity::scene::builtin::cornell_box();
     let prepared = cornell_prepared(100);
-    let system = System::new(&scene, &prepared.mesh, &prepared.form_factors);
+    let system = System::new(
+        &scene,
+        &prepared.mesh,
+        prepared.form_factors.as_ref().unwrap(),
+    );
     for solver in [SolverKind::Jacobi, SolverKind::GaussSeidel] {
         let err = solve(
             &system,
@@ -151,7 +159,11 @@ fn the_dense_matrix_is_refused_before_it_would_take_half_the_memory() {
 fn progressive_refinement_converges_to_the_gauss_seidel_solution() {
     let scene = radiosity::scene::builtin::cornell_box();
     let prepared = cornell_prepared(300);
-    let system = System::new(&scene, &prepared.mesh, &prepared.form_factors);
+    let system = System::new(
+        &scene,
+        &prepared.mesh,
+        prepared.form_factors.as_ref().unwrap(),
+    );
     let run = |solver| {
         solve(
             &system,

@@ -3,6 +3,7 @@
 use crate::args::{EstimatorArg, MeshArgs, SolverArg, SolverArgs};
 use crate::progress::Bars;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
+use radiosity::hierarchy::HierarchicalOptions;
 use radiosity::mesh::MeshOptions;
 use radiosity::pipeline::PipelineOptions;
 use radiosity::pipeline::{Solved, solve_scene};
@@ -27,6 +28,10 @@ pub fn pipeline(mesh: &MeshArgs, solver: Option<&SolverArgs>) -> PipelineOptions
             enforce_reciprocity: true,
         },
         solve: solver.map(solve).unwrap_or_default(),
+        hierarchical: HierarchicalOptions {
+            link_error: solver.map_or(HierarchicalOptions::default().link_error, |s| s.link_error),
+            ..Default::default()
+        },
     }
 }
 
@@ -37,6 +42,8 @@ fn solve(args: &SolverArgs) -> SolveOptions {
             SolverArg::GaussSeidel => SolverKind::GaussSeidel,
             SolverArg::Direct => SolverKind::Direct,
             SolverArg::Progressive => SolverKind::Progressive,
+            SolverArg::Hierarchical => SolverKind::Hierarchical,
+            SolverArg::Auto => SolverKind::Auto,
         },
         tolerance: args.tolerance,
         max_iterations: args.max_iterations,
@@ -55,5 +62,27 @@ pub fn solve_with_progress(
         progress: &bars,
         cancel: None,
     };
-    Ok(solve_scene(scene, &pipeline(mesh, Some(solver)), monitor)?)
+    let solved = solve_scene(scene, &pipeline(mesh, Some(solver)), monitor)?;
+    if solver.solver == SolverArg::Auto && !mesh.quiet {
+        eprintln!("{}", auto_choice(&solved));
+    }
+    Ok(solved)
+}
+
+/// What `--solver auto` chose and why, for the user.
+pub fn auto_choice(solved: &Solved) -> String {
+    let n = solved.prepared.mesh.len();
+    let limit = radiosity::solve::AUTO_DENSE_ELEMENTS;
+    if solved.prepared.solver == SolverKind::Hierarchical {
+        format!(
+            "solver: hierarchical (auto: {n} elements is more than the {limit} a dense \
+             form-factor matrix is used for)"
+        )
+    } else {
+        format!(
+            "solver: {} (auto: {n} elements, at most {limit}, fit a dense form-factor matrix; \
+             --solver hierarchical scales further)",
+            solved.prepared.solver.name()
+        )
+    }
 }

@@ -62,7 +62,13 @@ pub fn solution_json(scene: &Scene, solved: &Solved) -> serde_json::Value {
         "surfaces": surfaces,
         "elements": mesh.len(),
         "report": solved.solution.report,
-        "form_factors": solved.prepared.form_factors.report,
+        "form_factors": solved.prepared.form_factors.as_ref().map(|ff| &ff.report),
+        "hierarchy": solved.hierarchy,
+        "solver_choice": if solved.prepared.solver == radiosity::solve::SolverKind::Hierarchical {
+            "hierarchical"
+        } else {
+            "dense"
+        },
         "times": solved.prepared.times,
         // Peak resident memory of the process so far (Linux VmHWM), for sizing runs.
         "peak_memory_bytes": radiosity::memory::peak_resident_bytes(),
@@ -71,12 +77,23 @@ pub fn solution_json(scene: &Scene, solved: &Solved) -> serde_json::Value {
 
 pub fn summary(solved: &Solved) -> String {
     let r = &solved.solution.report;
-    let ff = &solved.prepared.form_factors.report;
+    let transport = match (&solved.prepared.form_factors, &solved.hierarchy) {
+        (Some(ff), _) => format!(
+            "form factors {:.2} s ({:.1} M rays/s)",
+            ff.report.seconds,
+            ff.report.rays_per_second / 1e6
+        ),
+        (None, Some(h)) => format!(
+            "{} links in {:.2} s ({:.1} M rays/s)",
+            h.links,
+            h.link_seconds,
+            h.rays_per_second / 1e6
+        ),
+        (None, None) => String::new(),
+    };
     format!(
-        "{} elements; form factors {:.2} s ({:.1} M rays/s); {} {} sweeps to residual {:.1e} in {:.2} s",
+        "{} elements; {transport}; {} {} sweeps to residual {:.1e} in {:.2} s",
         solved.prepared.mesh.len(),
-        ff.seconds,
-        ff.rays_per_second / 1e6,
         r.solver,
         r.iterations,
         r.residual,

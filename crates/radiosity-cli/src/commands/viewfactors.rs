@@ -21,7 +21,9 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
         }
         _ => FormatArg::Csv,
     });
-    let opts = options::pipeline(&args.mesh, None);
+    let mut opts = options::pipeline(&args.mesh, None);
+    // Surface view factors are sums of the dense matrix's entries.
+    opts.solve.solver = radiosity::solve::SolverKind::GaussSeidel;
     let bars = Bars::new(args.mesh.quiet);
     let prepared = prepare(
         &scene,
@@ -31,7 +33,10 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
             cancel: None,
         },
     )?;
-    let vf = surface_view_factors(&scene, &prepared.mesh, &prepared.form_factors);
+    let Some(form_factors) = prepared.form_factors.as_ref() else {
+        unreachable!("prepared for a dense solver")
+    };
+    let vf = surface_view_factors(&scene, &prepared.mesh, form_factors);
     let text = match format {
         FormatArg::Json => {
             let mut s = serde_json::to_string_pretty(&vf)?;
@@ -48,7 +53,7 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
                 text.as_bytes(),
             )?;
             if !args.mesh.quiet {
-                let ff = &prepared.form_factors.report;
+                let ff = &form_factors.report;
                 eprintln!(
                     "wrote {} ({} surfaces from {} elements, {:.2} s)",
                     path.display(),

@@ -167,9 +167,8 @@ pub fn check_dense_fits(n: usize, available: Option<u64>) -> Result<()> {
             what: format!("the dense form-factor matrix for {n} elements"),
             needed_bytes: needed,
             available_bytes: available / 2,
-            fix: "ask for fewer elements (--elements; a mesh file has at least one element per \
-                  face, so a model with many faces needs a hierarchical solver, which this \
-                  version does not have yet)"
+            fix: "use --solver hierarchical (or --solver auto, the default), which needs no \
+                  dense matrix, or ask for fewer elements (--elements)"
                 .into(),
         });
     }
@@ -245,57 +244,21 @@ impl RowContext<'_> {
 
     /// F_ij by the contour formula from quadrature points of i, times sampled visibility.
     fn contour_pair(&self, i: usize, j: usize, scratch: &mut ContourScratch) -> f64 {
-        let mesh = self.mesh;
-        let (ei, ej) = (&mesh.elements[i], &mesh.elements[j]);
-        let (poly, corners) = &self.polygons[j];
-        let poly = &poly[..*corners];
-        let level = quadrature_level(
-            ei.centroid.distance(ej.centroid),
-            ei.diameter.max(ej.diameter),
-        );
-        let rule = &scratch.rules[level as usize];
-        scratch.point_values.clear();
-        let mut unoccluded = 0.0;
-        for q in rule {
-            // x must see j's front: behind its plane the contour would count its back.
-            let value = if (q.position - ej.centroid).dot(ej.normal) > 0.0 {
-                q.weight * point_to_polygon(q.position, q.normal, poly)
-            } else {
-                0.0
-            };
-            scratch.point_values.push(value);
-            unoccluded += value;
-        }
-        if unoccluded <= 0.0 {
-            return 0.0;
-        }
-        // Visibility: the fraction of rays that arrive. Each ray leaves from a quadrature point
-        // chosen in proportion to its contour value (stratified over the rays, so with m rays
-        // the points are visited evenly by weight), towards a stratified point of j. That
-        // estimates Σ_q w_q F_q V_q / Σ_q w_q F_q without bias, and never starts a ray from a
-        // point that sees nothing of j.
-        let m = self.rays_for(i, j, unoccluded);
-        stratified_2d(&mut scratch.rng, m, &mut scratch.strata);
-        let offset = scratch.rng.next_f64();
-        let mut seen = 0usize;
-        for (k, &(u1, u2)) in scratch.strata.iter().enumerate() {
-            let target = (k as f64 + offset) / m as f64 * unoccluded;
-            let q = pick_by_weight(&scratch.point_values, target);
-            let (y, ny) = uniform_point(mesh, ElementId(j as u32), u1, u2);
-            scratch.rays_cast += 1;
-            if self.clear_between(rule[q].position, rule[q].normal, y, ny) {
-                seen += 1;
-            }
-        }
-        unoccluded * seen as f64 / m as f64
+        let rays_for = |unoccluded| self.rays_for(i, j, unoccluded);
+        contour_pair(
+            self.mesh,
+            self.rays,
+            i,
+            j,
+            &self.polygons[j],
+            rays_for,
+            scratch,
+        )
+        .1
     }
 
-    /// True when nothing blocks the segment between two surface points. Both ends are lifted
-    /// off their surfaces along the normals first, so the ray never starts inside the flat
-    /// BVH boxes of its own surface: that alone halves traversal work between walls.
     fn clear_between(&self, x: DVec3, nx: DVec3, y: DVec3, ny: DVec3) -> bool {
-        let lift = SEGMENT_EPSILON * self.mesh.scale;
-        self.rays.segment_clear(x + nx * lift, y + ny * lift)
+        clear_between(self.mesh, self.rays, x, nx, y, ny)
     }
 
     /// True for pairs closer than the larger element's size. There the area-to-area kernel
@@ -376,18 +339,93 @@ fn pick_by_weight(weights: &[f64], target: f64) -> usize {
     last_positive
 }
 
+/// F_ij by the contour formula from quadrature points of i (in `scratch`, made for i) to the
+/// polygon of j, unoccluded and times the fraction of `rays_for(unoccluded F_ij)` visibility
+/// rays that arrive (0 rays: counted as visible). Shared by the dense matrix and the
+/// hierarchy's element-to-element links.
+pub(crate) fn contour_pair(
+    mesh: &Mesh,
+    rays: &dyn Visibility,
+    i: usize,
+    j: usize,
+    polygon: &([DVec3; 4], usize),
+    rays_for: impl Fn(f64) -> usize,
+    scratch: &mut ContourScratch,
+) -> (f64, f64) {
+    let (ei, ej) = (&mesh.elements[i], &mesh.elements[j]);
+    let (poly, corners) = polygon;
+    let poly = &poly[..*corners];
+    let level = quadrature_level(
+        ei.centroid.distance(ej.centroid),
+        ei.diameter.max(ej.diameter),
+    );
+    let rule = &scratch.rules[level as usize];
+    scratch.point_values.clear();
+    let mut unoccluded = 0.0;
+    for q in rule {
+        // x must see j's front: behind its plane the contour would count its back.
+        let value = if (q.position - ej.centroid).dot(ej.normal) > 0.0 {
+            q.weight * point_to_polygon(q.position, q.normal, poly)
+        } else {
+            0.0
+        };
+        scratch.point_values.push(value);
+        unoccluded += value;
+    }
+    if unoccluded <= 0.0 {
+        return (0.0, 0.0);
+    }
+    // Visibility: the fraction of rays that arrive. Each ray leaves from a quadrature point
+    // chosen in proportion to its contour value (stratified over the rays, so with m rays
+    // the points are visited evenly by weight), towards a stratified point of j. That
+    // estimates Σ_q w_q F_q V_q / Σ_q w_q F_q without bias, and never starts a ray from a
+    // point that sees nothing of j.
+    let m = rays_for(unoccluded);
+    if m == 0 {
+        return (unoccluded, unoccluded);
+    }
+    stratified_2d(&mut scratch.rng, m, &mut scratch.strata);
+    let offset = scratch.rng.next_f64();
+    let mut seen = 0usize;
+    for (k, &(u1, u2)) in scratch.strata.iter().enumerate() {
+        let target = (k as f64 + offset) / m as f64 * unoccluded;
+        let q = pick_by_weight(&scratch.point_values, target);
+        let (y, ny) = uniform_point(mesh, ElementId(j as u32), u1, u2);
+        scratch.rays_cast += 1;
+        if clear_between(mesh, rays, rule[q].position, rule[q].normal, y, ny) {
+            seen += 1;
+        }
+    }
+    (unoccluded, unoccluded * seen as f64 / m as f64)
+}
+
+/// True when nothing blocks the segment between two surface points. Both ends are lifted
+/// off their surfaces along the normals first, so the ray never starts inside the flat
+/// BVH boxes of its own surface: that alone halves traversal work between walls.
+pub(crate) fn clear_between(
+    mesh: &Mesh,
+    rays: &dyn Visibility,
+    x: DVec3,
+    nx: DVec3,
+    y: DVec3,
+    ny: DVec3,
+) -> bool {
+    let lift = SEGMENT_EPSILON * mesh.scale;
+    rays.segment_clear(x + nx * lift, y + ny * lift)
+}
+
 /// Per-row state of the contour estimator: element i's quadrature rules, its random stream,
 /// and buffers reused across the row.
-struct ContourScratch {
+pub(crate) struct ContourScratch {
     rules: [Vec<QuadraturePoint>; 3],
     rng: Pcg32,
     strata: Vec<(f64, f64)>,
     point_values: Vec<f64>,
-    rays_cast: u64,
+    pub(crate) rays_cast: u64,
 }
 
 impl ContourScratch {
-    fn new(mesh: &Mesh, i: usize, seed: u64) -> ContourScratch {
+    pub(crate) fn new(mesh: &Mesh, i: usize, seed: u64) -> ContourScratch {
         let levels = [
             QuadratureLevel::Centroid,
             QuadratureLevel::Degree2,

@@ -16,6 +16,7 @@ pub mod analytic;
 mod dense;
 pub mod surfaces;
 
+pub(crate) use dense::{ContourScratch, clear_between, contour_pair};
 pub use dense::{FormFactors, check_dense_fits, compute_form_factors, dense_matrix_bytes};
 
 /// Which estimator computes the element-to-element form factors.

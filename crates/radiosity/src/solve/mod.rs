@@ -26,6 +26,13 @@ pub enum SolverKind {
     Direct,
     /// Progressive refinement: shoot the largest unshot power first (Cohen et al. 1988).
     Progressive,
+    /// Hierarchical radiosity with clustering (Hanrahan et al. 1991; Smits et al. 1994): no
+    /// dense matrix, links between pieces of the scene at the level the error allows. Needs
+    /// the geometry, so it runs through [`crate::pipeline`], not [`solve`].
+    Hierarchical,
+    /// Gauss-Seidel while the dense matrix is small enough, hierarchical beyond
+    /// ([`SolverKind::resolve`]).
+    Auto,
 }
 
 impl SolverKind {
@@ -35,9 +42,30 @@ impl SolverKind {
             SolverKind::GaussSeidel => "gauss-seidel",
             SolverKind::Direct => "direct",
             SolverKind::Progressive => "progressive",
+            SolverKind::Hierarchical => "hierarchical",
+            SolverKind::Auto => "auto",
         }
     }
+
+    /// The solver [`SolverKind::Auto`] stands for at about `elements` elements: a dense
+    /// solver up to [`AUTO_DENSE_ELEMENTS`] (its matrix is then at most 400 MB and its form
+    /// factors take seconds), the hierarchical one beyond. Other kinds are themselves.
+    pub fn resolve(self, elements: usize) -> SolverKind {
+        match self {
+            SolverKind::Auto if elements > AUTO_DENSE_ELEMENTS => SolverKind::Hierarchical,
+            SolverKind::Auto => SolverKind::GaussSeidel,
+            other => other,
+        }
+    }
+
+    /// True for the solvers that need the dense form-factor matrix.
+    pub fn is_dense(self) -> bool {
+        !matches!(self, SolverKind::Hierarchical | SolverKind::Auto)
+    }
 }
+
+/// The most elements for which [`SolverKind::Auto`] chooses a dense solver.
+pub const AUTO_DENSE_ELEMENTS: usize = 10_000;
 
 /// Settings of the solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,7 +80,7 @@ pub struct SolveOptions {
 impl Default for SolveOptions {
     fn default() -> Self {
         SolveOptions {
-            solver: SolverKind::GaussSeidel,
+            solver: SolverKind::Auto,
             tolerance: 1e-4,
             max_iterations: 10_000,
         }
@@ -223,7 +251,8 @@ pub fn solve(
 ) -> Result<Solution> {
     options.validate(system.len())?;
     let start = Instant::now();
-    let (radiosity, iterations, history) = match options.solver {
+    let solver = options.solver.resolve(system.len());
+    let (radiosity, iterations, history) = match solver {
         SolverKind::Jacobi => iterative::jacobi(system, options, monitor)?,
         SolverKind::GaussSeidel => iterative::gauss_seidel(system, options, monitor)?,
         SolverKind::Progressive => {
@@ -234,12 +263,18 @@ pub fn solve(
             let residual = system.relative_residual(&b);
             (b, 0, vec![residual])
         }
+        SolverKind::Hierarchical | SolverKind::Auto => {
+            return Err(Error::InvalidOption {
+                problem: "the hierarchical solver works on the scene, not on a matrix".into(),
+                fix: "solve through radiosity::pipeline (solve_scene or solve_prepared)".into(),
+            });
+        }
     };
     let residual = history.last().copied().unwrap_or(0.0);
     Ok(Solution {
         radiosity,
         report: SolveReport {
-            solver: options.solver.name(),
+            solver: solver.name(),
             iterations,
             residual,
             residual_history: history,

@@ -1,0 +1,307 @@
+//! One Jacobi sweep of the hierarchical system: every node gathers over its links from the
+//! previous radiosities, then push-pull carries the gathered irradiance down to the leaves
+//! (B = E + ρ·G there) and area-weighted means back up.
+//!
+//! Nodes are numbered in preorder, so a subtree is a contiguous range of nodes and its
+//! elements a contiguous range of the tree's leaf order: push-pull splits both slices at each
+//! node and runs the two halves of big subtrees in parallel, which cannot change a result.
+
+use super::LinkRows;
+use super::link::Visible;
+use super::sh::{self, Sh9};
+use super::tree::{Node, NodeKind, Tree};
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Subtrees with more leaves than this are pushed and pulled in parallel.
+const PARALLEL_LEAVES: u32 = 4096;
+
+pub struct State {
+    /// Pulled radiosity of each node.
+    node_b: Vec<[f64; 3]>,
+    /// E and ρ of each element, in leaf order.
+    emission: Vec<[f64; 3]>,
+    reflectance: Vec<[f64; 3]>,
+    /// B and G of each element, in leaf order.
+    leaf_b: Vec<[f64; 3]>,
+    leaf_g: Vec<[f64; 3]>,
+    /// Slot of each cluster node in the harmonics buffers (u32::MAX for other nodes).
+    cluster_slot: Vec<u32>,
+    clusters: usize,
+    /// 1 / max |E| per channel: residuals are squared after this scaling.
+    scale: [f64; 3],
+}
+
+/// Gathered light of one sweep: irradiance of leaf and planar nodes, harmonics of the
+/// irradiance (as a function of the normal) of clusters.
+struct Gathered {
+    scalar: Vec<[f64; 3]>,
+    harmonics: Vec<[Sh9; 3]>,
+}
+
+impl State {
+    pub fn new(tree: &Tree, emission: &[[f64; 3]], reflectance: &[[f64; 3]]) -> State {
+        let ordered = |v: &[[f64; 3]]| -> Vec<[f64; 3]> {
+            tree.leaf_order.iter().map(|&e| v[e as usize]).collect()
+        };
+        let mut cluster_slot = vec![u32::MAX; tree.nodes.len()];
+        let mut clusters = 0;
+        for (slot, node) in cluster_slot.iter_mut().zip(&tree.nodes) {
+            if node.kind == NodeKind::Cluster {
+                *slot = clusters as u32;
+                clusters += 1;
+            }
+        }
+        let mut max = [0.0f64; 3];
+        for e in emission {
+            for c in 0..3 {
+                max[c] = max[c].max(e[c].abs());
+            }
+        }
+        let scale = max.map(|m| {
+            if m > 0.0 && m.is_finite() {
+                1.0 / m
+            } else {
+                1.0
+            }
+        });
+        let leaf_e = ordered(emission);
+        let mut state = State {
+            node_b: vec![[0.0; 3]; tree.nodes.len()],
+            leaf_b: leaf_e.clone(),
+            leaf_g: vec![[0.0; 3]; leaf_e.len()],
+            emission: leaf_e,
+            reflectance: ordered(reflectance),
+            cluster_slot,
+            clusters,
+            scale,
+        };
+        // B = E to start with: push-pull with nothing gathered.
+        let nothing = Gathered {
+            scalar: vec![[0.0; 3]; tree.nodes.len()],
+            harmonics: vec![[[0.0; 9]; 3]; clusters],
+        };
+        state.push_pull(tree, &nothing);
+        state
+    }
+
+    /// The largest channel of each node's radiosity, what the oracle weighs links by.
+    pub fn node_b_max(&self) -> Vec<f64> {
+        self.node_b
+            .iter()
+            .map(|b| b.iter().copied().fold(0.0, f64::max))
+            .collect()
+    }
+
+    /// One gather and push-pull; returns the relative residual ‖B_new − B_old‖₂ / ‖E‖₂ of the
+    /// hierarchical system at the old B (the largest over the channels that emit).
+    pub fn sweep(&mut self, tree: &Tree, rows: &LinkRows) -> f64 {
+        let gathered = self.gather(tree, rows);
+        let old = self.leaf_b.clone();
+        self.push_pull(tree, &gathered);
+        let mut squares = [0.0; 3];
+        let mut e2 = [0.0; 3];
+        for ((new, old), e) in self.leaf_b.iter().zip(&old).zip(&self.emission) {
+            for c in 0..3 {
+                let d = (new[c] - old[c]) * self.scale[c];
+                squares[c] += d * d;
+                let s = e[c] * self.scale[c];
+                e2[c] += s * s;
+            }
+        }
+        (0..3)
+            .filter(|&c| e2[c] > 0.0)
+            .map(|c| (squares[c] / e2[c]).sqrt())
+            .fold(0.0, |a: f64, b| if b.is_nan() || b > a { b } else { a })
+    }
+
+    fn gather(&self, tree: &Tree, rows: &LinkRows) -> Gathered {
+        let b = &self.node_b;
+        let scalar: Vec<[f64; 3]> = (0..tree.nodes.len())
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|p| {
+                if tree.nodes[p].kind == NodeKind::Cluster {
+                    return [0.0; 3];
+                }
+                let mut g = [0.0; 3];
+                for link in rows.row(p) {
+                    if link.visible == Visible::Hidden {
+                        continue;
+                    }
+                    let f = f64::from(link.factor);
+                    let bq = &b[link.sender as usize];
+                    for c in 0..3 {
+                        g[c] += f * bq[c];
+                    }
+                }
+                g
+            })
+            .collect();
+        let cluster_nodes: Vec<usize> = (0..tree.nodes.len())
+            .filter(|&p| self.cluster_slot[p] != u32::MAX)
+            .collect();
+        let harmonics: Vec<[Sh9; 3]> = cluster_nodes
+            .par_iter()
+            .with_min_len(64)
+            .map(|&p| {
+                let mut h = [[0.0; 9]; 3];
+                let centre = tree.nodes[p].centroid;
+                for link in rows.row(p) {
+                    if link.visible == Visible::Hidden {
+                        continue;
+                    }
+                    let sender = &tree.nodes[link.sender as usize];
+                    let u = (sender.centroid - centre).normalize_or_zero();
+                    if u == DVec3::ZERO {
+                        continue;
+                    }
+                    let f = f64::from(link.factor);
+                    let bq = &b[link.sender as usize];
+                    for c in 0..3 {
+                        sh::add_clamped_cosine(&mut h[c], u, f * bq[c]);
+                    }
+                }
+                h
+            })
+            .collect();
+        debug_assert_eq!(harmonics.len(), self.clusters);
+        Gathered { scalar, harmonics }
+    }
+
+    fn push_pull(&mut self, tree: &Tree, gathered: &Gathered) {
+        let root = tree.root as usize;
+        debug_assert_eq!(root, 0);
+        let job = PushPull {
+            tree,
+            gathered,
+            cluster_slot: &self.cluster_slot,
+            emission: &self.emission,
+            reflectance: &self.reflectance,
+        };
+        job.run(
+            tree.root,
+            Down::Scalar([0.0; 3]),
+            &mut self.node_b[root..],
+            &mut self.leaf_b,
+            &mut self.leaf_g,
+        );
+    }
+
+    /// B and G per element, in element order.
+    pub fn per_element(&self, tree: &Tree) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+        let n = tree.leaf_order.len();
+        let mut b = vec![[0.0; 3]; n];
+        let mut g = vec![[0.0; 3]; n];
+        for (k, &e) in tree.leaf_order.iter().enumerate() {
+            b[e as usize] = self.leaf_b[k];
+            g[e as usize] = self.leaf_g[k];
+        }
+        (b, g)
+    }
+}
+
+/// Irradiance handed down from the ancestors.
+#[derive(Clone, Copy)]
+enum Down {
+    Scalar([f64; 3]),
+    Harmonics([Sh9; 3]),
+}
+
+struct PushPull<'a> {
+    tree: &'a Tree,
+    gathered: &'a Gathered,
+    cluster_slot: &'a [u32],
+    /// In leaf order, like the slices `run` writes.
+    emission: &'a [[f64; 3]],
+    reflectance: &'a [[f64; 3]],
+}
+
+impl PushPull<'_> {
+    /// Pushes `down` plus this node's gathered light to the leaves below `id` and returns the
+    /// node's pulled radiosity. `nodes` starts at node `id`, the leaf slices at its first leaf.
+    fn run(
+        &self,
+        id: u32,
+        down: Down,
+        nodes: &mut [[f64; 3]],
+        leaf_b: &mut [[f64; 3]],
+        leaf_g: &mut [[f64; 3]],
+    ) -> [f64; 3] {
+        let node = self.tree.node(id);
+        let own = self.gathered.scalar[id as usize];
+        let passed = match (node.kind, down) {
+            (NodeKind::Cluster, down) => {
+                let mut h = match down {
+                    Down::Harmonics(h) => h,
+                    Down::Scalar(_) => [[0.0; 9]; 3],
+                };
+                let slot = self.cluster_slot[id as usize] as usize;
+                for (c, sum) in h.iter_mut().enumerate() {
+                    sh::add(sum, &self.gathered.harmonics[slot][c]);
+                }
+                Down::Harmonics(h)
+            }
+            (_, Down::Scalar(g)) => Down::Scalar([g[0] + own[0], g[1] + own[1], g[2] + own[2]]),
+            // A cluster's irradiance reaches a flat child through the child's normal.
+            (_, Down::Harmonics(h)) => Down::Scalar([
+                sh::eval(&h[0], node.normal) + own[0],
+                sh::eval(&h[1], node.normal) + own[1],
+                sh::eval(&h[2], node.normal) + own[2],
+            ]),
+        };
+        if node.is_leaf() {
+            let Down::Scalar(g) = passed else {
+                unreachable!("a leaf is never a cluster")
+            };
+            let k = node.leaves.start as usize;
+            let (e, rho) = (self.emission[k], self.reflectance[k]);
+            let b = [
+                e[0] + rho[0] * g[0],
+                e[1] + rho[1] * g[1],
+                e[2] + rho[2] * g[2],
+            ];
+            leaf_b[0] = b;
+            leaf_g[0] = g;
+            nodes[0] = b;
+            return b;
+        }
+        let [left, right] = node.children;
+        let left_node = self.tree.node(left);
+        let right_node = self.tree.node(right);
+        let (_, rest) = nodes.split_at_mut(1);
+        let (left_nodes, right_nodes) = rest.split_at_mut((right - left) as usize);
+        let split = (left_node.leaves.end - node.leaves.start) as usize;
+        let (left_b, right_b) = leaf_b.split_at_mut(split);
+        let (left_g, right_g) = leaf_g.split_at_mut(split);
+        let child_down = |child: &Node| match passed {
+            Down::Harmonics(h) if child.kind != NodeKind::Cluster => Down::Scalar([
+                sh::eval(&h[0], child.normal),
+                sh::eval(&h[1], child.normal),
+                sh::eval(&h[2], child.normal),
+            ]),
+            other => other,
+        };
+        let (dl, dr) = (child_down(left_node), child_down(right_node));
+        let (bl, br) = if node.leaves.len() as u32 > PARALLEL_LEAVES {
+            rayon::join(
+                || self.run(left, dl, left_nodes, left_b, left_g),
+                || self.run(right, dr, right_nodes, right_b, right_g),
+            )
+        } else {
+            (
+                self.run(left, dl, left_nodes, left_b, left_g),
+                self.run(right, dr, right_nodes, right_b, right_g),
+            )
+        };
+        let (al, ar) = (left_node.area, right_node.area);
+        let a = (al + ar).max(f64::MIN_POSITIVE);
+        let b = [
+            (al * bl[0] + ar * br[0]) / a,
+            (al * bl[1] + ar * br[1]) / a,
+            (al * bl[2] + ar * br[2]) / a,
+        ];
+        nodes[0] = b;
+        b
+    }
+}

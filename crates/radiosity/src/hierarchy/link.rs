@@ -1,0 +1,448 @@
+//! Links and the refinement oracle (Hanrahan, Salzman & Aupperle 1991, with the B·F·A
+//! criterion and the visibility classes of their §4; clusters after Smits, Arvo & Greenberg
+//! 1994 and Sillion 1995).
+//!
+//! A link from receiver p to sender q says "p gathers factor × B_q": for a leaf or planar
+//! receiver the factor is the form factor F_pq with visibility; for a cluster receiver it is
+//! the irradiance per unit radiosity arriving from q's direction, which each element of the
+//! cluster later weighs by its own cosine (see `sh`).
+//!
+//! Refinement of a pair (p, q):
+//! - pieces that cannot see each other (one wholly behind the other's plane) get no link;
+//! - two leaves always link, with the contour formula of the dense estimator;
+//! - pieces closer than their sizes are split, because a point estimate means nothing there;
+//! - otherwise the estimate F and visibility V (rays between area-uniform points) give the
+//!   power the link carries, B_q·F·V·A_p; above the threshold the larger piece is split.
+//!   Fully visible links weigh less (only the geometric estimate is uncertain), and their
+//!   children inherit "fully visible" without new rays: shadow rays are spent only where
+//!   visibility is partial.
+
+use super::sh;
+use super::tree::{Node, NodeKind, Tree};
+use crate::accel::Visibility;
+use crate::formfactor::{ContourScratch, clear_between, contour_pair};
+use crate::mesh::Mesh;
+use crate::mesh::sample::uniform_point;
+use crate::rng::{Pcg32, splitmix64};
+use glam::DVec3;
+
+/// How much of a link's sender is seen, as far as its rays tell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Visible {
+    /// Every ray arrived (children inherit this without casting).
+    Full,
+    /// Some rays were blocked, or the link is between leaves.
+    Partial,
+    /// No ray arrived: the link carries nothing, and its factor is the unoccluded estimate,
+    /// kept so that later passes can judge whether a gap the rays missed would matter.
+    Hidden,
+}
+
+/// One light transport from a sender node into the receiver that holds the link.
+#[derive(Clone, Copy, Debug)]
+pub struct Link {
+    pub sender: u32,
+    pub factor: f32,
+    pub visible: Visible,
+}
+
+/// Pieces whose centroids are closer than this many times the sum of their radii are split.
+const NEAR: f64 = 2.0;
+
+const INHERIT_VISIBILITY: bool = false;
+
+/// Relative error of a visibility estimate whose rays all agreed (all arrived, or none).
+const AGREED_VISIBILITY_ERROR: f64 = 0.1;
+
+/// Relative error of the pieces' midpoint rule at (sum of radii / distance) = 1.
+const GEOMETRIC_ERROR: f64 = 0.5;
+
+/// What refinement reads.
+pub struct Linker<'a> {
+    pub mesh: &'a Mesh,
+    pub tree: &'a Tree,
+    pub rays: &'a dyn Visibility,
+    pub polygons: Vec<([DVec3; 4], usize)>,
+    /// Whether each element emits (leaf links with an emitter get more rays).
+    pub emits: Vec<bool>,
+    pub link_rays: usize,
+    pub leaf_rays: usize,
+    pub emitter_rays: usize,
+    pub seed: u64,
+}
+
+/// The geometric estimate of a pair.
+struct Estimate {
+    /// Unoccluded form-factor estimate from p to q (receiver cosine included).
+    f: f64,
+    /// What a link into p stores before visibility: f, or for a cluster receiver the
+    /// irradiance per unit radiosity before its elements' cosines.
+    factor: f64,
+    near: bool,
+}
+
+/// Output of refinement: (receiver, link) pairs, and the rays cast.
+#[derive(Default)]
+pub struct Links {
+    pub links: Vec<(u32, Link)>,
+    pub rays: u64,
+}
+
+impl Linker<'_> {
+    fn node(&self, id: u32) -> &Node {
+        self.tree.node(id)
+    }
+
+    /// True when q lies wholly behind p's plane or p behind q's.
+    fn cannot_exchange(&self, p: &Node, q: &Node) -> bool {
+        let tolerance = 1e-9 * self.mesh.scale;
+        let behind = |plane: &Node, other: &Node| {
+            if plane.kind == NodeKind::Cluster {
+                return false;
+            }
+            (0..8).all(|k| {
+                let corner = DVec3::new(
+                    if k & 1 == 0 { other.lo.x } else { other.hi.x },
+                    if k & 2 == 0 { other.lo.y } else { other.hi.y },
+                    if k & 4 == 0 { other.lo.z } else { other.hi.z },
+                );
+                (corner - plane.centroid).dot(plane.normal) <= tolerance
+            })
+        };
+        behind(p, q) || behind(q, p)
+    }
+
+    fn estimate(&self, p_id: u32, q_id: u32) -> Estimate {
+        let (p, q) = (self.node(p_id), self.node(q_id));
+        let d = q.centroid - p.centroid;
+        let r2 = d.length_squared();
+        let r = r2.sqrt();
+        let near = r < NEAR * (p.radius + q.radius);
+        if r2 <= 0.0 {
+            return Estimate {
+                f: 0.0,
+                factor: 0.0,
+                near: true,
+            };
+        }
+        let u = d / r;
+        if p.kind != NodeKind::Cluster && q.kind != NodeKind::Cluster {
+            let f = self.planar_estimate(p, q);
+            return Estimate { f, factor: f, near };
+        }
+        let send = match q.kind {
+            NodeKind::Cluster => sh::eval(&self.tree.projected_area[q_id as usize], -u),
+            _ => q.area * q.normal.dot(-u).max(0.0),
+        };
+        let receive = match p.kind {
+            NodeKind::Cluster => {
+                sh::eval(&self.tree.projected_area[p_id as usize], u) / p.area.max(1e-300)
+            }
+            _ => p.normal.dot(u).max(0.0),
+        };
+        // The on-axis disk form factor A/(πr² + A) keeps the estimate below 1 when close.
+        let per_receiving_cosine = send / (std::f64::consts::PI * r2 + send);
+        let f = per_receiving_cosine * receive;
+        let factor = if p.kind == NodeKind::Cluster {
+            per_receiving_cosine
+        } else {
+            f
+        };
+        Estimate { f, factor, near }
+    }
+
+    /// Up to four pieces of a flat node (its descendants two levels down), as (centroid,
+    /// area, normal): a quadrature over the node.
+    fn pieces(&self, node: &Node, out: &mut [(DVec3, f64, DVec3); 4]) -> usize {
+        let mut count = 0;
+        let mut push = |n: &Node| {
+            out[count] = (n.centroid, n.area, n.normal);
+            count += 1;
+        };
+        if node.is_leaf() {
+            push(node);
+            return count;
+        }
+        for &c in node.children() {
+            let child = self.node(c);
+            if child.is_leaf() {
+                push(child);
+            } else {
+                for &g in child.children() {
+                    push(self.node(g));
+                }
+            }
+        }
+        count
+    }
+
+    /// Unoccluded F from flat node p to flat node q by a 4 × 4-piece midpoint rule: a
+    /// single centroid pair errs by about 0.15·(size/distance)² (see the dense estimator's
+    /// quadrature levels), halving both pieces cuts that fourfold.
+    fn planar_estimate(&self, p: &Node, q: &Node) -> f64 {
+        let mut pp = [(DVec3::ZERO, 0.0, DVec3::ZERO); 4];
+        let mut qq = pp;
+        let (np, nq) = (self.pieces(p, &mut pp), self.pieces(q, &mut qq));
+        let mut f = 0.0;
+        for &(x, ax, nx) in &pp[..np] {
+            for &(y, ay, ny) in &qq[..nq] {
+                let d = y - x;
+                let r2 = d.length_squared();
+                if r2 <= 0.0 {
+                    continue;
+                }
+                let r = r2.sqrt();
+                let cos_x = nx.dot(d) / r;
+                let cos_y = -ny.dot(d) / r;
+                if cos_x <= 0.0 || cos_y <= 0.0 {
+                    continue;
+                }
+                f += ax * cos_x * ay * cos_y / (std::f64::consts::PI * r2);
+            }
+        }
+        f / p.area.max(1e-300)
+    }
+
+    /// The relative error a link's factor may have: the midpoint rule's geometric error,
+    /// which grows as (size/distance)², plus the visibility estimate's (small when every
+    /// ray agreed, whole when they did not).
+    fn uncertainty(&self, p: &Node, q: &Node, visibility_agreed: bool) -> f64 {
+        let r2 = p.centroid.distance_squared(q.centroid).max(1e-300);
+        let size = p.radius + q.radius;
+        let geometric = (GEOMETRIC_ERROR * size * size / r2).min(1.0);
+        let visibility = if visibility_agreed {
+            AGREED_VISIBILITY_ERROR
+        } else {
+            1.0
+        };
+        geometric + visibility
+    }
+
+    fn rng(&self, p: u32, q: u32) -> Pcg32 {
+        Pcg32::new(
+            self.seed,
+            splitmix64((u64::from(p) << 32) | u64::from(q)) ^ 0x6c69_6e6b,
+        )
+    }
+
+    /// Fraction of `link_rays` rays between area-uniform points of p and q (facing pairs
+    /// only) that arrive, and whether all did.
+    fn node_visibility(&self, p_id: u32, q_id: u32, rays: &mut u64) -> (f64, bool) {
+        let (p, q) = (self.node(p_id), self.node(q_id));
+        let mut rng = self.rng(p_id, q_id);
+        let k = self.link_rays.max(1);
+        let (mut facing, mut clear) = (0usize, 0usize);
+        let offset_q = rng.next_f64();
+        for s in 0..k {
+            let up = (s as f64 + rng.next_f64()) / k as f64;
+            // The sender's strata are visited in a rotated order, so the pairs are not
+            // correlated along both pieces.
+            let uq = ((s as f64 + offset_q) * 0.618_033_988_749_895).fract();
+            let ep = self.tree.element_at(p, up);
+            let eq = self.tree.element_at(q, uq);
+            let (x, nx) = uniform_point(self.mesh, ep, rng.next_f64(), rng.next_f64());
+            let (y, ny) = uniform_point(self.mesh, eq, rng.next_f64(), rng.next_f64());
+            let d = y - x;
+            if nx.dot(d) <= 0.0 || ny.dot(d) >= 0.0 {
+                continue;
+            }
+            facing += 1;
+            *rays += 1;
+            if clear_between(self.mesh, self.rays, x, nx, y, ny) {
+                clear += 1;
+            }
+        }
+        if facing == 0 {
+            // No sample pair faced each other although the estimate says light passes: call
+            // it half seen, so that the oracle splits the pair if it matters.
+            return (0.5, false);
+        }
+        (clear as f64 / facing as f64, clear == facing)
+    }
+
+    /// F between two leaf elements: the dense estimator's contour formula with visibility,
+    /// and like the dense matrix with reciprocity: the contour value from the sender's side,
+    /// A_j F_ji / A_i, is averaged in with the dense estimator's size⁻⁴ weights (the error of
+    /// each estimate grows as the square of the size of the element it integrates over).
+    fn leaf_factor(&self, p: &Node, q: &Node, inherited_full: bool, rays: &mut u64) -> f64 {
+        let (i, j) = (
+            p.element(self.tree).0 as usize,
+            q.element(self.tree).0 as usize,
+        );
+        let pair_seed = splitmix64(((i as u64) << 32) | j as u64);
+        let mut scratch = ContourScratch::new(self.mesh, i, self.seed ^ pair_seed);
+        let m = if inherited_full && INHERIT_VISIBILITY {
+            0
+        } else if self.emits[i] || self.emits[j] {
+            self.emitter_rays
+        } else {
+            self.leaf_rays
+        };
+        let (unoccluded, seen) = contour_pair(
+            self.mesh,
+            self.rays,
+            i,
+            j,
+            &self.polygons[j],
+            |_| m,
+            &mut scratch,
+        );
+        *rays += scratch.rays_cast;
+        if seen <= 0.0 {
+            return 0.0;
+        }
+        let mut back = ContourScratch::new(self.mesh, j, self.seed ^ pair_seed);
+        let (reverse, _) = contour_pair(
+            self.mesh,
+            self.rays,
+            j,
+            i,
+            &self.polygons[i],
+            |_| 0,
+            &mut back,
+        );
+        let (ei, ej) = (&self.mesh.elements[i], &self.mesh.elements[j]);
+        let wj = (ei.diameter / ej.diameter).powi(4).min(1e300);
+        let symmetric = (unoccluded + wj * reverse * ej.area / ei.area) / (1.0 + wj);
+        symmetric * seen / unoccluded
+    }
+
+    /// Links for the pair (receiver p, sender q), refined where the oracle asks; `b_max` is
+    /// each node's largest channel of radiosity, `threshold` the power a link may carry.
+    pub fn refine(
+        &self,
+        p: u32,
+        q: u32,
+        inherited_full: bool,
+        b_max: &[f64],
+        threshold: f64,
+        out: &mut Links,
+    ) {
+        let (np, nq) = (self.node(p), self.node(q));
+        if p == q {
+            if np.kind == NodeKind::Cluster {
+                for &a in np.children() {
+                    for &b in np.children() {
+                        self.refine(a, b, false, b_max, threshold, out);
+                    }
+                }
+            }
+            return;
+        }
+        if self.cannot_exchange(np, nq) {
+            return;
+        }
+        if np.is_leaf() && nq.is_leaf() {
+            let f = self.leaf_factor(np, nq, inherited_full, &mut out.rays);
+            if f > 0.0 {
+                out.links.push((
+                    p,
+                    Link {
+                        sender: q,
+                        factor: f as f32,
+                        visible: Visible::Partial,
+                    },
+                ));
+            }
+            return;
+        }
+        let estimate = self.estimate(p, q);
+        if estimate.near || estimate.f <= 0.0 {
+            self.split(p, q, inherited_full, b_max, threshold, out);
+            return;
+        }
+        let (v, full) = if inherited_full && INHERIT_VISIBILITY {
+            (1.0, true)
+        } else {
+            self.node_visibility(p, q, &mut out.rays)
+        };
+        let weight = self.uncertainty(np, nq, full || v == 0.0);
+        // A hidden link is judged by what it would carry if it were not: if that is a lot, the
+        // few rays may have missed a gap, and the children look again.
+        let seen = if v == 0.0 { 1.0 } else { v };
+        let carried = b_max[q as usize] * estimate.f * seen;
+        let error = carried * np.area * weight;
+        if error <= threshold {
+            let (factor, visible) = if v == 0.0 {
+                (estimate.factor, Visible::Hidden)
+            } else if full {
+                (estimate.factor, Visible::Full)
+            } else {
+                (estimate.factor * v, Visible::Partial)
+            };
+            out.links.push((
+                p,
+                Link {
+                    sender: q,
+                    factor: factor as f32,
+                    visible,
+                },
+            ));
+            return;
+        }
+        self.split(p, q, full, b_max, threshold, out);
+    }
+
+    /// Refines the pair by splitting the larger of the two pieces (never a leaf).
+    fn split(
+        &self,
+        p: u32,
+        q: u32,
+        inherited_full: bool,
+        b_max: &[f64],
+        threshold: f64,
+        out: &mut Links,
+    ) {
+        let (np, nq) = (self.node(p), self.node(q));
+        let split_receiver = !np.is_leaf() && (nq.is_leaf() || np.radius >= nq.radius);
+        if split_receiver {
+            for &c in np.children() {
+                self.refine(c, q, inherited_full, b_max, threshold, out);
+            }
+        } else {
+            for &c in nq.children() {
+                self.refine(p, c, inherited_full, b_max, threshold, out);
+            }
+        }
+    }
+
+    /// Re-examines an existing link against new radiosities: the link itself if it still
+    /// carries little enough, else its refinement. Returns whether it was refined.
+    pub fn revisit(
+        &self,
+        p: u32,
+        link: Link,
+        b_max: &[f64],
+        threshold: f64,
+        out: &mut Links,
+    ) -> bool {
+        let (np, nq) = (self.node(p), self.node(link.sender));
+        if np.is_leaf() && nq.is_leaf() {
+            out.links.push((p, link));
+            return false;
+        }
+        let f = if np.kind == NodeKind::Cluster {
+            let u = (nq.centroid - np.centroid).normalize_or_zero();
+            f64::from(link.factor) * sh::eval(&self.tree.projected_area[p as usize], u)
+                / np.area.max(1e-300)
+        } else {
+            f64::from(link.factor)
+        };
+        let weight = self.uncertainty(np, nq, link.visible != Visible::Partial);
+        let error = b_max[link.sender as usize] * f * np.area * weight;
+        if error <= threshold {
+            out.links.push((p, link));
+            return false;
+        }
+        self.split(
+            p,
+            link.sender,
+            link.visible == Visible::Full,
+            b_max,
+            threshold,
+            out,
+        );
+        true
+    }
+}

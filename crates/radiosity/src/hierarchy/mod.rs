@@ -1,0 +1,372 @@
+//! Hierarchical radiosity with clustering: light exchanged between pieces of the scene at the
+//! coarsest level that keeps the error of each exchange below a threshold (Hanrahan, Salzman
+//! & Aupperle 1991), with clusters of surfaces above the surfaces so that a scene of many
+//! small polygons does not start from links between every pair of them (Smits, Arvo &
+//! Greenberg 1994; Sillion 1995).
+//!
+//! The mesh's elements are the leaves (so shading and rendering read the solution as they
+//! read a dense solve's). Each pass re-examines every link against the current radiosities
+//! and splits those that carry too much power; between passes the system is iterated:
+//! each node gathers over its links (Jacobi), then push-pull hands gathered irradiance down
+//! to the leaves, where B = E + ρ·G, and pulls area-weighted means back up. The solve ends
+//! when a pass splits nothing and the iteration has converged.
+//!
+//! Every random choice is seeded by the pair it belongs to and parallel work is joined in a
+//! fixed order, so the same seed gives bit-identical results on any number of threads.
+
+mod iterate;
+mod link;
+mod sh;
+mod tree;
+
+use crate::accel::Visibility;
+use crate::error::{Error, Result};
+use crate::mesh::Mesh;
+use crate::progress::Monitor;
+use crate::scene::Scene;
+use crate::solve::{SolveOptions, SolveReport};
+use link::{Link, Linker, Links};
+use rayon::prelude::*;
+use std::time::Instant;
+use tree::Tree;
+
+/// Settings of the hierarchical solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HierarchicalOptions {
+    /// A link may carry at most this fraction of the scene's emitted power (B·F·A) before it
+    /// is refined; smaller is more accurate and makes more links.
+    pub link_error: f64,
+    /// Visibility rays for a link above the leaves.
+    pub link_rays: u32,
+    /// Visibility rays for a link between two leaf elements (the contour estimator's).
+    pub leaf_rays: u32,
+    /// Visibility rays for a leaf link with an emitter: direct-light penumbrae are what the
+    /// eye sees.
+    pub emitter_rays: u32,
+    /// The most refinement passes.
+    pub max_refinements: usize,
+}
+
+impl Default for HierarchicalOptions {
+    fn default() -> Self {
+        HierarchicalOptions {
+            link_error: 3e-6,
+            link_rays: 6,
+            leaf_rays: 4,
+            emitter_rays: 16,
+            max_refinements: 12,
+        }
+    }
+}
+
+impl HierarchicalOptions {
+    pub fn validate(&self) -> Result<()> {
+        if !(self.link_error > 0.0 && self.link_error < 1.0) {
+            return Err(Error::InvalidOption {
+                problem: format!("the link error {} is outside (0, 1)", self.link_error),
+                fix: "give a fraction of the emitted power such as 3e-6 (--link-error)".into(),
+            });
+        }
+        for (name, value) in [
+            ("link rays", self.link_rays),
+            ("leaf rays", self.leaf_rays),
+            ("emitter rays", self.emitter_rays),
+        ] {
+            if value == 0 || value > crate::formfactor::MAX_RAYS_PER_PAIR {
+                return Err(Error::InvalidOption {
+                    problem: format!(
+                        "{name} {value} is outside 1..={}",
+                        crate::formfactor::MAX_RAYS_PER_PAIR
+                    ),
+                    fix: "ask for between 1 and a few hundred rays".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the hierarchical solve built and cast.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HierarchyReport {
+    pub leaves: usize,
+    pub nodes: usize,
+    pub clusters: usize,
+    pub links: usize,
+    /// Links between two leaf elements.
+    pub leaf_links: usize,
+    /// Links with a cluster at one end or both.
+    pub cluster_links: usize,
+    /// Refinement passes that split at least one link, after the initial linking.
+    pub refinement_passes: usize,
+    /// Visibility rays cast while linking.
+    pub rays: u64,
+    pub rays_per_second: f64,
+    /// Wall time spent linking (form factors and visibility), seconds.
+    pub link_seconds: f64,
+    /// Wall time spent gathering and pushing-pulling, seconds.
+    pub iterate_seconds: f64,
+    /// Bytes held by the links.
+    pub link_bytes: u64,
+    pub link_error: f64,
+}
+
+/// The hierarchical solution, per mesh element.
+pub struct HierarchicalSolution {
+    /// B per element, W/m².
+    pub radiosity: Vec<[f64; 3]>,
+    /// Gathered irradiance G per element (B = E + ρ G), W/m².
+    pub irradiance: Vec<[f64; 3]>,
+    pub report: SolveReport,
+    pub hierarchy: HierarchyReport,
+}
+
+/// Links grouped by receiver (compressed rows).
+pub(crate) struct LinkRows {
+    offsets: Vec<u32>,
+    links: Vec<Link>,
+}
+
+impl LinkRows {
+    /// Groups (receiver, link) pairs by receiver, keeping their order within a receiver.
+    fn new(nodes: usize, pairs: &[(u32, Link)]) -> LinkRows {
+        let mut offsets = vec![0u32; nodes + 1];
+        for (p, _) in pairs {
+            offsets[*p as usize + 1] += 1;
+        }
+        for k in 0..nodes {
+            offsets[k + 1] += offsets[k];
+        }
+        let mut next = offsets.clone();
+        let mut links = vec![
+            Link {
+                sender: 0,
+                factor: 0.0,
+                visible: link::Visible::Partial,
+            };
+            pairs.len()
+        ];
+        for (p, l) in pairs {
+            let slot = &mut next[*p as usize];
+            links[*slot as usize] = *l;
+            *slot += 1;
+        }
+        LinkRows { offsets, links }
+    }
+
+    fn row(&self, p: usize) -> &[Link] {
+        &self.links[self.offsets[p] as usize..self.offsets[p + 1] as usize]
+    }
+}
+
+/// Solves the scene hierarchically over the leaves of `mesh`, with visibility through `rays`.
+pub fn solve_hierarchical(
+    scene: &Scene,
+    mesh: &Mesh,
+    rays: &dyn Visibility,
+    options: &HierarchicalOptions,
+    solve: &SolveOptions,
+    seed: u64,
+    monitor: Monitor<'_>,
+) -> Result<HierarchicalSolution> {
+    options.validate()?;
+    scene.require_emitter()?;
+    let start = Instant::now();
+    let tree = Tree::build(mesh);
+    let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
+    let emission: Vec<[f64; 3]> = mesh
+        .elements
+        .iter()
+        .map(|e| scene.material_of(e.surface).emission)
+        .collect();
+    let linker = Linker {
+        mesh,
+        tree: &tree,
+        rays,
+        polygons: (0..mesh.len())
+            .map(|j| mesh.element_polygon(crate::mesh::ElementId(j as u32)))
+            .collect(),
+        emits: emission
+            .iter()
+            .map(|e| e.iter().any(|&c| c > 0.0))
+            .collect(),
+        link_rays: options.link_rays as usize,
+        leaf_rays: options.leaf_rays as usize,
+        emitter_rays: options.emitter_rays as usize,
+        seed,
+    };
+    let mut state = iterate::State::new(&tree, &emission, &reflectance);
+    let emitted: f64 = mesh
+        .elements
+        .iter()
+        .zip(&emission)
+        .map(|(e, em)| e.area * em.iter().copied().fold(0.0, f64::max))
+        .sum();
+    let threshold = options.link_error * emitted;
+
+    let mut link_seconds = 0.0;
+    let mut iterate_seconds = 0.0;
+    let mut rays_cast = 0u64;
+    let mut history = Vec::new();
+    let mut sweeps = 0usize;
+    let mut refinement_passes = 0usize;
+    let mut rows: Option<LinkRows> = None;
+    monitor
+        .progress
+        .start("hierarchical solve", options.max_refinements as u64 + 1);
+    for pass in 0..=options.max_refinements {
+        monitor.check("hierarchical solve")?;
+        let t = Instant::now();
+        let b_max = state.node_b_max();
+        let (pairs, refined, cast) = match &rows {
+            None => {
+                let mut out = Links::default();
+                linker.refine(tree.root, tree.root, false, &b_max, threshold, &mut out);
+                (out.links, 1, out.rays)
+            }
+            Some(rows) => revisit(&linker, rows, &b_max, threshold),
+        };
+        rays_cast += cast;
+        if pass > 0 && refined == 0 {
+            link_seconds += t.elapsed().as_secs_f64();
+            break;
+        }
+        if pass > 0 {
+            refinement_passes += 1;
+        }
+        rows = Some(LinkRows::new(tree.nodes.len(), &pairs));
+        drop(pairs);
+        link_seconds += t.elapsed().as_secs_f64();
+
+        let t = Instant::now();
+        let Some(current) = rows.as_ref() else {
+            break;
+        };
+        loop {
+            monitor.check("hierarchical solve")?;
+            let residual = state.sweep(&tree, current);
+            sweeps += 1;
+            history.push(residual);
+            if residual.is_finite() && residual <= solve.tolerance {
+                break;
+            }
+            if sweeps >= solve.max_iterations || !residual.is_finite() {
+                return Err(Error::NotConverged {
+                    solver: "hierarchical",
+                    iterations: sweeps,
+                    residual,
+                    tolerance: solve.tolerance,
+                });
+            }
+        }
+        iterate_seconds += t.elapsed().as_secs_f64();
+        monitor.progress.advance(1);
+    }
+    monitor.progress.finish();
+
+    let rows = rows.unwrap_or(LinkRows {
+        offsets: vec![0; tree.nodes.len() + 1],
+        links: Vec::new(),
+    });
+    let hierarchy = report(
+        &tree,
+        &rows,
+        options,
+        refinement_passes,
+        rays_cast,
+        link_seconds,
+        iterate_seconds,
+    );
+    let (radiosity, irradiance) = state.per_element(&tree);
+    let residual = history.last().copied().unwrap_or(0.0);
+    Ok(HierarchicalSolution {
+        radiosity,
+        irradiance,
+        report: SolveReport {
+            solver: "hierarchical",
+            iterations: sweeps,
+            residual,
+            residual_history: history,
+            seconds: start.elapsed().as_secs_f64(),
+            tolerance: solve.tolerance,
+        },
+        hierarchy,
+    })
+}
+
+/// Re-examines every link in parallel; returns the new (receiver, link) pairs in a fixed
+/// order, how many links were refined and the rays cast.
+fn revisit(
+    linker: &Linker<'_>,
+    rows: &LinkRows,
+    b_max: &[f64],
+    threshold: f64,
+) -> (Vec<(u32, Link)>, usize, u64) {
+    let parts: Vec<(Links, usize)> = (0..rows.offsets.len() - 1)
+        .into_par_iter()
+        .with_min_len(64)
+        .map(|p| {
+            let mut out = Links::default();
+            let mut refined = 0;
+            for link in rows.row(p) {
+                if linker.revisit(p as u32, *link, b_max, threshold, &mut out) {
+                    refined += 1;
+                }
+            }
+            (out, refined)
+        })
+        .collect();
+    let total = parts.iter().map(|(l, _)| l.links.len()).sum();
+    let mut pairs = Vec::with_capacity(total);
+    let (mut refined, mut rays) = (0, 0);
+    for (out, r) in parts {
+        pairs.extend(out.links);
+        refined += r;
+        rays += out.rays;
+    }
+    (pairs, refined, rays)
+}
+
+fn report(
+    tree: &Tree,
+    rows: &LinkRows,
+    options: &HierarchicalOptions,
+    refinement_passes: usize,
+    rays: u64,
+    link_seconds: f64,
+    iterate_seconds: f64,
+) -> HierarchyReport {
+    use tree::NodeKind;
+    let (mut leaf_links, mut cluster_links) = (0, 0);
+    for (p, node) in tree.nodes.iter().enumerate() {
+        for link in rows.row(p) {
+            let sender = tree.node(link.sender);
+            if node.is_leaf() && sender.is_leaf() {
+                leaf_links += 1;
+            }
+            if node.kind == NodeKind::Cluster || sender.kind == NodeKind::Cluster {
+                cluster_links += 1;
+            }
+        }
+    }
+    HierarchyReport {
+        leaves: tree.leaf_order.len(),
+        nodes: tree.nodes.len(),
+        clusters: tree
+            .nodes
+            .iter()
+            .filter(|n| n.kind == NodeKind::Cluster)
+            .count(),
+        links: rows.links.len(),
+        leaf_links,
+        cluster_links,
+        refinement_passes,
+        rays,
+        rays_per_second: rays as f64 / link_seconds.max(1e-9),
+        link_seconds,
+        iterate_seconds,
+        link_bytes: (rows.links.len() * std::mem::size_of::<Link>()
+            + rows.offsets.len() * std::mem::size_of::<u32>()) as u64,
+        link_error: options.link_error,
+    }
+}

@@ -1,0 +1,289 @@
+//! The hierarchy of the scene: mesh elements are the leaves, each sheet (one side of one
+//! surface) is a binary tree of planar nodes over its elements, and the sheets are grouped
+//! into a tree of clusters (Smits, Arvo & Greenberg 1994) by median splits of their centroids,
+//! as a BVH is built.
+//!
+//! The trees are binary rather than the quadtrees of Hanrahan, Salzman & Aupperle (1991):
+//! the leaves are the conforming mesh that shading and rendering use, and a median split of
+//! any set of elements (grid quads or subdivided triangles) halves it, where a quadtree would
+//! need the mesh to come from regular subdivision.
+
+use super::sh::{self, Sh9};
+use crate::mesh::{ElementId, Mesh};
+use glam::DVec3;
+
+/// What a node stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeKind {
+    /// One mesh element.
+    Leaf,
+    /// Several elements of one sheet: a piece of a flat surface.
+    Planar,
+    /// Elements of several sheets, facing in different directions.
+    Cluster,
+}
+
+#[derive(Clone, Debug)]
+pub struct Node {
+    pub kind: NodeKind,
+    /// Child node ids (none for a leaf).
+    pub children: [u32; 2],
+    /// The node's elements are `Tree::leaf_order[leaves]`.
+    pub leaves: std::ops::Range<u32>,
+    /// Total element area, m².
+    pub area: f64,
+    /// Area-weighted centroid.
+    pub centroid: DVec3,
+    /// Radius of a sphere about the centroid holding every element.
+    pub radius: f64,
+    /// Bounding box of the elements' corners.
+    pub lo: DVec3,
+    pub hi: DVec3,
+    /// Unit normal of a leaf or planar node (area-weighted); zero for a cluster.
+    pub normal: DVec3,
+}
+
+impl Node {
+    pub fn is_leaf(&self) -> bool {
+        self.kind == NodeKind::Leaf
+    }
+    pub fn children(&self) -> &[u32] {
+        if self.is_leaf() { &[] } else { &self.children }
+    }
+    /// The element of a leaf.
+    pub fn element(&self, tree: &Tree) -> ElementId {
+        ElementId(tree.leaf_order[self.leaves.start as usize])
+    }
+}
+
+pub struct Tree {
+    pub nodes: Vec<Node>,
+    /// Element ids in tree order: every node's elements are contiguous.
+    pub leaf_order: Vec<u32>,
+    /// Running sum of element areas in `leaf_order` (one longer), for area-uniform sampling.
+    pub cumulative_area: Vec<f64>,
+    /// Projected-area harmonics Σ_e A_e max(0, n_e·d) of each node (used for clusters).
+    pub projected_area: Vec<Sh9>,
+    pub root: u32,
+}
+
+/// A sheet's elements waiting to be grouped into clusters.
+struct Sheet {
+    elements: Vec<u32>,
+    centroid: DVec3,
+}
+
+impl Tree {
+    pub fn build(mesh: &Mesh) -> Tree {
+        let mut sheets = Vec::new();
+        for ids in &mesh.surface_elements {
+            for side in [crate::mesh::Side::Front, crate::mesh::Side::Back] {
+                let elements: Vec<u32> = ids
+                    .iter()
+                    .filter(|e| mesh.element(**e).side == side)
+                    .map(|e| e.0)
+                    .collect();
+                if elements.is_empty() {
+                    continue;
+                }
+                let (mut area, mut weighted) = (0.0, DVec3::ZERO);
+                for &e in &elements {
+                    let el = &mesh.elements[e as usize];
+                    area += el.area;
+                    weighted += el.centroid * el.area;
+                }
+                sheets.push(Sheet {
+                    elements,
+                    centroid: weighted / area.max(f64::MIN_POSITIVE),
+                });
+            }
+        }
+        let mut builder = Builder {
+            mesh,
+            nodes: Vec::with_capacity(2 * mesh.len()),
+            leaf_order: Vec::with_capacity(mesh.len()),
+            projected_area: Vec::with_capacity(2 * mesh.len()),
+        };
+        let root = builder.clusters(&mut sheets);
+        let Builder {
+            nodes,
+            leaf_order,
+            projected_area,
+            ..
+        } = builder;
+        let mut cumulative_area = Vec::with_capacity(leaf_order.len() + 1);
+        let mut sum = 0.0;
+        cumulative_area.push(0.0);
+        for &e in &leaf_order {
+            sum += mesh.elements[e as usize].area;
+            cumulative_area.push(sum);
+        }
+        Tree {
+            nodes,
+            leaf_order,
+            cumulative_area,
+            projected_area,
+            root,
+        }
+    }
+
+    pub fn node(&self, id: u32) -> &Node {
+        &self.nodes[id as usize]
+    }
+
+    /// The element under `node` at area fraction `u` ∈ [0, 1) of the node's area, so that a
+    /// uniform u picks elements in proportion to their area.
+    pub fn element_at(&self, node: &Node, u: f64) -> ElementId {
+        let (lo, hi) = (node.leaves.start as usize, node.leaves.end as usize);
+        let start = self.cumulative_area[lo];
+        let target = start + u * (self.cumulative_area[hi] - start);
+        // First k in lo..hi with cumulative_area[k + 1] > target.
+        let slice = &self.cumulative_area[lo + 1..=hi];
+        let k = slice.partition_point(|&c| c <= target).min(hi - lo - 1);
+        ElementId(self.leaf_order[lo + k])
+    }
+}
+
+struct Builder<'a> {
+    mesh: &'a Mesh,
+    nodes: Vec<Node>,
+    leaf_order: Vec<u32>,
+    projected_area: Vec<Sh9>,
+}
+
+/// The axis along which points spread most.
+fn longest_axis(points: impl Iterator<Item = DVec3>) -> usize {
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in points {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let extent = hi - lo;
+    if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    }
+}
+
+impl Builder<'_> {
+    /// Groups sheets into clusters; a single sheet is its own planar tree.
+    fn clusters(&mut self, sheets: &mut [Sheet]) -> u32 {
+        if sheets.len() == 1 {
+            let mut elements = std::mem::take(&mut sheets[0].elements);
+            return self.planar(&mut elements);
+        }
+        let axis = longest_axis(sheets.iter().map(|s| s.centroid));
+        let mid = sheets.len() / 2;
+        sheets.select_nth_unstable_by(mid, |a, b| {
+            a.centroid[axis]
+                .total_cmp(&b.centroid[axis])
+                .then(a.elements[0].cmp(&b.elements[0]))
+        });
+        let id = self.reserve(NodeKind::Cluster);
+        let (left, right) = sheets.split_at_mut(mid);
+        let a = self.clusters(left);
+        let b = self.clusters(right);
+        self.finish_inner(id, [a, b]);
+        id
+    }
+
+    /// A binary tree of planar nodes over one sheet's elements.
+    fn planar(&mut self, elements: &mut [u32]) -> u32 {
+        if elements.len() == 1 {
+            return self.leaf(elements[0]);
+        }
+        let mesh = self.mesh;
+        let axis = longest_axis(elements.iter().map(|&e| mesh.elements[e as usize].centroid));
+        let mid = elements.len() / 2;
+        elements.select_nth_unstable_by(mid, |&a, &b| {
+            let (ca, cb) = (
+                mesh.elements[a as usize].centroid[axis],
+                mesh.elements[b as usize].centroid[axis],
+            );
+            ca.total_cmp(&cb).then(a.cmp(&b))
+        });
+        let id = self.reserve(NodeKind::Planar);
+        let (left, right) = elements.split_at_mut(mid);
+        let a = self.planar(left);
+        let b = self.planar(right);
+        self.finish_inner(id, [a, b]);
+        id
+    }
+
+    fn reserve(&mut self, kind: NodeKind) -> u32 {
+        let start = self.leaf_order.len() as u32;
+        self.nodes.push(Node {
+            kind,
+            children: [0; 2],
+            leaves: start..start,
+            area: 0.0,
+            centroid: DVec3::ZERO,
+            radius: 0.0,
+            lo: DVec3::ZERO,
+            hi: DVec3::ZERO,
+            normal: DVec3::ZERO,
+        });
+        self.projected_area.push([0.0; 9]);
+        self.nodes.len() as u32 - 1
+    }
+
+    fn leaf(&mut self, element: u32) -> u32 {
+        let id = self.reserve(NodeKind::Leaf);
+        let mesh = self.mesh;
+        let e = &mesh.elements[element as usize];
+        let (lo, hi) = e
+            .corners()
+            .iter()
+            .map(|v| mesh.vertices[v.0 as usize])
+            .fold(
+                (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+                |(lo, hi), p| (lo.min(p), hi.max(p)),
+            );
+        let radius = e
+            .corners()
+            .iter()
+            .map(|v| mesh.vertices[v.0 as usize].distance(e.centroid))
+            .fold(0.0, f64::max);
+        self.leaf_order.push(element);
+        let node = &mut self.nodes[id as usize];
+        node.leaves.end = node.leaves.start + 1;
+        node.area = e.area;
+        node.centroid = e.centroid;
+        node.radius = radius;
+        node.lo = lo;
+        node.hi = hi;
+        node.normal = e.normal;
+        sh::add_clamped_cosine(&mut self.projected_area[id as usize], e.normal, e.area);
+        id
+    }
+
+    fn finish_inner(&mut self, id: u32, children: [u32; 2]) {
+        let [a, b] = children.map(|c| self.nodes[c as usize].clone());
+        let area = a.area + b.area;
+        let centroid = (a.centroid * a.area + b.centroid * b.area) / area.max(f64::MIN_POSITIVE);
+        let radius = (a.centroid.distance(centroid) + a.radius)
+            .max(b.centroid.distance(centroid) + b.radius);
+        let kind = self.nodes[id as usize].kind;
+        let normal = if kind == NodeKind::Planar {
+            (a.normal * a.area + b.normal * b.area).normalize_or_zero()
+        } else {
+            DVec3::ZERO
+        };
+        let mut projected = self.projected_area[children[0] as usize];
+        sh::add(&mut projected, &self.projected_area[children[1] as usize]);
+        self.projected_area[id as usize] = projected;
+        let end = self.leaf_order.len() as u32;
+        let node = &mut self.nodes[id as usize];
+        node.children = children;
+        node.leaves.end = end;
+        node.area = area;
+        node.centroid = centroid;
+        node.radius = radius;
+        node.lo = a.lo.min(b.lo);
+        node.hi = a.hi.max(b.hi);
+        node.normal = normal;
+    }
+}

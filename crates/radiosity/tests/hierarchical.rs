@@ -1,0 +1,241 @@
+//! The hierarchical solver: agreement with the dense solve, the white furnace, the power
+//! balance of an open scene measured independently, and thread-count independence.
+
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)] // tests may panic on failure
+
+mod common;
+
+use common::scene;
+use radiosity::hierarchy::{HierarchicalOptions, solve_hierarchical};
+use radiosity::prelude::*;
+use radiosity::scene::shapes;
+use radiosity::solve::surface_radiosity;
+
+/// A link error at which the hierarchy is refined close to element level. The coarse links'
+/// accuracy is not yet good enough for these checks at the default (see BENCHMARKS.md): at
+/// 2e-5 the furnace's elements range over ±6 %. What these tests check at this setting is
+/// the machinery: links, push-pull, leaf factors and their reciprocity.
+const FINE_LINK_ERROR: f64 = 1e-7;
+
+fn options(elements: usize, solver: SolverKind, link_error: f64) -> PipelineOptions {
+    PipelineOptions {
+        mesh: MeshOptions {
+            target_elements: elements,
+            max_element_area: None,
+        },
+        solve: SolveOptions {
+            solver,
+            tolerance: 1e-6,
+            ..Default::default()
+        },
+        hierarchical: HierarchicalOptions {
+            link_error,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+#[test]
+fn agrees_with_gauss_seidel_on_the_cornell_box() {
+    // Refined finely, the hierarchy's leaf links use the dense estimator's contour formula, so
+    // the two solves differ by visibility noise and by what the coarser links approximate.
+    let scene = radiosity::scene::builtin::cornell_box();
+    let dense = solve_scene(
+        &scene,
+        &options(1000, SolverKind::GaussSeidel, 1e-6),
+        Monitor::none(),
+    )
+    .unwrap();
+    let hier = solve_scene(
+        &scene,
+        &options(1000, SolverKind::Hierarchical, FINE_LINK_ERROR),
+        Monitor::none(),
+    )
+    .unwrap();
+    assert_eq!(hier.solution.report.solver, "hierarchical");
+    let report = hier.hierarchy.as_ref().unwrap();
+    let n = hier.prepared.mesh.len();
+    assert!(
+        report.links < n * n / 2,
+        "{} links for {n} elements",
+        report.links
+    );
+    let d = surface_radiosity(&dense.prepared.mesh, &dense.solution.radiosity);
+    let h = surface_radiosity(&hier.prepared.mesh, &hier.solution.radiosity);
+    for (k, (a, b)) in h.iter().zip(&d).enumerate() {
+        // The block sides hold a few dozen elements at this resolution; refined to the
+        // leaves, where both solvers use the same contour factors with their own visibility
+        // rays, their means still differed by up to 1.7 % (and moved by as much with the
+        // number of rays), the large surfaces by under 0.2 %.
+        let tolerance = if hier.prepared.mesh.surface_elements[k].len() < 60 {
+            0.03
+        } else {
+            0.01
+        };
+        for c in 0..3 {
+            let rel = (a.front[c] - b.front[c]).abs() / b.front[c];
+            assert!(
+                rel < tolerance,
+                "{}: hierarchical {} vs dense {} ({rel:.4})",
+                scene.surfaces[k].name,
+                a.front[c],
+                b.front[c]
+            );
+        }
+    }
+}
+
+#[test]
+fn white_furnace_holds() {
+    // A closed box of reflectance ρ emitting E everywhere: B = E / (1 − ρ) exactly.
+    for (rho, size) in [(0.5, [1.0, 1.0, 1.0]), (0.8, [2.0, 1.0, 0.5])] {
+        let scene = scene(&shapes::closed_box(size, rho, 1.0));
+        let solved = solve_scene(
+            &scene,
+            &options(600, SolverKind::Hierarchical, FINE_LINK_ERROR),
+            Monitor::none(),
+        )
+        .unwrap();
+        let exact = 1.0 / (1.0 - rho);
+        for (i, b) in solved.solution.radiosity.iter().enumerate() {
+            let err = (b[0] - exact).abs() / exact;
+            assert!(err < 5e-3, "ρ {rho}: element {i}: B = {} ({err:.2e})", b[0]);
+        }
+    }
+}
+
+/// Cosine-distributed direction about `n`.
+fn cosine_direction(n: glam::DVec3, u1: f64, u2: f64) -> glam::DVec3 {
+    let t = if n.x.abs() < 0.9 {
+        glam::DVec3::X
+    } else {
+        glam::DVec3::Y
+    };
+    let a = n.cross(t).normalize();
+    let b = n.cross(a);
+    let r = u1.sqrt();
+    let phi = 2.0 * std::f64::consts::PI * u2;
+    (a * (r * phi.cos()) + b * (r * phi.sin()) + n * (1.0 - u1).sqrt()).normalize()
+}
+
+#[test]
+fn power_balance_of_the_open_cornell_box() {
+    // Emitted = absorbed + escaped, with the escaping power measured independently of the
+    // links: cosine-distributed rays from each element that leave the box without hitting
+    // anything. Absorbed power is Σ A (1 − ρ) G from the hierarchy's gathered irradiance, so
+    // the check fails if the links gather more or less light than the geometry passes.
+    let scene = radiosity::scene::builtin::cornell_box();
+    let mesh = Mesh::build(
+        &scene,
+        &MeshOptions {
+            target_elements: 800,
+            max_element_area: None,
+        },
+    )
+    .unwrap();
+    let occluders = Occluders::new(&scene, &mesh);
+    let caster = RayCaster::new(&mesh);
+    let solution = solve_hierarchical(
+        &scene,
+        &mesh,
+        &occluders,
+        &HierarchicalOptions {
+            link_error: FINE_LINK_ERROR,
+            ..Default::default()
+        },
+        &SolveOptions {
+            tolerance: 1e-8,
+            ..Default::default()
+        },
+        0,
+        Monitor::none(),
+    )
+    .unwrap();
+    let reflectance = radiosity::mesh::reflectance::element_reflectances(&scene, &mesh);
+    // 1024 rays per element put the Monte Carlo error of the escaping power near 0.05 % of
+    // the emitted power.
+    let rays = 1024;
+    let mut rng = radiosity::rng::Pcg32::new(7, 0);
+    let lift = 1e-6 * mesh.scale;
+    let escape: Vec<f64> = (0..mesh.len())
+        .map(|i| {
+            let mut out = 0;
+            for _ in 0..rays {
+                let id = radiosity::mesh::ElementId(i as u32);
+                let (x, n) = radiosity::mesh::sample::uniform_point(
+                    &mesh,
+                    id,
+                    rng.next_f64(),
+                    rng.next_f64(),
+                );
+                let d = cosine_direction(n, rng.next_f64(), rng.next_f64());
+                if caster.closest_hit(x + n * lift, d).is_none() {
+                    out += 1;
+                }
+            }
+            f64::from(out) / f64::from(rays)
+        })
+        .collect();
+    for c in 0..3 {
+        let (mut emitted, mut absorbed, mut escaped) = (0.0, 0.0, 0.0);
+        for (i, e) in mesh.elements.iter().enumerate() {
+            emitted += e.area * scene.material_of(e.surface).emission[c];
+            absorbed += e.area * (1.0 - reflectance[i][c]) * solution.irradiance[i][c];
+            escaped += e.area * solution.radiosity[i][c] * escape[i];
+        }
+        let err = (emitted - absorbed - escaped).abs() / emitted;
+        assert!(
+            err < 5e-3,
+            "channel {c}: emitted {emitted}, absorbed {absorbed}, escaped {escaped} ({err:.4})"
+        );
+        assert!(escaped > 0.05 * emitted, "the open front lets light out");
+    }
+}
+
+#[test]
+fn same_result_on_one_and_two_threads() {
+    let scene = radiosity::scene::builtin::cornell_box();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let options = options(
+                3000,
+                SolverKind::Hierarchical,
+                HierarchicalOptions::default().link_error,
+            );
+            let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
+            (
+                solved.solution.radiosity,
+                solved.hierarchy.unwrap().links,
+                solved.solution.report.iterations,
+            )
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.1, two.1, "link counts");
+    assert_eq!(one.2, two.2, "sweeps");
+    assert!(one.0 == two.0, "radiosities differ between 1 and 2 threads");
+}
+
+#[test]
+fn auto_picks_the_hierarchical_solver_for_big_meshes() {
+    assert_eq!(SolverKind::Auto.resolve(2_000), SolverKind::GaussSeidel);
+    assert_eq!(
+        SolverKind::Auto.resolve(radiosity::solve::AUTO_DENSE_ELEMENTS + 1),
+        SolverKind::Hierarchical
+    );
+    // And the pipeline follows: no dense matrix is made.
+    let scene = radiosity::scene::builtin::cornell_box();
+    let opts = options(
+        radiosity::solve::AUTO_DENSE_ELEMENTS + 2_000,
+        SolverKind::Auto,
+        HierarchicalOptions::default().link_error,
+    );
+    let prepared = prepare(&scene, &opts, Monitor::none()).unwrap();
+    assert_eq!(prepared.solver, SolverKind::Hierarchical);
+    assert!(prepared.form_factors.is_none());
+}
