@@ -1,0 +1,247 @@
+"""Diffuse global illumination by the radiosity method, on numpy arrays.
+
+Every stage of the engine's pipeline is a call of its own::
+
+    import radiosity as rad
+
+    scene = rad.load("scenes/cornell.json")   # a path, a dict of the same schema, or
+                                              # rad.scenes.cornell_box()
+    mesh = scene.mesh(elements=2000)          # elements of constant radiosity
+    F = rad.view_factors(scene)               # surfaces × surfaces, occlusion included
+    sol = rad.solve(mesh, solver="gauss-seidel", tolerance=1e-4)
+    sol.radiosity                             # (n_elements, 3) float64, W/m²
+    img = sol.render(camera="default", width=256, height=256)  # (256, 256, 3) float32
+    rad.save_image("cornell.png", img, exposure=0.0)
+
+Units: lengths in metres inside the engine (a scene file says its own unit), radiosity B and
+emission E in W/m², pixel values are radiance L = B/π in W/(m²·sr).
+
+The long calls (`view_factors`, `solve`, `Solution.render`) release the GIL, stop on Ctrl-C
+with `KeyboardInterrupt`, and call `progress(stage, done, total)` if given: on the calling
+thread, when a stage starts, about 20 times a second while it runs, and when it ends; an
+exception raised by the callback cancels the work and is re-raised.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable, Mapping
+from typing import Any, TypeAlias
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _radiosity, scenes
+from ._errors import (
+    CancelledError,
+    ConvergenceError,
+    FileError,
+    ImageError,
+    MemoryLimitError,
+    OptionError,
+    RadiosityError,
+    SceneError,
+)
+from ._image import Image
+from ._radiosity import Mesh, Scene, Solution, SolveReport, __version__, solver_names
+from ._radiosity import read_image as _read_image
+from ._radiosity import solve as _solve
+from ._radiosity import view_factors as _view_factors
+from ._radiosity import write_image as _write_image
+
+__all__ = [
+    "CancelledError",
+    "ConvergenceError",
+    "FileError",
+    "Image",
+    "ImageError",
+    "MemoryLimitError",
+    "Mesh",
+    "OptionError",
+    "Progress",
+    "RadiosityError",
+    "Scene",
+    "SceneError",
+    "SceneLike",
+    "Solution",
+    "SolveReport",
+    "__version__",
+    "load",
+    "read_image",
+    "save_image",
+    "scenes",
+    "solve",
+    "solver_names",
+    "view_factors",
+]
+
+SceneLike: TypeAlias = "Scene | str | os.PathLike[str] | Mapping[str, Any]"
+"""What every call taking a scene accepts: a `Scene`, a file path, or a dict of the JSON schema."""
+
+Progress: TypeAlias = Callable[[str, int, int], object]
+"""A progress callback: `progress(stage, done, total)`, units of work of the current stage."""
+
+
+def _json_default(value: object) -> object:
+    """Lets numpy arrays and scalars appear in a scene dict."""
+    tolist = getattr(value, "tolist", None)
+    if callable(tolist):
+        return tolist()
+    raise TypeError(f"a scene dict holds a {type(value).__name__}, which JSON cannot represent")
+
+
+def load(
+    scene: SceneLike,
+    *,
+    units: str | None = None,
+    name: str = "scene",
+    base_dir: str | os.PathLike[str] | None = None,
+) -> Scene:
+    """Reads and validates a scene.
+
+    Args:
+        scene: a path to a JSON scene (docs/scene-format.md) or to an `.obj`, `.gltf` or
+            `.glb` file; or a dict with the same schema as the JSON format; or a `Scene`
+            (returned as it is).
+        units: the length unit of a mesh file given as the scene ("mm", "cm", "m", "in",
+            "ft"); OBJ has none, glTF is in metres.
+        name: the short name of a dict scene (a file's name is its stem).
+        base_dir: the folder that the mesh includes (``"meshes"``) of a dict scene are
+            relative to; without it a dict scene may not include mesh files.
+
+    Raises:
+        SceneError: the scene is not valid (the message names the element and the fix).
+        FileError: the file cannot be read.
+    """
+    if isinstance(scene, Scene):
+        return scene
+    if isinstance(scene, Mapping):
+        text = json.dumps(dict(scene), indent=1, default=_json_default)
+        folder = None if base_dir is None else os.fspath(base_dir)
+        return _radiosity.parse_scene(text, name, f"<dict scene {name!r}>", folder)
+    if isinstance(scene, str | os.PathLike):
+        return _radiosity.load_scene(os.fspath(scene), units)
+    raise TypeError(f"a scene is a path, a dict or a radiosity.Scene, not a {type(scene).__name__}")
+
+
+def _mesh(scene: SceneLike | Mesh, elements: int, max_element_area: float | None) -> Mesh:
+    if isinstance(scene, Mesh):
+        return scene
+    return load(scene).mesh(elements=elements, max_element_area=max_element_area)
+
+
+def view_factors(
+    scene: SceneLike | Mesh,
+    *,
+    elements: int = 2000,
+    max_element_area: float | None = None,
+    estimator: str = "contour",
+    rays_per_pair: int = 4,
+    emitter_rays_per_pair: int = 16,
+    seed: int = 0,
+    progress: Progress | None = None,
+) -> npt.NDArray[np.float64]:
+    """The surface-to-surface view-factor matrix, occlusion included.
+
+    ``F[i, j]`` is the fraction of the power leaving surface i (in `Scene.surfaces` order)
+    that reaches surface j, dimensionless; rows of a closed scene sum to 1. It is computed
+    from element form factors, F_IJ = (1/A_I) Σ_{i∈I} A_i Σ_{j∈J} F_ij.
+
+    Args:
+        scene: a `Mesh`, or a scene (path, dict, `Scene`) to mesh with `elements` and
+            `max_element_area` (m²).
+        estimator: "contour" (Lambert's exact contour formula times sampled visibility) or
+            "monte-carlo" (stratified area-to-area sampling).
+        rays_per_pair: the most visibility rays an element pair gets (Monte Carlo: samples).
+        emitter_rays_per_pair: visibility rays for pairs with an emitter.
+        seed: seed of all random sampling; the same seed gives the same bits on any number
+            of threads.
+        progress: optional callback `progress(stage, done, total)`.
+
+    Returns:
+        A (n_surfaces, n_surfaces) float64 array.
+    """
+    return _view_factors(
+        _mesh(scene, elements, max_element_area),
+        estimator=estimator,
+        rays_per_pair=rays_per_pair,
+        emitter_rays_per_pair=emitter_rays_per_pair,
+        seed=seed,
+        progress=progress,
+    )
+
+
+def solve(
+    scene: SceneLike | Mesh,
+    *,
+    solver: str = "gauss-seidel",
+    tolerance: float = 1e-4,
+    max_iterations: int = 10_000,
+    elements: int = 2000,
+    max_element_area: float | None = None,
+    estimator: str = "contour",
+    rays_per_pair: int = 4,
+    emitter_rays_per_pair: int = 16,
+    seed: int = 0,
+    progress: Progress | None = None,
+) -> Solution:
+    """Computes the form factors and solves B = E + ρ F B for every element, per channel.
+
+    Args:
+        scene: a `Mesh`, or a scene (path, dict, `Scene`) to mesh with `elements` and
+            `max_element_area` (m²).
+        solver: one of `solver_names()`: "jacobi", "gauss-seidel", "direct" (LU, small
+            meshes only) or "progressive" (progressive refinement).
+        tolerance: stop when the relative residual ‖E − M·B‖₂ / ‖E‖₂ of every channel is at
+            most this.
+        max_iterations: give up after this many sweeps, raising `ConvergenceError`.
+        estimator, rays_per_pair, emitter_rays_per_pair, seed: as for `view_factors`.
+        progress: optional callback `progress(stage, done, total)`.
+
+    Returns:
+        The `Solution`: `radiosity` in W/m², the `report`, and `render()`.
+
+    Raises:
+        SceneError: no surface emits light.
+        OptionError: an unknown solver or estimator, a non-positive tolerance.
+        ConvergenceError: the tolerance was not reached within `max_iterations`.
+    """
+    return _solve(
+        _mesh(scene, elements, max_element_area),
+        solver=solver,
+        tolerance=tolerance,
+        max_iterations=max_iterations,
+        estimator=estimator,
+        rays_per_pair=rays_per_pair,
+        emitter_rays_per_pair=emitter_rays_per_pair,
+        seed=seed,
+        progress=progress,
+    )
+
+
+def save_image(path: str | os.PathLike[str], image: npt.ArrayLike, exposure: float = 0.0) -> None:
+    """Writes an image of radiance, by extension, atomically.
+
+    Args:
+        path: ``.png`` (tone-mapped 8-bit sRGB), ``.exr`` or ``.pfm`` (linear float32).
+        image: an array of shape (height, width, 3): radiance in W/(m²·sr), row 0 at the top.
+        exposure: scales a PNG by 2**exposure (stops) before tone mapping; float formats are
+            written as they are.
+
+    Raises:
+        OptionError: an unknown extension or an array that is not (height, width, 3).
+        FileError: the file cannot be written.
+    """
+    pixels = np.ascontiguousarray(image, dtype=np.float32)
+    if pixels.ndim != 3 or pixels.shape[2] != 3:
+        raise OptionError(
+            f"an image of shape {pixels.shape} was given. Fix: give an array of shape "
+            "(height, width, 3), radiance in W/(m²·sr)"
+        )
+    _write_image(os.fspath(path), pixels.view(np.ndarray), exposure)
+
+
+def read_image(path: str | os.PathLike[str]) -> Image:
+    """Reads an image (EXR, PFM, HDR, PNG) as linear radiance, shape (height, width, 3)."""
+    return _read_image(os.fspath(path)).view(Image)

@@ -1,0 +1,185 @@
+"""Type stubs of the compiled module `radiosity._radiosity` (checked by mypy's stubtest)."""
+
+from collections.abc import Callable
+
+import numpy as np
+import numpy.typing as npt
+
+from ._image import Image
+
+__version__: str
+
+_Progress = Callable[[str, int, int], object]
+
+class Scene:
+    """A validated scene: planar polygons with diffuse materials, and cameras, in metres."""
+
+    @property
+    def name(self) -> str:
+        """Short name: the file stem, or the built-in scene's name."""
+    @property
+    def source(self) -> str:
+        """Where the scene came from, as error messages name it."""
+    @property
+    def surfaces(self) -> list[str]:
+        """Surface names in scene order: the rows and columns of `view_factors`."""
+    @property
+    def surface_areas(self) -> npt.NDArray[np.float64]:
+        """Area of each surface (one side) in m², in scene order."""
+    @property
+    def materials(self) -> list[str]:
+        """Material names in scene order."""
+    @property
+    def cameras(self) -> list[str]:
+        """Camera names, sorted."""
+    @property
+    def warnings(self) -> list[str]:
+        """What was dropped or clamped while loading."""
+    @property
+    def total_area(self) -> float:
+        """Total area of all surfaces in m² (each surface once)."""
+    @property
+    def metres_per_unit(self) -> float:
+        """Metres per unit of the scene description (0.001 for a scene in mm)."""
+    def mesh(self, elements: int = 2000, max_element_area: float | None = None) -> Mesh:
+        """Subdivides every surface into about `elements` elements (each at most
+        `max_element_area` m²)."""
+
+class Mesh:
+    """A meshed scene: every surface subdivided into elements of constant radiosity."""
+
+    @property
+    def scene(self) -> Scene:
+        """The scene this mesh subdivides."""
+    @property
+    def n_elements(self) -> int:
+        """Number of elements."""
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices."""
+    def __len__(self) -> int: ...
+    @property
+    def areas(self) -> npt.NDArray[np.float64]:
+        """Element areas in m², shape (n_elements,)."""
+    @property
+    def centroids(self) -> npt.NDArray[np.float64]:
+        """Element centroids in metres, shape (n_elements, 3)."""
+    @property
+    def normals(self) -> npt.NDArray[np.float64]:
+        """Unit normals of each element's live side, shape (n_elements, 3)."""
+    @property
+    def surface_index(self) -> npt.NDArray[np.int64]:
+        """Index into `Scene.surfaces` of each element's surface, shape (n_elements,)."""
+    @property
+    def is_back(self) -> npt.NDArray[np.bool_]:
+        """True for elements on the back of a two-sided surface, shape (n_elements,)."""
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]:
+        """Vertex positions in metres, shape (n_vertices, 3)."""
+
+class SolveReport:
+    """What the solve did: solver, sweeps, residuals, time."""
+
+    @property
+    def solver(self) -> str:
+        """The solver's name."""
+    @property
+    def iterations(self) -> int:
+        """Sweeps performed (0 for the direct solver; shots for progressive refinement)."""
+    @property
+    def residual(self) -> float:
+        """Final relative residual ‖E − M·B‖₂ / ‖E‖₂, the largest over the channels."""
+    @property
+    def residuals(self) -> npt.NDArray[np.float64]:
+        """Relative residual before the first sweep and after each sweep."""
+    @property
+    def tolerance(self) -> float:
+        """The tolerance the solve stopped at (relative residual)."""
+    @property
+    def seconds(self) -> float:
+        """Wall time of the solve in seconds."""
+
+class Solution:
+    """A solved scene: radiosity per element and per vertex, ready to render."""
+
+    @property
+    def radiosity(self) -> npt.NDArray[np.float64]:
+        """Radiosity B of each element in W/m², shape (n_elements, 3) RGB."""
+    @property
+    def vertex_radiosity(self) -> npt.NDArray[np.float64]:
+        """Radiosity at each mesh vertex in W/m², shape (n_vertices, 3)."""
+    @property
+    def surface_radiosity(self) -> npt.NDArray[np.float64]:
+        """Area-averaged radiosity of the front of each surface in W/m², (n_surfaces, 3)."""
+    @property
+    def report(self) -> SolveReport:
+        """The solve report."""
+    @property
+    def mesh(self) -> Mesh:
+        """The mesh that was solved."""
+    @property
+    def times(self) -> dict[str, float]:
+        """Wall time of each stage in seconds: mesh, bvh, form_factors, solve."""
+    def render(
+        self,
+        camera: str | None = None,
+        *,
+        width: int = 512,
+        height: int = 512,
+        samples: int = 16,
+        flat: bool = False,
+        seed: int = 0,
+        progress: _Progress | None = None,
+    ) -> Image:
+        """Renders radiance L = B/π in W/(m²·sr), shape (height, width, 3), float32."""
+    def export(self, path: str) -> None:
+        """Writes the meshed, solved scene: `.glb`, `.gltf` or `.ply`, by extension."""
+
+def load_scene(path: str, units: str | None = None) -> Scene:
+    """Reads and validates a scene file."""
+
+def parse_scene(json: str, name: str, source: str, base_dir: str | None = None) -> Scene:
+    """Parses and validates scene JSON."""
+
+def builtin_scene(name: str) -> Scene | None:
+    """The built-in scene called `name`, or None."""
+
+def builtin_scenes() -> list[tuple[str, str]]:
+    """(name, description) of every built-in scene."""
+
+def solver_names() -> list[str]:
+    """The names `solve(solver=...)` accepts."""
+
+def view_factors(
+    mesh: Mesh,
+    *,
+    estimator: str = "contour",
+    rays_per_pair: int = 4,
+    emitter_rays_per_pair: int = 16,
+    seed: int = 0,
+    progress: _Progress | None = None,
+) -> npt.NDArray[np.float64]:
+    """Surface-to-surface view factors F[I, J] of the mesh's scene, occlusion included."""
+
+def solve(
+    mesh: Mesh,
+    *,
+    solver: str = "gauss-seidel",
+    tolerance: float = 1e-4,
+    max_iterations: int = 10000,
+    estimator: str = "contour",
+    rays_per_pair: int = 4,
+    emitter_rays_per_pair: int = 16,
+    seed: int = 0,
+    progress: _Progress | None = None,
+) -> Solution:
+    """Solves the radiosity equation B = E + ρ F B on the mesh."""
+
+def write_image(path: str, image: npt.NDArray[np.float32], exposure: float = 0.0) -> None:
+    """Writes an image by extension (.png tone-mapped, .exr / .pfm linear)."""
+
+def read_image(path: str) -> npt.NDArray[np.float32]:
+    """Reads an image as linear radiance, shape (height, width, 3)."""
+
+def encode_png(image: npt.NDArray[np.float32], exposure: float = 0.0) -> bytes:
+    """PNG bytes of the image, tone-mapped as `write_image` does."""
