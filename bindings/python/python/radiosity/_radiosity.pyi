@@ -1,16 +1,36 @@
 """Type stubs of the compiled module `radiosity._radiosity` (checked by mypy's stubtest)."""
 
 from collections.abc import Callable
+from typing import final
 
 import numpy as np
 import numpy.typing as npt
 
 from ._image import Image
 
+__all__ = [
+    "Mesh",
+    "Scene",
+    "Solution",
+    "SolveReport",
+    "__version__",
+    "builtin_scene",
+    "builtin_scenes",
+    "encode_png",
+    "load_scene",
+    "parse_scene",
+    "read_image",
+    "solve",
+    "solver_names",
+    "view_factors",
+    "write_image",
+]
+
 __version__: str
 
 _Progress = Callable[[str, int, int], object]
 
+@final
 class Scene:
     """A validated scene: planar polygons with diffuse materials, and cameras, in metres."""
 
@@ -45,6 +65,7 @@ class Scene:
         """Subdivides every surface into about `elements` elements (each at most
         `max_element_area` m²)."""
 
+@final
 class Mesh:
     """A meshed scene: every surface subdivided into elements of constant radiosity."""
 
@@ -77,6 +98,7 @@ class Mesh:
     def vertices(self) -> npt.NDArray[np.float64]:
         """Vertex positions in metres, shape (n_vertices, 3)."""
 
+@final
 class SolveReport:
     """What the solve did: solver, sweeps, residuals, time."""
 
@@ -99,6 +121,7 @@ class SolveReport:
     def seconds(self) -> float:
         """Wall time of the solve in seconds."""
 
+@final
 class Solution:
     """A solved scene: radiosity per element and per vertex, ready to render."""
 
