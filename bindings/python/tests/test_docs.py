@@ -1,0 +1,46 @@
+"""Every public name has a docstring, and the stubs name what the module has."""
+
+from __future__ import annotations
+
+import inspect
+
+import radiosity as rad
+from radiosity import _radiosity
+
+
+def public_members(obj: object) -> list[tuple[str, object]]:
+    return [(n, m) for n, m in inspect.getmembers(obj) if not n.startswith("_")]
+
+
+def test_every_public_name_has_a_docstring() -> None:
+    missing = []
+    for name in rad.__all__:
+        obj = getattr(rad, name)
+        if name in {"SceneLike", "Progress", "__version__"}:  # type aliases and a string
+            continue
+        if not (inspect.getdoc(obj) or "").strip():
+            missing.append(name)
+        # Image and the exceptions inherit their members from numpy and the built-ins.
+        own = obj is not rad.Image and not (inspect.isclass(obj) and issubclass(obj, BaseException))
+        if inspect.isclass(obj) and own:
+            for member_name, member in public_members(obj):
+                if not (inspect.getdoc(member) or "").strip():
+                    missing.append(f"{name}.{member_name}")
+    for name, function in public_members(rad.scenes):
+        if inspect.isfunction(function) and not (inspect.getdoc(function) or "").strip():
+            missing.append(f"scenes.{name}")
+    assert missing == []
+
+
+def test_the_units_are_in_the_docstrings() -> None:
+    assert "W/m²" in (inspect.getdoc(rad.Solution.radiosity) or "")
+    assert "W/(m²·sr)" in (inspect.getdoc(rad.Solution.render) or "")
+    assert "m²" in (inspect.getdoc(rad.Mesh.areas) or "")
+    assert "metres" in (inspect.getdoc(rad.Mesh.centroids) or "")
+    assert "stops" in (inspect.getdoc(rad.save_image) or "")
+
+
+def test_the_compiled_module_has_what_the_package_uses() -> None:
+    assert set(_radiosity.__all__) >= {"Scene", "Mesh", "Solution", "SolveReport", "solve"}
+    assert rad.solver_names() == ["jacobi", "gauss-seidel", "direct", "progressive"]
+    assert rad.__version__ == _radiosity.__version__
