@@ -141,3 +141,11 @@ def test_too_few_sweeps_is_a_convergence_error() -> None:
 def test_a_scene_that_is_not_a_path_or_dict_is_a_type_error() -> None:
     with pytest.raises(TypeError, match="not a int"):
         rad.load(42)  # type: ignore[arg-type]
+
+
+def test_a_callback_raising_cancelled_error_stops_the_call() -> None:
+    def cancel(stage: str, done: int, total: int) -> None:
+        raise rad.CancelledError(f"stopped during {stage}")
+
+    with pytest.raises(rad.CancelledError, match="stopped during form factors"):
+        rad.solve(rad.scenes.cornell_box(), elements=2000, progress=cancel)

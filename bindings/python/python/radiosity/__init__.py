@@ -150,7 +150,7 @@ def view_factors(
 
     Args:
         scene: a `Mesh`, or a scene (path, dict, `Scene`) to mesh with `elements` and
-            `max_element_area` (m²).
+            `max_element_area` (m²); both are ignored for a `Mesh`.
         estimator: "contour" (Lambert's exact contour formula times sampled visibility) or
             "monte-carlo" (stratified area-to-area sampling).
         rays_per_pair: the most visibility rays an element pair gets (Monte Carlo: samples).
@@ -190,7 +190,7 @@ def solve(
 
     Args:
         scene: a `Mesh`, or a scene (path, dict, `Scene`) to mesh with `elements` and
-            `max_element_area` (m²).
+            `max_element_area` (m²); both are ignored for a `Mesh`.
         solver: one of `solver_names()`: "jacobi", "gauss-seidel", "direct" (LU, small
             meshes only) or "progressive" (progressive refinement).
         tolerance: stop when the relative residual ‖E − M·B‖₂ / ‖E‖₂ of every channel is at

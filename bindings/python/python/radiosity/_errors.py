@@ -48,4 +48,9 @@ class ConvergenceError(RadiosityError):
 
 
 class CancelledError(RadiosityError):
-    """A long call was cancelled (Ctrl-C raises `KeyboardInterrupt` instead)."""
+    """A long call was cancelled.
+
+    A progress callback raises it (or any exception) to stop the call: the engine stops at
+    its next check and the call re-raises the callback's exception. Ctrl-C raises
+    `KeyboardInterrupt` instead.
+    """
