@@ -58,6 +58,9 @@ def test_an_exception_in_the_callback_cancels_the_work_and_is_raised() -> None:
 
 
 def test_ctrl_c_raises_keyboard_interrupt_promptly() -> None:
+    # Python's own SIGINT handler, even where the test runner was started with SIGINT
+    # ignored (a background job of a non-interactive shell is).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     start = time.perf_counter()
@@ -66,6 +69,7 @@ def test_ctrl_c_raises_keyboard_interrupt_promptly() -> None:
             slow_view_factors()
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert time.perf_counter() - start < 2.5
     # The engine is usable afterwards.
     assert rad.view_factors(rad.scenes.furnace(), elements=60).shape == (6, 6)
