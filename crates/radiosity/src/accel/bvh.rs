@@ -82,15 +82,31 @@ impl Bvh {
         )
     }
 
-    pub(super) fn segment_clear(&self, from: DVec3, to: DVec3) -> bool {
+    /// The ray that tests the open segment from `from` to `to`: unit direction, both ends
+    /// trimmed by the epsilon. `None` when the segment is too short to test (it is clear).
+    pub(super) fn segment_ray(&self, from: DVec3, to: DVec3) -> Option<Ray> {
         let d = to - from;
         let length = d.length();
-        if length <= 2.0 * self.epsilon || self.triangles.is_empty() {
-            return true;
-        }
-        let ray = self.ray(from, d / length, self.epsilon, length - self.epsilon);
-        self.cwbvh
-            .ray_traverse_miss(ray, |ray, id| self.triangles[id].intersect(ray))
+        (length > 2.0 * self.epsilon)
+            .then(|| self.ray(from, d / length, self.epsilon, length - self.epsilon))
+    }
+
+    /// True when no triangle crosses the ray between its `tmin` and `tmax`.
+    pub(super) fn ray_clear(&self, ray: Ray) -> bool {
+        self.triangles.is_empty()
+            || self
+                .cwbvh
+                .ray_traverse_miss(ray, |ray, id| self.triangles[id].intersect(ray))
+    }
+
+    pub(super) fn segment_clear(&self, from: DVec3, to: DVec3) -> bool {
+        self.segment_ray(from, to)
+            .is_none_or(|ray| self.ray_clear(ray))
+    }
+
+    /// The triangles in BVH order and BVH coordinates.
+    pub(super) fn triangles(&self) -> &[Triangle] {
+        &self.triangles
     }
 
     /// The nearest hit as (input triangle index, distance in metres).

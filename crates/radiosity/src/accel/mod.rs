@@ -131,6 +131,50 @@ impl Occluders {
     pub fn is_empty(&self) -> bool {
         self.bvh.len() == 0
     }
+
+    /// The occluder triangles as the BVH stores them: f32, relative to the scene's centre,
+    /// scaled to a diagonal of [`BVH_UNITS`]. Another ray tracer given these and the rays of
+    /// [`Occluders::segment_ray`] traces exactly what [`Visibility::segment_clear`] does.
+    pub fn bvh_triangles(&self) -> Vec<[[f32; 3]; 3]> {
+        self.bvh
+            .triangles()
+            .iter()
+            .map(|t| [t.v0.into(), t.v1.into(), t.v2.into()])
+            .collect()
+    }
+
+    /// The ray [`Visibility::segment_clear`] casts for the segment from `from` to `to`, in
+    /// the coordinates of [`Occluders::bvh_triangles`]; `None` when the segment is too short
+    /// to test (it counts as clear).
+    pub fn segment_ray(&self, from: DVec3, to: DVec3) -> Option<SegmentRay> {
+        self.bvh.segment_ray(from, to).map(|r| SegmentRay {
+            origin: r.origin.into(),
+            direction: r.direction.into(),
+            tmin: r.tmin,
+            tmax: r.tmax,
+        })
+    }
+
+    /// True when nothing blocks `ray` between its `tmin` and `tmax`: the traversal of
+    /// [`Visibility::segment_clear`] without the conversion from metres.
+    pub fn ray_clear(&self, ray: &SegmentRay) -> bool {
+        self.bvh.ray_clear(obvhs::ray::Ray::new(
+            ray.origin.into(),
+            ray.direction.into(),
+            ray.tmin,
+            ray.tmax,
+        ))
+    }
+}
+
+/// A segment test in BVH coordinates (see [`Occluders::segment_ray`]): the open interval
+/// `tmin < t < tmax` along a unit `direction` from `origin`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SegmentRay {
+    pub origin: [f32; 3],
+    pub direction: [f32; 3],
+    pub tmin: f32,
+    pub tmax: f32,
 }
 
 impl Visibility for Occluders {
