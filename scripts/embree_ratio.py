@@ -66,7 +66,7 @@ def bootstrap(argv):
 
 
 def run_example(scene, args, out=None):
-    cmd = [str(EXAMPLE), "--elements", str(args.elements), "--rays", str(args.rays),
+    cmd = [str(args.example), "--elements", str(args.elements), "--rays", str(args.rays),
            "--repeats", str(args.repeats)]
     if scene is not None:
         cmd += ["--scene", str(scene)]
@@ -230,6 +230,9 @@ def main(argv):
     p.add_argument("--no-default-scenes", action="store_true",
                    help="only the --scene files")
     p.add_argument("--json", type=Path, help="also write the figures here")
+    p.add_argument("--example", type=Path, default=EXAMPLE,
+                   help="an occlusion_rays binary to time instead of this tree's (e.g. an older "
+                        "build kept for comparison)")
     args = p.parse_args(argv)
     if not in_venv():
         bootstrap(argv)

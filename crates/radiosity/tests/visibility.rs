@@ -138,6 +138,9 @@ fn input_polygon_occluders_block_exactly_what_the_mesh_blocks() {
         let clear = brute.segment_clear(a, b);
         blocked += usize::from(!clear);
         assert_eq!(occluders.segment_clear(a, b), clear, "{a:?} -> {b:?}");
+        // The exported f32 ray (what the Embree comparison casts) traces the same way.
+        let ray = occluders.segment_ray(a, b);
+        assert_eq!(ray.is_none_or(|r| occluders.ray_clear(&r)), clear);
     }
     assert!(blocked > 4_000, "{blocked} of 20000 blocked");
 }

@@ -1,6 +1,9 @@
 //! Ray casting for visibility and rendering: a facade over the obvhs compressed wide BVH
 //! (Ylitie, Karras & Laine 2017, built with PLOC, Meister & Bittner 2018), and a brute-force
-//! twin that tests check it against.
+//! twin that tests check it against. Occlusion rays walk the same tree through nodes of our
+//! own, with the child boxes decompressed to f32 once (see `bvh.rs`): that traced them about
+//! 1.5 times as fast as obvhs's own any-hit traversal (BENCHMARKS.md, "Occlusion rays against
+//! Embree").
 //!
 //! Two casters serve two jobs:
 //! - [`RayCaster`] holds the mesh's own triangles, so a closest hit names the element seen
