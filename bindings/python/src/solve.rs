@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use radiosity::formfactor::surfaces::surface_view_factors;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
+use radiosity::hierarchy::HierarchicalOptions;
 use radiosity::pipeline::{PipelineOptions, Solved, prepare, solve_scene};
 use radiosity::render::RenderOptions;
 use radiosity::scene::Scene;
@@ -24,6 +25,8 @@ const SOLVERS: &[(&str, SolverKind)] = &[
     ("gauss-seidel", SolverKind::GaussSeidel),
     ("direct", SolverKind::Direct),
     ("progressive", SolverKind::Progressive),
+    ("hierarchical", SolverKind::Hierarchical),
+    ("auto", SolverKind::Auto),
 ];
 
 /// The form-factor estimator names: the command line's `--form-factors` values.
@@ -92,16 +95,20 @@ pub fn view_factors<'py>(
             emitter_rays_per_pair,
             seed,
         )?,
-        solve: SolveOptions::default(),
+        // Surface view factors are sums of the dense matrix's entries.
+        solve: SolveOptions {
+            solver: SolverKind::GaussSeidel,
+            ..Default::default()
+        },
+        ..Default::default()
     };
     let scene: &Scene = &mesh.scene;
     let vf = run(py, progress, |monitor| {
         let prepared = prepare(scene, &options, monitor)?;
-        Ok(surface_view_factors(
-            scene,
-            &prepared.mesh,
-            &prepared.form_factors,
-        ))
+        let Some(form_factors) = prepared.form_factors.as_ref() else {
+            unreachable!("prepared for a dense solver")
+        };
+        Ok(surface_view_factors(scene, &prepared.mesh, form_factors))
     })?;
     let n = vf.matrix.len();
     let flat: Vec<f64> = vf.matrix.into_iter().flatten().collect();
@@ -164,7 +171,7 @@ pub struct PySolution {
 
 /// Solves the radiosity equation B = E + ρ F B on the mesh.
 #[pyfunction]
-#[pyo3(signature = (mesh, *, solver = "gauss-seidel", tolerance = 1e-4, max_iterations = 10000, estimator = "contour", rays_per_pair = 4, emitter_rays_per_pair = 16, seed = 0, progress = None))]
+#[pyo3(signature = (mesh, *, solver = "gauss-seidel", tolerance = 1e-4, max_iterations = 10000, estimator = "contour", rays_per_pair = 4, emitter_rays_per_pair = 16, seed = 0, link_error = 0.01, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve<'py>(
     py: Python<'py>,
@@ -176,6 +183,7 @@ pub fn solve<'py>(
     rays_per_pair: u32,
     emitter_rays_per_pair: u32,
     seed: u64,
+    link_error: f64,
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<PySolution> {
     let inner = mesh.get();
@@ -192,6 +200,10 @@ pub fn solve<'py>(
             solver: by_name(py, SOLVERS, "solver", solver)?,
             tolerance,
             max_iterations,
+        },
+        hierarchical: HierarchicalOptions {
+            link_error,
+            ..Default::default()
         },
     };
     let scene = Arc::clone(&inner.scene);

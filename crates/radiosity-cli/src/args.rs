@@ -86,8 +86,8 @@ pub struct SolverArgs {
     /// dense matrix grows as n²), and says which it chose.
     #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
     pub solver: SolverArg,
-    /// Hierarchical solver: refine a link while it carries more than this fraction of the
-    /// emitted power (smaller: more accurate, more links).
+    /// Hierarchical solver: refine a link while the uncertain part of what it carries exceeds
+    /// this fraction of its receiver's irradiance (smaller: more accurate, more links).
     #[arg(long, default_value_t = radiosity::hierarchy::HierarchicalOptions::default().link_error)]
     pub link_error: f64,
     /// Stop at this relative residual ‖E − M·B‖ / ‖E‖.

@@ -12,10 +12,10 @@ use radiosity::scene::shapes;
 use radiosity::solve::surface_radiosity;
 
 /// A link error at which the hierarchy is refined close to element level. The coarse links'
-/// accuracy is not yet good enough for these checks at the default (see BENCHMARKS.md): at
-/// 2e-5 the furnace's elements range over ±6 %. What these tests check at this setting is
-/// the machinery: links, push-pull, leaf factors and their reciprocity.
-const FINE_LINK_ERROR: f64 = 1e-7;
+/// accuracy is not yet good enough for these checks at the default (see BENCHMARKS.md).
+/// What these tests check at this setting is the machinery: links, push-pull, leaf factors
+/// and their reciprocity.
+const FINE_LINK_ERROR: f64 = 1e-5;
 
 fn options(elements: usize, solver: SolverKind, link_error: f64) -> PipelineOptions {
     PipelineOptions {
@@ -238,4 +238,39 @@ fn auto_picks_the_hierarchical_solver_for_big_meshes() {
     let prepared = prepare(&scene, &opts, Monitor::none()).unwrap();
     assert_eq!(prepared.solver, SolverKind::Hierarchical);
     assert!(prepared.form_factors.is_none());
+}
+
+#[test]
+fn the_default_link_error_stays_within_its_measured_bound() {
+    // A regression guard, not the target: at the default link error the per-surface means
+    // were measured within 3.5 % of the dense solve at 4 000 and 16 000 elements (worst on
+    // the ceiling pieces and block sides, all below: energy is lost somewhere in the coarse
+    // links, see BENCHMARKS.md). The target is 1 %.
+    let scene = radiosity::scene::builtin::cornell_box();
+    let link_error = HierarchicalOptions::default().link_error;
+    let dense = solve_scene(
+        &scene,
+        &options(2000, SolverKind::GaussSeidel, link_error),
+        Monitor::none(),
+    )
+    .unwrap();
+    let hier = solve_scene(
+        &scene,
+        &options(2000, SolverKind::Hierarchical, link_error),
+        Monitor::none(),
+    )
+    .unwrap();
+    let d = surface_radiosity(&dense.prepared.mesh, &dense.solution.radiosity);
+    let h = surface_radiosity(&hier.prepared.mesh, &hier.solution.radiosity);
+    let mut worst: f64 = 0.0;
+    for (a, b) in h.iter().zip(&d) {
+        for c in 0..3 {
+            worst = worst.max((a.front[c] - b.front[c]).abs() / b.front[c]);
+        }
+    }
+    println!("worst per-surface difference at the default: {worst:.4}");
+    assert!(worst < 0.05, "worst per-surface difference {worst:.4}");
+    let links = hier.hierarchy.unwrap().links;
+    let n = hier.prepared.mesh.len();
+    assert!(links < n * n / 8, "{links} links for {n} elements");
 }

@@ -184,6 +184,7 @@ def solve(
     rays_per_pair: int = 4,
     emitter_rays_per_pair: int = 16,
     seed: int = 0,
+    link_error: float = 0.01,
     progress: Progress | None = None,
 ) -> Solution:
     """Computes the form factors and solves B = E + ρ F B for every element, per channel.
@@ -192,11 +193,16 @@ def solve(
         scene: a `Mesh`, or a scene (path, dict, `Scene`) to mesh with `elements` and
             `max_element_area` (m²); both are ignored for a `Mesh`.
         solver: one of `solver_names()`: "jacobi", "gauss-seidel", "direct" (LU, small
-            meshes only) or "progressive" (progressive refinement).
+            meshes only), "progressive" (progressive refinement), "hierarchical"
+            (hierarchical radiosity with clustering: no dense matrix, for big meshes) or
+            "auto" (gauss-seidel up to 10 000 elements, hierarchical beyond).
         tolerance: stop when the relative residual ‖E − M·B‖₂ / ‖E‖₂ of every channel is at
             most this.
         max_iterations: give up after this many sweeps, raising `ConvergenceError`.
         estimator, rays_per_pair, emitter_rays_per_pair, seed: as for `view_factors`.
+        link_error: hierarchical solver only: a link is refined while the uncertain part of
+            what it carries exceeds this fraction of its receiver's irradiance (smaller: more
+            accurate, more links).
         progress: optional callback `progress(stage, done, total)`.
 
     Returns:
@@ -216,6 +222,7 @@ def solve(
         rays_per_pair=rays_per_pair,
         emitter_rays_per_pair=emitter_rays_per_pair,
         seed=seed,
+        link_error=link_error,
         progress=progress,
     )
 

@@ -194,6 +194,7 @@ def solve(
     rays_per_pair: int = 4,
     emitter_rays_per_pair: int = 16,
     seed: int = 0,
+    link_error: float = 0.01,
     progress: _Progress | None = None,
 ) -> Solution:
     """Solves the radiosity equation B = E + ρ F B on the mesh."""

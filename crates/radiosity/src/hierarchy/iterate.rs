@@ -93,6 +93,26 @@ impl State {
             .collect()
     }
 
+    /// The largest channel of each node's gathered irradiance, pulled (area-weighted) from
+    /// its leaves. Children have higher ids than their parents, so one backward pass does.
+    pub fn node_g_max(&self, tree: &Tree) -> Vec<f64> {
+        let mut g = vec![0.0; tree.nodes.len()];
+        for id in (0..tree.nodes.len()).rev() {
+            let node = &tree.nodes[id];
+            g[id] = if node.is_leaf() {
+                self.leaf_g[node.leaves.start as usize]
+                    .iter()
+                    .copied()
+                    .fold(0.0, f64::max)
+            } else {
+                let [a, b] = node.children.map(|c| c as usize);
+                let (na, nb) = (&tree.nodes[a], &tree.nodes[b]);
+                (na.area * g[a] + nb.area * g[b]) / node.area.max(f64::MIN_POSITIVE)
+            };
+        }
+        g
+    }
+
     /// One gather and push-pull; returns the relative residual ‖B_new − B_old‖₂ / ‖E‖₂ of the
     /// hierarchical system at the old B (the largest over the channels that emit).
     pub fn sweep(&mut self, tree: &Tree, rows: &LinkRows) -> f64 {

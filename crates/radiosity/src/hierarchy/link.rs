@@ -55,6 +55,10 @@ const INHERIT_VISIBILITY: bool = false;
 /// Relative error of a visibility estimate whose rays all agreed (all arrived, or none).
 const AGREED_VISIBILITY_ERROR: f64 = 0.1;
 
+/// Relative variation of a sender's factor across a receiver whose radius equals the
+/// distance (the factor's gradient is about 2/r for a point sender).
+const RECEIVER_SPREAD: f64 = 2.0;
+
 /// Relative error of the pieces' midpoint rule at (sum of radii / distance) = 1.
 const GEOMETRIC_ERROR: f64 = 0.5;
 
@@ -70,6 +74,23 @@ pub struct Linker<'a> {
     pub leaf_rays: usize,
     pub emitter_rays: usize,
     pub seed: u64,
+}
+
+/// What the oracle weighs links against.
+pub struct Budget {
+    /// Each node's largest channel of radiosity.
+    pub b_max: Vec<f64>,
+    /// Each node's allowed error of one link, as irradiance: the link error times the larger
+    /// of the irradiance the node gathers and a floor (so that links into dark corners are
+    /// not refined without end).
+    pub allowed_irradiance: Vec<f64>,
+}
+
+impl Budget {
+    /// The power a link into `p` may carry in its uncertain part.
+    fn allowed(&self, p: u32, node: &Node) -> f64 {
+        self.allowed_irradiance[p as usize] * node.area
+    }
 }
 
 /// The geometric estimate of a pair.
@@ -204,13 +225,20 @@ impl Linker<'_> {
         f / p.area.max(1e-300)
     }
 
-    /// The relative error a link's factor may have: the midpoint rule's geometric error,
-    /// which grows as (size/distance)², plus the visibility estimate's (small when every
-    /// ray agreed, whole when they did not).
+    /// The relative error a link's factor may have for the leaves under its receiver: the
+    /// variation of the factor across the receiver, which pushing one value down to every
+    /// leaf ignores and which grows as receiver size / distance; the midpoint rule's error of
+    /// the mean, as (size/distance)²; and the visibility estimate's (small when every ray
+    /// agreed, whole when they did not).
     fn uncertainty(&self, p: &Node, q: &Node, visibility_agreed: bool) -> f64 {
         let r2 = p.centroid.distance_squared(q.centroid).max(1e-300);
         let size = p.radius + q.radius;
-        let geometric = (GEOMETRIC_ERROR * size * size / r2).min(1.0);
+        let spread = if p.is_leaf() {
+            0.0
+        } else {
+            RECEIVER_SPREAD * p.radius / r2.sqrt()
+        };
+        let geometric = (spread + GEOMETRIC_ERROR * size * size / r2).min(1.0);
         let visibility = if visibility_agreed {
             AGREED_VISIBILITY_ERROR
         } else {
@@ -308,23 +336,14 @@ impl Linker<'_> {
         symmetric * seen / unoccluded
     }
 
-    /// Links for the pair (receiver p, sender q), refined where the oracle asks; `b_max` is
-    /// each node's largest channel of radiosity, `threshold` the power a link may carry.
-    pub fn refine(
-        &self,
-        p: u32,
-        q: u32,
-        inherited_full: bool,
-        b_max: &[f64],
-        threshold: f64,
-        out: &mut Links,
-    ) {
+    /// Links for the pair (receiver p, sender q), refined where the oracle asks.
+    pub fn refine(&self, p: u32, q: u32, inherited_full: bool, budget: &Budget, out: &mut Links) {
         let (np, nq) = (self.node(p), self.node(q));
         if p == q {
             if np.kind == NodeKind::Cluster {
                 for &a in np.children() {
                     for &b in np.children() {
-                        self.refine(a, b, false, b_max, threshold, out);
+                        self.refine(a, b, false, budget, out);
                     }
                 }
             }
@@ -349,7 +368,7 @@ impl Linker<'_> {
         }
         let estimate = self.estimate(p, q);
         if estimate.near || estimate.f <= 0.0 {
-            self.split(p, q, inherited_full, b_max, threshold, out);
+            self.split(p, q, inherited_full, budget, out);
             return;
         }
         let (v, full) = if inherited_full && INHERIT_VISIBILITY {
@@ -361,9 +380,9 @@ impl Linker<'_> {
         // A hidden link is judged by what it would carry if it were not: if that is a lot, the
         // few rays may have missed a gap, and the children look again.
         let seen = if v == 0.0 { 1.0 } else { v };
-        let carried = b_max[q as usize] * estimate.f * seen;
+        let carried = budget.b_max[q as usize] * estimate.f * seen;
         let error = carried * np.area * weight;
-        if error <= threshold {
+        if error <= budget.allowed(p, np) {
             let (factor, visible) = if v == 0.0 {
                 (estimate.factor, Visible::Hidden)
             } else if full {
@@ -381,42 +400,27 @@ impl Linker<'_> {
             ));
             return;
         }
-        self.split(p, q, full, b_max, threshold, out);
+        self.split(p, q, full, budget, out);
     }
 
     /// Refines the pair by splitting the larger of the two pieces (never a leaf).
-    fn split(
-        &self,
-        p: u32,
-        q: u32,
-        inherited_full: bool,
-        b_max: &[f64],
-        threshold: f64,
-        out: &mut Links,
-    ) {
+    fn split(&self, p: u32, q: u32, inherited_full: bool, budget: &Budget, out: &mut Links) {
         let (np, nq) = (self.node(p), self.node(q));
         let split_receiver = !np.is_leaf() && (nq.is_leaf() || np.radius >= nq.radius);
         if split_receiver {
             for &c in np.children() {
-                self.refine(c, q, inherited_full, b_max, threshold, out);
+                self.refine(c, q, inherited_full, budget, out);
             }
         } else {
             for &c in nq.children() {
-                self.refine(p, c, inherited_full, b_max, threshold, out);
+                self.refine(p, c, inherited_full, budget, out);
             }
         }
     }
 
     /// Re-examines an existing link against new radiosities: the link itself if it still
     /// carries little enough, else its refinement. Returns whether it was refined.
-    pub fn revisit(
-        &self,
-        p: u32,
-        link: Link,
-        b_max: &[f64],
-        threshold: f64,
-        out: &mut Links,
-    ) -> bool {
+    pub fn revisit(&self, p: u32, link: Link, budget: &Budget, out: &mut Links) -> bool {
         let (np, nq) = (self.node(p), self.node(link.sender));
         if np.is_leaf() && nq.is_leaf() {
             out.links.push((p, link));
@@ -430,19 +434,12 @@ impl Linker<'_> {
             f64::from(link.factor)
         };
         let weight = self.uncertainty(np, nq, link.visible != Visible::Partial);
-        let error = b_max[link.sender as usize] * f * np.area * weight;
-        if error <= threshold {
+        let error = budget.b_max[link.sender as usize] * f * np.area * weight;
+        if error <= budget.allowed(p, np) {
             out.links.push((p, link));
             return false;
         }
-        self.split(
-            p,
-            link.sender,
-            link.visible == Visible::Full,
-            b_max,
-            threshold,
-            out,
-        );
+        self.split(p, link.sender, link.visible == Visible::Full, budget, out);
         true
     }
 }

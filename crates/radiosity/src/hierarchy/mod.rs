@@ -30,11 +30,16 @@ use rayon::prelude::*;
 use std::time::Instant;
 use tree::Tree;
 
+/// Receivers gathering less than this fraction of the typical irradiance count as dark: their
+/// links are judged as if they gathered that much.
+const DARK_FRACTION: f64 = 0.01;
+
 /// Settings of the hierarchical solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HierarchicalOptions {
-    /// A link may carry at most this fraction of the scene's emitted power (B·F·A) before it
-    /// is refined; smaller is more accurate and makes more links.
+    /// A link is refined while the uncertain part of what it carries (its B·F times the
+    /// relative error of its factor) exceeds this fraction of the irradiance its receiver
+    /// gathers; smaller is more accurate and makes more links.
     pub link_error: f64,
     /// Visibility rays for a link above the leaves.
     pub link_rays: u32,
@@ -50,7 +55,7 @@ pub struct HierarchicalOptions {
 impl Default for HierarchicalOptions {
     fn default() -> Self {
         HierarchicalOptions {
-            link_error: 3e-6,
+            link_error: 1e-2,
             link_rays: 6,
             leaf_rays: 4,
             emitter_rays: 16,
@@ -64,7 +69,7 @@ impl HierarchicalOptions {
         if !(self.link_error > 0.0 && self.link_error < 1.0) {
             return Err(Error::InvalidOption {
                 problem: format!("the link error {} is outside (0, 1)", self.link_error),
-                fix: "give a fraction of the emitted power such as 3e-6 (--link-error)".into(),
+                fix: "give a relative error such as 0.01 (--link-error)".into(),
             });
         }
         for (name, value) in [
@@ -202,7 +207,11 @@ pub fn solve_hierarchical(
         .zip(&emission)
         .map(|(e, em)| e.area * em.iter().copied().fold(0.0, f64::max))
         .sum();
-    let threshold = options.link_error * emitted;
+    // The irradiance an average surface would get from the emitted power alone: the
+    // reference for the first linking, before any irradiance is known, and (a hundredth of
+    // it) the floor below which a receiver counts as dark.
+    let total_area: f64 = mesh.elements.iter().map(|e| e.area).sum();
+    let typical_irradiance = emitted / total_area.max(f64::MIN_POSITIVE);
 
     let mut link_seconds = 0.0;
     let mut iterate_seconds = 0.0;
@@ -217,14 +226,24 @@ pub fn solve_hierarchical(
     for pass in 0..=options.max_refinements {
         monitor.check("hierarchical solve")?;
         let t = Instant::now();
-        let b_max = state.node_b_max();
+        let budget = link::Budget {
+            b_max: state.node_b_max(),
+            allowed_irradiance: state
+                .node_g_max(&tree)
+                .into_iter()
+                .map(|g| {
+                    let g = if pass == 0 { typical_irradiance } else { g };
+                    options.link_error * g.max(DARK_FRACTION * typical_irradiance)
+                })
+                .collect(),
+        };
         let (pairs, refined, cast) = match &rows {
             None => {
                 let mut out = Links::default();
-                linker.refine(tree.root, tree.root, false, &b_max, threshold, &mut out);
+                linker.refine(tree.root, tree.root, false, &budget, &mut out);
                 (out.links, 1, out.rays)
             }
-            Some(rows) => revisit(&linker, rows, &b_max, threshold),
+            Some(rows) => revisit(&linker, rows, &budget),
         };
         rays_cast += cast;
         if pass > 0 && refined == 0 {
@@ -299,8 +318,7 @@ pub fn solve_hierarchical(
 fn revisit(
     linker: &Linker<'_>,
     rows: &LinkRows,
-    b_max: &[f64],
-    threshold: f64,
+    budget: &link::Budget,
 ) -> (Vec<(u32, Link)>, usize, u64) {
     let parts: Vec<(Links, usize)> = (0..rows.offsets.len() - 1)
         .into_par_iter()
@@ -309,7 +327,7 @@ fn revisit(
             let mut out = Links::default();
             let mut refined = 0;
             for link in rows.row(p) {
-                if linker.revisit(p as u32, *link, b_max, threshold, &mut out) {
+                if linker.revisit(p as u32, *link, budget, &mut out) {
                     refined += 1;
                 }
             }
