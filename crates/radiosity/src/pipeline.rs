@@ -128,3 +128,42 @@ impl Solved {
         render(&shaded, camera, options, monitor)
     }
 }
+
+impl Solved {
+    /// Renders the solution from `camera`, with the final gather of `options` if it asks for
+    /// one (the gather reads the scene's emitters and materials, hence `scene`: the one this
+    /// solution was solved for).
+    pub fn render_scene(
+        &self,
+        scene: &Scene,
+        camera: &Camera,
+        options: &RenderOptions,
+        monitor: Monitor<'_>,
+    ) -> Result<Image> {
+        let shaded = Shaded {
+            mesh: &self.prepared.mesh,
+            element_radiosity: &self.solution.radiosity,
+            vertex_radiosity: &self.vertex_radiosity,
+            rays: &self.prepared.rays,
+        };
+        if options.final_gather.is_none() {
+            return render(&shaded, camera, options, monitor);
+        }
+        options.validate()?;
+        let gather = crate::render::GatherScene::new(
+            scene,
+            &self.prepared.mesh,
+            &self.solution.radiosity,
+            &self.prepared.occluders,
+            options.seed,
+        );
+        crate::render::render_gathered(
+            &shaded,
+            &gather,
+            &self.prepared.occluders,
+            camera,
+            options,
+            monitor,
+        )
+    }
+}

@@ -2,11 +2,13 @@
 //! radiance L = B/π (Lambertian), anti-aliased by stratified supersampling with a box filter.
 
 mod camera;
+pub mod gather;
 pub mod interpolate;
 
 pub use camera::RayGenerator;
+pub use gather::{FinalGather, GatherScene};
 
-use crate::accel::RayQuery;
+use crate::accel::{RayQuery, Visibility};
 use crate::error::{Error, Result};
 use crate::io::image_file::Image;
 use crate::mesh::{ElementId, Mesh};
@@ -27,6 +29,9 @@ pub struct RenderOptions {
     pub samples_per_pixel: usize,
     pub shading: Shading,
     pub seed: u64,
+    /// Recompute the light arriving at each visible point from the solution (sharp shadows
+    /// and contact darkening over coarse elements); `None` shows the interpolated solution.
+    pub final_gather: Option<FinalGather>,
 }
 
 impl Default for RenderOptions {
@@ -37,6 +42,7 @@ impl Default for RenderOptions {
             samples_per_pixel: 16,
             shading: Shading::Smooth,
             seed: 0,
+            final_gather: None,
         }
     }
 }
@@ -72,6 +78,9 @@ impl RenderOptions {
                 fix: format!("give --samples between 1 and {MAX_SAMPLES_PER_PIXEL}"),
             });
         }
+        if let Some(gather) = &self.final_gather {
+            gather.validate()?;
+        }
         Ok(())
     }
 }
@@ -104,10 +113,22 @@ impl Shaded<'_> {
     }
 
     fn interpolate(&self, id: ElementId, p: DVec3) -> [f64; 3] {
-        let e = self.mesh.element(id);
+        interpolate_field(self.mesh, self.vertex_radiosity, id, p)
+    }
+}
+
+/// A per-vertex quantity at point `p` of element `id`: bilinear on quads, linear on triangles.
+pub(crate) fn interpolate_field(
+    mesh: &Mesh,
+    vertex_values: &[[f64; 3]],
+    id: ElementId,
+    p: DVec3,
+) -> [f64; 3] {
+    {
+        let e = mesh.element(id);
         let corners = e.corners();
-        let position = |k: usize| self.mesh.vertices[corners[k].0 as usize];
-        let value = |k: usize| self.vertex_radiosity[corners[k].0 as usize];
+        let position = |k: usize| mesh.vertices[corners[k].0 as usize];
+        let value = |k: usize| vertex_values[corners[k].0 as usize];
         let mut out = [0.0; 3];
         let mut add = |k: usize, w: f64| {
             let v = value(k);
@@ -131,15 +152,86 @@ impl Shaded<'_> {
     }
 }
 
-/// Renders linear radiance (W/(m²·sr)) as seen by `camera`.
+/// Renders linear radiance (W/(m²·sr)) as seen by `camera`, showing the interpolated (or
+/// flat) solution. A final gather needs the scene: see [`render_gathered`].
 pub fn render(
     shaded: &Shaded<'_>,
     camera: &Camera,
     options: &RenderOptions,
     monitor: Monitor<'_>,
 ) -> Result<Image> {
+    if options.final_gather.is_some() {
+        return Err(Error::InvalidOption {
+            problem: "a final gather was asked of a render without the scene".into(),
+            fix: "call render_gathered (or Solved::render_scene) with the scene and its occluders"
+                .into(),
+        });
+    }
+    render_pixels(camera, options, monitor, |d, _, _| Sample {
+        radiance: shaded
+            .radiosity_along(camera.eye, d, options.shading)
+            .map(|b| b / std::f64::consts::PI),
+        emitter: false,
+    })
+}
+
+/// Renders with the final gather of `options.final_gather` (or without one if it is `None`).
+/// `gather` comes from [`GatherScene::new`] for the same solution; `occluders` answer the
+/// shadow rays.
+pub fn render_gathered(
+    shaded: &Shaded<'_>,
+    gather: &GatherScene,
+    occluders: &dyn Visibility,
+    camera: &Camera,
+    options: &RenderOptions,
+    monitor: Monitor<'_>,
+) -> Result<Image> {
+    if options.final_gather.is_none() {
+        return render(shaded, camera, options, monitor);
+    }
+    render_pixels(camera, options, monitor, |d, light, hemisphere| {
+        gather::radiance_along(
+            shaded,
+            gather,
+            occluders,
+            camera.eye,
+            d,
+            options.shading,
+            light,
+            hemisphere,
+        )
+    })
+}
+
+/// Extra samples of a pixel that shows the edge of an emitter (a 16 × 16 grid).
+const EDGE_SAMPLES: usize = 256;
+
+/// What one image sample saw.
+pub(crate) struct Sample {
+    /// W/(m²·sr).
+    pub radiance: [f64; 3],
+    /// Whether it hit an emitting element.
+    pub emitter: bool,
+}
+
+/// The pixel loop: stratified samples per pixel, box-filtered, rows in parallel with one
+/// random stream per row (so the image does not depend on the thread count). `radiance` gets
+/// the sample's unit direction and its gather strata (light, hemisphere), and returns
+/// radiance in W/(m²·sr).
+fn render_pixels<F>(
+    camera: &Camera,
+    options: &RenderOptions,
+    monitor: Monitor<'_>,
+    radiance: F,
+) -> Result<Image>
+where
+    F: Fn(DVec3, &[(f64, f64)], &[(f64, f64)]) -> Sample + Sync,
+{
     options.validate()?;
     let generator = RayGenerator::new(camera, options.width, options.height);
+    let (shadow, indirect) = options.final_gather.map_or((0, 0), |g| {
+        (g.shadow_rays as usize, g.indirect_rays as usize)
+    });
     let mut image = Image::new(options.width, options.height);
     monitor.progress.start("render", options.height as u64);
     image
@@ -150,17 +242,59 @@ pub fn render(
             monitor.check("render")?;
             let mut rng = Pcg32::new(options.seed, y as u64);
             let mut strata = Vec::with_capacity(options.samples_per_pixel);
+            let mut light = Vec::new();
+            let mut hemisphere = Vec::new();
+            let mut edge = Vec::new();
             for (x, pixel) in row.iter_mut().enumerate() {
                 stratified_2d(&mut rng, options.samples_per_pixel, &mut strata);
+                let n = strata.len();
+                if shadow > 0 {
+                    gather::pixel_strata(&mut rng, n, shadow, &mut light);
+                }
+                if indirect > 0 {
+                    gather::pixel_strata(&mut rng, n, indirect, &mut hemisphere);
+                }
                 let mut sum = [0.0; 3];
-                for &(u, v) in &strata {
+                let mut emitter_hits = 0;
+                for (k, &(u, v)) in strata.iter().enumerate() {
                     let d = generator.direction(x as f64 + u, y as f64 + v);
-                    let b = shaded.radiosity_along(generator.eye(), d, options.shading);
+                    let l = light.get(k * shadow..(k + 1) * shadow).unwrap_or(&[]);
+                    let h = hemisphere
+                        .get(k * indirect..(k + 1) * indirect)
+                        .unwrap_or(&[]);
+                    let sample = radiance(d, l, h);
+                    emitter_hits += usize::from(sample.emitter);
                     for c in 0..3 {
-                        sum[c] += b[c];
+                        sum[c] += sample.radiance[c];
                     }
                 }
-                let scale = 1.0 / (std::f64::consts::PI * strata.len() as f64);
+                let mut count = n;
+                // A pixel on the edge of a light: the light is so much brighter than the rest
+                // that the coverage error of a few samples dominates the whole image's error,
+                // so such pixels get EDGE_SAMPLES more (only with a gather, which knows what
+                // emits).
+                if emitter_hits > 0 && emitter_hits < n {
+                    stratified_2d(&mut rng, EDGE_SAMPLES, &mut edge);
+                    if shadow > 0 {
+                        gather::pixel_strata(&mut rng, EDGE_SAMPLES, shadow, &mut light);
+                    }
+                    if indirect > 0 {
+                        gather::pixel_strata(&mut rng, EDGE_SAMPLES, indirect, &mut hemisphere);
+                    }
+                    for (k, &(u, v)) in edge.iter().enumerate() {
+                        let d = generator.direction(x as f64 + u, y as f64 + v);
+                        let l = light.get(k * shadow..(k + 1) * shadow).unwrap_or(&[]);
+                        let h = hemisphere
+                            .get(k * indirect..(k + 1) * indirect)
+                            .unwrap_or(&[]);
+                        let sample = radiance(d, l, h);
+                        for c in 0..3 {
+                            sum[c] += sample.radiance[c];
+                        }
+                    }
+                    count += edge.len();
+                }
+                let scale = 1.0 / count as f64;
                 *pixel = sum.map(|s| (s * scale) as f32);
             }
             monitor.progress.advance(1);

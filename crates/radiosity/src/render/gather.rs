@@ -1,0 +1,474 @@
+//! Final gather ("regathering", as Lightscape called it): at every point a pixel sees, the
+//! light arriving there is computed afresh from the solved scene instead of being read from
+//! the element mesh, so shadows and contact darkening are as sharp as the pixels even over
+//! coarse elements.
+//!
+//! Radiance leaving a visible point p (normal n, reflectance ρ, emission E) is
+//!
+//!   L(p) = (E + ρ · (H_direct(p) + H_indirect(p))) / π,
+//!
+//! with H the irradiance in W/m²:
+//!
+//! - H_direct: from every emitting surface s, E_s · F(p → s) · V, where F is the exact
+//!   unoccluded point-to-polygon form factor (Lambert's contour formula) and V the visible
+//!   fraction of s seen from p, weighted by the kernel cos θ_p cos θ_s / r², estimated with
+//!   shadow rays stratified over the emitter's area. Fully lit points are therefore exact and
+//!   noise appears only in penumbrae, where it falls as the rays are stratified.
+//! - H_indirect, either
+//!   - interpolated from the solution: per element, H_ind = (B − E)/ρ − H_direct(element),
+//!     the solved reflected light less the direct part computed the same way as at pixels,
+//!     then spread to vertices by METHOD.md's rules (no rays per pixel: smooth and cheap); or
+//!   - gathered: cosine-weighted rays over the hemisphere, each taking the reflected
+//!     radiosity B − E (interpolated) of the element it hits, E being counted once, directly.
+//!     With cosine-weighted directions the estimator of ∫ (B − E)/π cos θ dω is the plain mean.
+//!
+//! Randomness comes from the render's per-row generators, so images are bit-identical for a
+//! seed on any thread count.
+
+use super::{Sample, Shaded};
+use crate::accel::Visibility;
+use crate::error::{Error, Result};
+use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature, triangle_point};
+use crate::mesh::{ElementId, Mesh};
+use crate::rng::Pcg32;
+use crate::scene::Scene;
+use crate::shade::{Shading, vertex_radiosity};
+use glam::DVec3;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Settings of the final gather.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FinalGather {
+    /// Shadow rays per emitting surface per image sample (at least 1).
+    pub shadow_rays: u32,
+    /// Hemisphere rays per image sample for indirect light; 0 interpolates the indirect
+    /// irradiance of the solution instead.
+    pub indirect_rays: u32,
+}
+
+/// The most rays of either kind a final gather may ask for per image sample.
+pub const MAX_GATHER_RAYS: u32 = 4096;
+
+/// Shadow rays per quadrature point when the direct irradiance of elements is computed (for
+/// the indirect split): 8 × 24 points per quad element keeps its sampling error well below
+/// the solve's own.
+const ELEMENT_SHADOW_RAYS: usize = 8;
+
+impl FinalGather {
+    pub fn validate(&self) -> Result<()> {
+        if self.shadow_rays == 0
+            || self.shadow_rays > MAX_GATHER_RAYS
+            || self.indirect_rays > MAX_GATHER_RAYS
+        {
+            return Err(Error::InvalidOption {
+                problem: format!(
+                    "a final gather with {} shadow rays and {} indirect rays per sample was asked for",
+                    self.shadow_rays, self.indirect_rays
+                ),
+                fix: format!(
+                    "give between 1 and {MAX_GATHER_RAYS} shadow rays and at most {MAX_GATHER_RAYS} indirect rays"
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// An emitting surface as the gather samples it.
+struct Emitter {
+    surface: u32,
+    /// Triangles counter-clockwise about the emitting side's normal.
+    triangles: Vec<[DVec3; 3]>,
+    normals: Vec<DVec3>,
+    /// Running sum of the triangles' areas, for picking one by area.
+    cumulative_area: Vec<f64>,
+    emission: [f64; 3],
+}
+
+impl Emitter {
+    /// The point of the emitter for (u1, u2) ∈ [0, 1)², with its normal; u1 picks the
+    /// triangle by area and is reused within it, so stratified inputs stay stratified.
+    fn point(&self, u1: f64, u2: f64) -> (DVec3, DVec3) {
+        let total = self.cumulative_area.last().copied().unwrap_or(0.0);
+        let target = u1 * total;
+        let k = self
+            .cumulative_area
+            .partition_point(|&a| a < target)
+            .min(self.triangles.len() - 1);
+        let start = if k == 0 {
+            0.0
+        } else {
+            self.cumulative_area[k - 1]
+        };
+        let area = self.cumulative_area[k] - start;
+        let u = if area > 0.0 {
+            ((target - start) / area).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        let [a, b, c] = self.triangles[k];
+        (triangle_point(a, b, c, u, u2), self.normals[k])
+    }
+}
+
+/// What the gather needs of the scene and its solution, computed once per render.
+pub struct GatherScene {
+    emitters: Vec<Emitter>,
+    /// ρ and E of each element.
+    reflectance: Vec<[f64; 3]>,
+    emission: Vec<[f64; 3]>,
+    /// Reflected radiosity B − E per element and per vertex, W/m².
+    reflected: Vec<[f64; 3]>,
+    reflected_vertex: Vec<[f64; 3]>,
+    /// Indirect irradiance per element and per vertex, W/m².
+    indirect: Vec<[f64; 3]>,
+    indirect_vertex: Vec<[f64; 3]>,
+}
+
+/// A point seen along a ray.
+struct SurfacePoint {
+    element: ElementId,
+    position: DVec3,
+    /// Unit normal of the side seen.
+    normal: DVec3,
+}
+
+impl GatherScene {
+    /// Prepares the gather for a solved scene: emitters, reflected radiosity, and the
+    /// indirect irradiance of each element (see the module documentation).
+    pub fn new(
+        scene: &Scene,
+        mesh: &Mesh,
+        element_radiosity: &[[f64; 3]],
+        occluders: &dyn Visibility,
+        seed: u64,
+    ) -> GatherScene {
+        let mut emitters = Vec::new();
+        for (s, surface) in scene.surfaces.iter().enumerate() {
+            let material = scene.material_of(crate::scene::SurfaceId(s as u32));
+            if !material.is_emitter() {
+                continue;
+            }
+            let poly = &surface.polygon;
+            let front: Vec<[DVec3; 3]> = poly
+                .triangles
+                .iter()
+                .map(|t| t.map(|k| poly.points[k as usize]))
+                .collect();
+            let mut sides = vec![front.clone()];
+            if surface.two_sided {
+                sides.push(front.iter().map(|&[a, b, c]| [a, c, b]).collect());
+            }
+            for triangles in sides {
+                let mut cumulative_area = Vec::with_capacity(triangles.len());
+                let mut normals = Vec::with_capacity(triangles.len());
+                let mut sum = 0.0;
+                for &[a, b, c] in &triangles {
+                    let cross = (b - a).cross(c - a);
+                    sum += 0.5 * cross.length();
+                    cumulative_area.push(sum);
+                    normals.push(cross.normalize_or_zero());
+                }
+                if sum > 0.0 {
+                    emitters.push(Emitter {
+                        surface: s as u32,
+                        triangles,
+                        normals,
+                        cumulative_area,
+                        emission: material.emission,
+                    });
+                }
+            }
+        }
+        let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
+        let emission: Vec<[f64; 3]> = mesh
+            .elements
+            .iter()
+            .map(|e| scene.material_of(e.surface).emission)
+            .collect();
+        let reflected: Vec<[f64; 3]> = element_radiosity
+            .iter()
+            .zip(&emission)
+            .map(|(b, e)| [0, 1, 2].map(|c| (b[c] - e[c]).max(0.0)))
+            .collect();
+        let mut gather = GatherScene {
+            emitters,
+            reflectance,
+            emission,
+            reflected_vertex: vertex_radiosity(mesh, &reflected),
+            reflected,
+            indirect: Vec::new(),
+            indirect_vertex: Vec::new(),
+        };
+        let indirect: Vec<[f64; 3]> = (0..mesh.len())
+            .into_par_iter()
+            .map(|i| gather.element_indirect(mesh, ElementId(i as u32), occluders, seed))
+            .collect();
+        gather.indirect_vertex = vertex_radiosity(mesh, &indirect);
+        gather.indirect = indirect;
+        gather
+    }
+
+    /// H_ind = (B − E)/ρ − H_direct over element `id`, clamped at 0 (0 where ρ is 0: the
+    /// value is never used there).
+    fn element_indirect(
+        &self,
+        mesh: &Mesh,
+        id: ElementId,
+        occluders: &dyn Visibility,
+        seed: u64,
+    ) -> [f64; 3] {
+        let i = id.0 as usize;
+        let rho = self.reflectance[i];
+        if rho.iter().all(|&r| r <= 0.0) {
+            return [0.0; 3];
+        }
+        let mut points: Vec<QuadraturePoint> = Vec::new();
+        quadrature(mesh, id, QuadratureLevel::Fine, &mut points);
+        // Its own stream: elements are independent work items.
+        let mut rng = Pcg32::new(seed ^ 0x6761_7468_6572, u64::from(id.0));
+        let mut strata = Vec::new();
+        let mut direct = [0.0; 3];
+        let surface = mesh.element(id).surface.0;
+        for q in &points {
+            crate::rng::stratified_2d(&mut rng, ELEMENT_SHADOW_RAYS, &mut strata);
+            let h = self.direct(q.position, q.normal, surface, &strata, occluders);
+            for c in 0..3 {
+                direct[c] += q.weight * h[c];
+            }
+        }
+        [0, 1, 2].map(|c| {
+            if rho[c] > 0.0 {
+                (self.reflected[i][c] / rho[c] - direct[c]).max(0.0)
+            } else {
+                0.0
+            }
+        })
+    }
+
+    /// Direct irradiance (W/m²) at `p` with unit normal `n`, from every emitter but the
+    /// surface `own` (a planar surface cannot light itself), with shadow rays at `strata`.
+    fn direct(
+        &self,
+        p: DVec3,
+        n: DVec3,
+        own: u32,
+        strata: &[(f64, f64)],
+        occluders: &dyn Visibility,
+    ) -> [f64; 3] {
+        let mut h = [0.0; 3];
+        for emitter in &self.emitters {
+            if emitter.surface == own {
+                continue;
+            }
+            let form_factor: f64 = emitter
+                .triangles
+                .iter()
+                .map(|t| crate::formfactor::analytic::point_to_polygon(p, n, t))
+                .sum();
+            if form_factor <= 0.0 {
+                continue;
+            }
+            // Visible fraction, weighted by the form-factor kernel so that a fully visible
+            // emitter gives exactly 1 whatever the samples.
+            let mut seen = 0.0;
+            let mut total = 0.0;
+            for &(u1, u2) in strata {
+                let (q, nq) = emitter.point(u1, u2);
+                let d = q - p;
+                let r2 = d.length_squared();
+                if r2 <= 0.0 {
+                    continue;
+                }
+                let w = (n.dot(d).max(0.0) * (-nq.dot(d)).max(0.0)) / (r2 * r2);
+                if w <= 0.0 {
+                    continue;
+                }
+                total += w;
+                if occluders.segment_clear(p, q) {
+                    seen += w;
+                }
+            }
+            if total <= 0.0 {
+                continue;
+            }
+            let visible = form_factor * seen / total;
+            for c in 0..3 {
+                h[c] += emitter.emission[c] * visible;
+            }
+        }
+        h
+    }
+}
+
+/// Per-sample random numbers of one pixel: light strata and hemisphere strata, `per_sample`
+/// of each kind for each image sample, stratified over the whole pixel and shuffled so that
+/// a sample's position in the pixel and its strata are independent.
+pub(super) fn pixel_strata(
+    rng: &mut Pcg32,
+    samples: usize,
+    per_sample: usize,
+    out: &mut Vec<(f64, f64)>,
+) {
+    crate::rng::stratified_2d(rng, samples * per_sample, out);
+    for k in (1..out.len()).rev() {
+        let j = rng.below(k as u32 + 1) as usize;
+        out.swap(k, j);
+    }
+}
+
+/// Radiance (W/(m²·sr)) seen along a ray with the final gather: `light` holds the shadow-ray
+/// strata, `hemisphere` the indirect-ray strata (empty: interpolate the indirect light).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn radiance_along(
+    shaded: &Shaded<'_>,
+    gather: &GatherScene,
+    occluders: &dyn Visibility,
+    origin: DVec3,
+    direction: DVec3,
+    shading: Shading,
+    light: &[(f64, f64)],
+    hemisphere: &[(f64, f64)],
+) -> Sample {
+    let Some(hit) = surface_point(shaded, origin, direction) else {
+        return Sample {
+            radiance: [0.0; 3],
+            emitter: false,
+        };
+    };
+    let emitter = gather.emission[hit.element.0 as usize]
+        .iter()
+        .any(|&e| e > 0.0);
+    let b = gather.radiosity_at(
+        shaded,
+        occluders,
+        hit.element,
+        hit.position,
+        hit.normal,
+        shading,
+        light,
+        hemisphere,
+    );
+    Sample {
+        radiance: b.map(|v| v / PI),
+        emitter,
+    }
+}
+
+impl GatherScene {
+    /// Radiosity (W/m²) leaving point `p` of element `element`, whose live side has unit
+    /// normal `n`, gathered afresh: E + ρ·(H_direct + H_indirect) as in the module
+    /// documentation. `light` are the strata of the shadow rays (one ray each, per emitter),
+    /// `hemisphere` those of the indirect rays (empty: interpolate the indirect irradiance).
+    #[allow(clippy::too_many_arguments)]
+    pub fn radiosity_at(
+        &self,
+        shaded: &Shaded<'_>,
+        occluders: &dyn Visibility,
+        element: ElementId,
+        p: DVec3,
+        n: DVec3,
+        shading: Shading,
+        light: &[(f64, f64)],
+        hemisphere: &[(f64, f64)],
+    ) -> [f64; 3] {
+        let i = element.0 as usize;
+        let rho = self.reflectance[i];
+        let mut out = self.emission[i];
+        if rho.iter().all(|&r| r <= 0.0) {
+            return out;
+        }
+        let surface = shaded.mesh.element(element).surface.0;
+        let direct = self.direct(p, n, surface, light, occluders);
+        let indirect = if hemisphere.is_empty() {
+            match shading {
+                Shading::Flat => self.indirect[i],
+                Shading::Smooth => {
+                    super::interpolate_field(shaded.mesh, &self.indirect_vertex, element, p)
+                }
+            }
+        } else {
+            let reflected = Shaded {
+                mesh: shaded.mesh,
+                element_radiosity: &self.reflected,
+                vertex_radiosity: &self.reflected_vertex,
+                rays: shaded.rays,
+            };
+            // Start just off the surface, on the side seen: the ray caster has no minimum
+            // distance, and the point lies on the surface only to f32 precision.
+            let start = p + n * (crate::accel::SEGMENT_EPSILON * shaded.mesh.scale);
+            let mut sum = [0.0; 3];
+            for &(u1, u2) in hemisphere {
+                let d = cosine_direction(n, u1, u2);
+                let r = reflected.radiosity_along(start, d, shading);
+                for c in 0..3 {
+                    sum[c] += r[c];
+                }
+            }
+            sum.map(|s| s / hemisphere.len() as f64)
+        };
+        for c in 0..3 {
+            out[c] += rho[c] * (direct[c] + indirect[c]);
+        }
+        out
+    }
+}
+
+/// The element and point seen along a ray (its live side), if any.
+fn surface_point(shaded: &Shaded<'_>, origin: DVec3, direction: DVec3) -> Option<SurfacePoint> {
+    let hit = shaded.rays.closest_hit(origin, direction)?;
+    let tri = &shaded.mesh.triangles[hit.triangle as usize];
+    let [a, b, c] = tri.vertices.map(|v| shaded.mesh.vertices[v.0 as usize]);
+    let geometric = (b - a).cross(c - a);
+    let front = geometric.dot(direction) < 0.0;
+    let element = if front { Some(tri.front) } else { tri.back }?;
+    let normal = geometric.normalize_or_zero() * if front { 1.0 } else { -1.0 };
+    Some(SurfacePoint {
+        element,
+        position: origin + direction * hit.t,
+        normal,
+    })
+}
+
+/// A cosine-weighted direction about unit `n` from (u1, u2) ∈ [0, 1)² (Malley's method).
+fn cosine_direction(n: DVec3, u1: f64, u2: f64) -> DVec3 {
+    let r = u1.sqrt();
+    let phi = 2.0 * PI * u2;
+    let z = (1.0 - u1).max(0.0).sqrt();
+    let (t, b) = orthonormal_basis(n);
+    (t * (r * phi.cos()) + b * (r * phi.sin()) + n * z).normalize()
+}
+
+/// Two unit vectors completing `n` to an orthonormal basis (Duff et al. 2017).
+fn orthonormal_basis(n: DVec3) -> (DVec3, DVec3) {
+    let sign = 1.0_f64.copysign(n.z);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    (
+        DVec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+        DVec3::new(b, sign + n.y * n.y * a, -n.y),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cosine_directions_are_unit_and_above_the_surface() {
+        for n in [
+            DVec3::Y,
+            -DVec3::Z,
+            DVec3::new(0.3, -0.4, 0.866).normalize(),
+        ] {
+            let (t, b) = orthonormal_basis(n);
+            assert!(t.dot(n).abs() < 1e-12 && b.dot(n).abs() < 1e-12 && t.dot(b).abs() < 1e-12);
+            for k in 0..16 {
+                let d = cosine_direction(n, (k as f64 + 0.5) / 16.0, (k as f64 * 0.37) % 1.0);
+                assert!((d.length() - 1.0).abs() < 1e-12);
+                assert!(d.dot(n) > 0.0);
+            }
+        }
+    }
+}
