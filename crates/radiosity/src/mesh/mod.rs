@@ -5,11 +5,15 @@
 //! with one split level per surface so that neighbouring triangles share their edge vertices.
 //! Either way the elements of a surface form a conforming mesh: no T-vertices.
 //!
+//! Where another surface stands on a surface (a block on the floor), the surface is first
+//! split along the footprint (see `contact`), so that no element straddles a contact line.
+//!
 //! Vertices are shared within a *sheet* (one side of one surface) and never across surfaces,
 //! because radiosity is discontinuous where surfaces meet. A two-sided surface has two sheets
 //! over the same triangles, the back one with its own vertices and reversed winding.
 
 mod adjacency;
+mod contact;
 mod grid;
 pub mod reflectance;
 pub mod sample;
@@ -169,6 +173,8 @@ impl Mesh {
             });
         }
 
+        let (lo, hi) = scene.bounds();
+        let scale = (hi - lo).length().max(1e-9);
         let mut builder = MeshBuilder::default();
         for (index, surface) in scene.surfaces.iter().enumerate() {
             let id = SurfaceId(index as u32);
@@ -177,10 +183,14 @@ impl Mesh {
             let cap = options
                 .max_element_area
                 .is_some_and(|max| max <= element_area * (1.0 + 1e-12));
-            if let Some(quad) = grid::convex_quad(poly) {
-                grid::mesh_quad(&mut builder, id, quad, element_area, cap);
+            if let Some(pieces) = contact::split_at_contacts(scene, index, scale) {
+                // Each piece with its own vertices: radiosity jumps at a contact line.
+                subdivide::mesh_triangulated(&mut builder, id, &pieces.outside, element_area, cap);
+                for footprint in &pieces.footprints {
+                    mesh_polygon(&mut builder, id, footprint, element_area, cap);
+                }
             } else {
-                subdivide::mesh_triangulated(&mut builder, id, poly, element_area, cap);
+                mesh_polygon(&mut builder, id, poly, element_area, cap);
             }
             let front_range = front..builder.elements.len();
             let mut ids: Vec<ElementId> =
@@ -229,6 +239,22 @@ impl Mesh {
             pts[k] = self.vertices[v.0 as usize];
         }
         (pts, e.corner_count as usize)
+    }
+}
+
+/// Meshes one polygon: a structured grid if it is a convex quad, else its triangulation
+/// subdivided.
+fn mesh_polygon(
+    builder: &mut MeshBuilder,
+    id: SurfaceId,
+    poly: &crate::scene::polygon::PlanarPolygon,
+    element_area: f64,
+    cap: bool,
+) {
+    if let Some(quad) = grid::convex_quad(poly) {
+        grid::mesh_quad(builder, id, quad, element_area, cap);
+    } else {
+        subdivide::mesh_triangulated(builder, id, poly, element_area, cap);
     }
 }
 

@@ -1,0 +1,184 @@
+//! Contact lines: where another surface stands on a surface (a block on the floor), the
+//! surface is split along the footprint, so that no element straddles the contact.
+//!
+//! An element straddling a contact is half lit and half hidden, but it has one radiosity: the
+//! hidden half drags the value down where it is seen (a dark band along the base), and since
+//! the hidden half's own rays are blocked, the element sends out only part of the power it
+//! absorbed — on the Cornell box at 1 000 elements this lost power darkens the whole image
+//! by about 1 %. Splitting the surface at the footprint (the floor becomes a polygon with a
+//! hole per block, plus the footprints themselves) removes both: elements outside are fully
+//! visible, elements inside fully hidden, and the two never share a vertex, so interpolation
+//! does not smear one into the other either.
+//!
+//! A footprint is a closed loop of edges of other, non-coplanar surfaces lying in the
+//! surface's plane, strictly inside its outer boundary. Anything else (loops touching the
+//! boundary, open chains such as the walls' bottom edges, surfaces with holes) is left as it
+//! was: the surface is then meshed whole.
+
+use crate::scene::Scene;
+use crate::scene::polygon::{PlanarPolygon, PlanarityTolerance, build_polygon};
+use glam::{DVec2, DVec3};
+
+/// Relative distance (times the scene's diagonal) within which points count as on a plane
+/// or as the same point: far above f64 rounding of measured scenes, far below any feature.
+const CONTACT_EPSILON: f64 = 1e-6;
+
+/// A surface split at its contact lines.
+pub(super) struct ContactPieces {
+    /// The surface less its footprints (one hole per footprint).
+    pub outside: PlanarPolygon,
+    /// The footprints, counter-clockwise about the surface's normal.
+    pub footprints: Vec<PlanarPolygon>,
+}
+
+/// The surface `index` split at the footprints of other surfaces, or `None` when nothing
+/// stands strictly inside it (or the split cannot be built, in which case meshing it whole is
+/// the safe fallback).
+pub(super) fn split_at_contacts(scene: &Scene, index: usize, scale: f64) -> Option<ContactPieces> {
+    let surface = &scene.surfaces[index];
+    let poly = &surface.polygon;
+    if poly.ring_starts.len() != 1 {
+        return None;
+    }
+    let eps = CONTACT_EPSILON * scale;
+    let n = poly.normal;
+    let origin = poly.points[0];
+    let u_axis = (poly.points[1] - origin).normalize_or_zero();
+    let v_axis = n.cross(u_axis);
+    let flat = |p: DVec3| DVec2::new((p - origin).dot(u_axis), (p - origin).dot(v_axis));
+    let outline: Vec<DVec2> = poly.points.iter().map(|&p| flat(p)).collect();
+    let on_plane = |p: DVec3| n.dot(p - origin).abs() <= eps;
+    let strictly_inside =
+        |p: DVec3| inside(&outline, flat(p)) && distance_to_outline(&outline, flat(p)) > eps;
+
+    let mut segments: Vec<(DVec3, DVec3)> = Vec::new();
+    for (t, other) in scene.surfaces.iter().enumerate() {
+        if t == index || other.polygon.normal.dot(n).abs() > 1.0 - 1e-9 {
+            continue;
+        }
+        let points = &other.polygon.points;
+        let starts = &other.polygon.ring_starts;
+        for (r, &start) in starts.iter().enumerate() {
+            let end = starts.get(r + 1).copied().unwrap_or(points.len());
+            for k in start..end {
+                let a = points[k];
+                let b = points[if k + 1 == end { start } else { k + 1 }];
+                if on_plane(a) && on_plane(b) && strictly_inside(a) && strictly_inside(b) {
+                    segments.push((a, b));
+                }
+            }
+        }
+    }
+    if segments.len() < 3 {
+        return None;
+    }
+    let loops = chain_loops(segments, eps);
+    if loops.is_empty() {
+        return None;
+    }
+    let tolerance = PlanarityTolerance::default();
+    let mut holes = Vec::with_capacity(loops.len());
+    let mut footprints = Vec::with_capacity(loops.len());
+    for mut ring in loops {
+        // Counter-clockwise about the surface's normal (Newell's normal of the loop).
+        let mut newell = DVec3::ZERO;
+        for k in 0..ring.len() {
+            newell += ring[k].cross(ring[(k + 1) % ring.len()]);
+        }
+        if newell.dot(n) < 0.0 {
+            ring.reverse();
+        }
+        footprints.push(build_polygon(&ring, &[], tolerance).ok()?);
+        holes.push(ring);
+    }
+    let outside = build_polygon(&poly.points, &holes, tolerance).ok()?;
+    Some(ContactPieces {
+        outside,
+        footprints,
+    })
+}
+
+/// Joins segments end to end into closed loops (points within `eps` are the same); segments
+/// that do not close a loop are dropped.
+fn chain_loops(mut segments: Vec<(DVec3, DVec3)>, eps: f64) -> Vec<Vec<DVec3>> {
+    let mut loops = Vec::new();
+    while let Some((first, mut end)) = segments.pop() {
+        let mut ring = vec![first];
+        let closed = loop {
+            if end.distance(first) <= eps {
+                break true;
+            }
+            let Some(k) = segments
+                .iter()
+                .position(|(a, b)| a.distance(end) <= eps || b.distance(end) <= eps)
+            else {
+                break false;
+            };
+            let (a, b) = segments.swap_remove(k);
+            ring.push(end);
+            end = if a.distance(end) <= eps { b } else { a };
+        };
+        if closed && ring.len() >= 3 {
+            loops.push(ring);
+        }
+    }
+    loops
+}
+
+/// Crossing-number point-in-polygon test in the plane.
+fn inside(outline: &[DVec2], p: DVec2) -> bool {
+    let mut crossings = false;
+    for k in 0..outline.len() {
+        let a = outline[k];
+        let b = outline[(k + 1) % outline.len()];
+        if (a.y > p.y) != (b.y > p.y) {
+            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if p.x < x {
+                crossings = !crossings;
+            }
+        }
+    }
+    crossings
+}
+
+/// Distance from `p` to the nearest edge of the outline.
+fn distance_to_outline(outline: &[DVec2], p: DVec2) -> f64 {
+    (0..outline.len())
+        .map(|k| {
+            let a = outline[k];
+            let b = outline[(k + 1) % outline.len()];
+            let ab = b - a;
+            let t = if ab.length_squared() > 0.0 {
+                ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            p.distance(a + ab * t)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cornell_floor_splits_at_both_blocks_and_nothing_else_does() {
+        let scene = crate::scene::builtin::cornell_box();
+        let (lo, hi) = scene.bounds();
+        let scale = (hi - lo).length();
+        for (index, surface) in scene.surfaces.iter().enumerate() {
+            let pieces = split_at_contacts(&scene, index, scale);
+            if surface.name == "floor" {
+                let pieces = pieces.expect("the blocks stand on the floor");
+                assert_eq!(pieces.footprints.len(), 2);
+                // The pieces tile the floor exactly.
+                let sum: f64 =
+                    pieces.outside.area + pieces.footprints.iter().map(|f| f.area).sum::<f64>();
+                assert!((sum - surface.polygon.area).abs() < 1e-9 * surface.polygon.area);
+            } else {
+                assert!(pieces.is_none(), "{} was split", surface.name);
+            }
+        }
+    }
+}
