@@ -56,9 +56,10 @@ pub struct MeshArgs {
     /// always metres.
     #[arg(long)]
     pub units: Option<String>,
-    /// Target number of elements over the whole scene.
-    #[arg(long, default_value_t = 2000)]
-    pub elements: usize,
+    /// Target number of elements over the whole scene [default: 2000, or the render's
+    /// --quality preset].
+    #[arg(long)]
+    pub elements: Option<usize>,
     /// Largest element area in m² (applied together with --elements).
     #[arg(long)]
     pub max_element_area: Option<f64>,
@@ -110,12 +111,25 @@ pub struct RenderArgs {
     /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
-    /// Anti-aliasing samples per pixel (stratified, box filter).
-    #[arg(long, default_value_t = 16)]
-    pub samples: usize,
+    /// Anti-aliasing samples per pixel (stratified, box filter) [default: from --quality].
+    #[arg(long)]
+    pub samples: Option<usize>,
     /// Show each element's constant radiosity instead of interpolating.
     #[arg(long)]
     pub flat: bool,
+    /// Preset of meshing, final gather and sampling; explicit options override its parts.
+    #[arg(long, value_enum, default_value_t = QualityArg::Default)]
+    pub quality: QualityArg,
+    /// Final gather: shadow rays per emitter per pixel sample [default: from --quality].
+    #[arg(long)]
+    pub shadow_rays: Option<u32>,
+    /// Final gather: hemisphere rays per pixel sample for indirect light; 0 interpolates the
+    /// solved indirect light [default: from --quality].
+    #[arg(long)]
+    pub gather_rays: Option<u32>,
+    /// No final gather: show the interpolated solution (as --quality draft does).
+    #[arg(long, conflicts_with_all = ["shadow_rays", "gather_rays"])]
+    pub no_gather: bool,
     #[command(flatten)]
     pub mesh: MeshArgs,
     #[command(flatten)]
@@ -191,6 +205,13 @@ pub enum SolverArg {
     GaussSeidel,
     Direct,
     Progressive,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QualityArg {
+    Draft,
+    Default,
+    High,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

@@ -43,6 +43,7 @@ pub mod memory;
 pub mod mesh;
 pub mod pipeline;
 pub mod progress;
+pub mod quality;
 pub mod render;
 pub mod rng;
 pub mod scene;
@@ -63,7 +64,8 @@ pub mod prelude {
         PipelineOptions, Prepared, Solved, prepare, solve_prepared, solve_scene,
     };
     pub use crate::progress::{CancelToken, Monitor, NoProgress, Progress};
-    pub use crate::render::RenderOptions;
+    pub use crate::quality::Quality;
+    pub use crate::render::{FinalGather, RenderOptions};
     pub use crate::scene::{Camera, Scene};
     pub use crate::shade::Shading;
     pub use crate::solve::{SolveOptions, SolverKind};

@@ -10,10 +10,22 @@ use radiosity::progress::Monitor;
 use radiosity::scene::Scene;
 use radiosity::solve::{SolveOptions, SolverKind};
 
+/// Elements when neither --elements nor a quality preset says.
+pub const DEFAULT_ELEMENTS: usize = 2000;
+
 pub fn pipeline(mesh: &MeshArgs, solver: Option<&SolverArgs>) -> PipelineOptions {
+    pipeline_with_elements(mesh, solver, mesh.elements.unwrap_or(DEFAULT_ELEMENTS))
+}
+
+/// As [`pipeline`], with the element target used when --elements is not given.
+pub fn pipeline_with_elements(
+    mesh: &MeshArgs,
+    solver: Option<&SolverArgs>,
+    default_elements: usize,
+) -> PipelineOptions {
     PipelineOptions {
         mesh: MeshOptions {
-            target_elements: mesh.elements,
+            target_elements: mesh.elements.unwrap_or(default_elements),
             max_element_area: mesh.max_element_area,
         },
         form_factors: FormFactorOptions {
@@ -50,10 +62,24 @@ pub fn solve_with_progress(
     mesh: &MeshArgs,
     solver: &SolverArgs,
 ) -> anyhow::Result<Solved> {
+    solve_with_elements(scene, mesh, solver, DEFAULT_ELEMENTS)
+}
+
+/// As [`solve_with_progress`], with the element target used when --elements is not given.
+pub fn solve_with_elements(
+    scene: &Scene,
+    mesh: &MeshArgs,
+    solver: &SolverArgs,
+    default_elements: usize,
+) -> anyhow::Result<Solved> {
     let bars = Bars::new(mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
         cancel: None,
     };
-    Ok(solve_scene(scene, &pipeline(mesh, Some(solver)), monitor)?)
+    Ok(solve_scene(
+        scene,
+        &pipeline_with_elements(mesh, Some(solver), default_elements),
+        monitor,
+    )?)
 }
