@@ -127,8 +127,12 @@ pub struct RenderArgs {
     /// solved indirect light [default: from --quality].
     #[arg(long)]
     pub gather_rays: Option<u32>,
+    /// Final gather: hemisphere rays per pixel sample near contact lines, where indirect
+    /// light is gathered even with --gather-rays 0 [default: from --quality].
+    #[arg(long)]
+    pub contact_rays: Option<u32>,
     /// No final gather: show the interpolated solution (as --quality draft does).
-    #[arg(long, conflicts_with_all = ["shadow_rays", "gather_rays"])]
+    #[arg(long, conflicts_with_all = ["shadow_rays", "gather_rays", "contact_rays"])]
     pub no_gather: bool,
     #[command(flatten)]
     pub mesh: MeshArgs,

@@ -33,11 +33,17 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let final_gather = if args.no_gather {
         None
     } else {
-        match (preset.final_gather, args.shadow_rays, args.gather_rays) {
-            (preset, None, None) => preset,
-            (preset, shadow, gather) => Some(FinalGather {
-                shadow_rays: shadow.unwrap_or(preset.map_or(1, |p| p.shadow_rays)),
+        match (
+            preset.final_gather,
+            args.shadow_rays,
+            args.gather_rays,
+            args.contact_rays,
+        ) {
+            (preset, None, None, None) => preset,
+            (preset, shadow, gather, contact) => Some(FinalGather {
+                shadow_rays: shadow.unwrap_or(preset.map_or(4, |p| p.shadow_rays)),
                 indirect_rays: gather.unwrap_or(preset.map_or(0, |p| p.indirect_rays)),
+                contact_rays: contact.unwrap_or(preset.map_or(0, |p| p.contact_rays)),
             }),
         }
     };

@@ -150,6 +150,9 @@ pub struct Mesh {
     pub adjacency: Adjacency,
     /// Bounding-box diagonal of the scene, in metres: the length scale for ray epsilons.
     pub scale: f64,
+    /// Segments along which one surface stands on another (the mesh is split there), in
+    /// metres: where light changes fastest, for the final gather to look at closely.
+    pub contact_lines: Vec<[DVec3; 2]>,
 }
 
 /// The largest mesh the dense solvers are built for; beyond it ids would overflow u32.
@@ -188,6 +191,12 @@ impl Mesh {
                 subdivide::mesh_triangulated(&mut builder, id, &pieces.outside, element_area, cap);
                 for footprint in &pieces.footprints {
                     mesh_polygon(&mut builder, id, footprint, element_area, cap);
+                    let ring = &footprint.points;
+                    for k in 0..ring.len() {
+                        builder
+                            .contact_lines
+                            .push([ring[k], ring[(k + 1) % ring.len()]]);
+                    }
                 }
             } else {
                 mesh_polygon(&mut builder, id, poly, element_area, cap);
@@ -266,6 +275,7 @@ pub(crate) struct MeshBuilder {
     triangles: Vec<MeshTriangle>,
     element_triangles: Vec<std::ops::Range<u32>>,
     surface_elements: Vec<Vec<ElementId>>,
+    contact_lines: Vec<[DVec3; 2]>,
 }
 
 impl MeshBuilder {
@@ -367,6 +377,7 @@ impl MeshBuilder {
             surface_elements: self.surface_elements,
             adjacency,
             scale: (hi - lo).length().max(1e-9),
+            contact_lines: self.contact_lines,
         }
     }
 }

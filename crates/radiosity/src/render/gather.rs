@@ -42,9 +42,15 @@ use std::f64::consts::PI;
 pub struct FinalGather {
     /// Shadow rays per emitting surface per image sample (at least 1).
     pub shadow_rays: u32,
-    /// Hemisphere rays per image sample for indirect light; 0 interpolates the indirect
-    /// irradiance of the solution instead.
+    /// Hemisphere rays per image sample for indirect light everywhere; 0 interpolates the
+    /// indirect irradiance of the solution instead (except near contact lines, see
+    /// `contact_rays`).
     pub indirect_rays: u32,
+    /// Hemisphere rays per image sample near contact lines (where a block stands on the
+    /// floor) when `indirect_rays` is 0: there the indirect light changes faster than the
+    /// elements can follow (contact darkening), so it is gathered, blending into the
+    /// interpolated value over a band a few elements wide. 0 turns this off.
+    pub contact_rays: u32,
 }
 
 /// The most rays of either kind a final gather may ask for per image sample.
@@ -56,18 +62,28 @@ pub const MAX_GATHER_RAYS: u32 = 4096;
 const ELEMENT_SHADOW_RAYS: usize = 8;
 
 impl FinalGather {
+    /// Hemisphere strata per image sample.
+    pub fn hemisphere_rays(&self) -> u32 {
+        if self.indirect_rays > 0 {
+            self.indirect_rays
+        } else {
+            self.contact_rays
+        }
+    }
+
     pub fn validate(&self) -> Result<()> {
         if self.shadow_rays == 0
             || self.shadow_rays > MAX_GATHER_RAYS
             || self.indirect_rays > MAX_GATHER_RAYS
+            || self.contact_rays > MAX_GATHER_RAYS
         {
             return Err(Error::InvalidOption {
                 problem: format!(
-                    "a final gather with {} shadow rays and {} indirect rays per sample was asked for",
-                    self.shadow_rays, self.indirect_rays
+                    "a final gather with {} shadow rays, {} indirect rays and {} contact rays per sample was asked for",
+                    self.shadow_rays, self.indirect_rays, self.contact_rays
                 ),
                 fix: format!(
-                    "give between 1 and {MAX_GATHER_RAYS} shadow rays and at most {MAX_GATHER_RAYS} indirect rays"
+                    "give between 1 and {MAX_GATHER_RAYS} shadow rays and at most {MAX_GATHER_RAYS} indirect and contact rays"
                 ),
             });
         }
@@ -118,12 +134,13 @@ pub struct GatherScene {
     /// ρ and E of each element.
     reflectance: Vec<[f64; 3]>,
     emission: Vec<[f64; 3]>,
-    /// Reflected radiosity B − E per element and per vertex, W/m².
+    /// Reflected radiosity B − E per element, W/m².
     reflected: Vec<[f64; 3]>,
-    reflected_vertex: Vec<[f64; 3]>,
     /// Indirect irradiance per element and per vertex, W/m².
     indirect: Vec<[f64; 3]>,
     indirect_vertex: Vec<[f64; 3]>,
+    /// Half-width (m) of the band around contact lines where indirect light is gathered.
+    contact_band: f64,
 }
 
 /// A point seen along a ray.
@@ -196,10 +213,12 @@ impl GatherScene {
             emitters,
             reflectance,
             emission,
-            reflected_vertex: vertex_radiosity(mesh, &reflected),
             reflected,
             indirect: Vec::new(),
             indirect_vertex: Vec::new(),
+            // Two typical element sizes: the elements next to a contact are the ones whose
+            // interpolated indirect light is wrong.
+            contact_band: 2.0 * (scene.total_area() / mesh.len().max(1) as f64).sqrt(),
         };
         let indirect: Vec<[f64; 3]> = (0..mesh.len())
             .into_par_iter()
@@ -294,8 +313,8 @@ impl GatherScene {
                 continue;
             }
             let visible = form_factor * seen / total;
-            for c in 0..3 {
-                h[c] += emitter.emission[c] * visible;
+            for (h, e) in h.iter_mut().zip(emitter.emission) {
+                *h += e * visible;
             }
         }
         h
@@ -330,6 +349,7 @@ pub(super) fn radiance_along(
     shading: Shading,
     light: &[(f64, f64)],
     hemisphere: &[(f64, f64)],
+    everywhere: bool,
 ) -> Sample {
     let Some(hit) = surface_point(shaded, origin, direction) else {
         return Sample {
@@ -349,6 +369,7 @@ pub(super) fn radiance_along(
         shading,
         light,
         hemisphere,
+        everywhere,
     );
     Sample {
         radiance: b.map(|v| v / PI),
@@ -360,7 +381,8 @@ impl GatherScene {
     /// Radiosity (W/m²) leaving point `p` of element `element`, whose live side has unit
     /// normal `n`, gathered afresh: E + ρ·(H_direct + H_indirect) as in the module
     /// documentation. `light` are the strata of the shadow rays (one ray each, per emitter),
-    /// `hemisphere` those of the indirect rays (empty: interpolate the indirect irradiance).
+    /// `hemisphere` those of the indirect rays (empty: interpolate the indirect irradiance);
+    /// they gather `everywhere`, or else only near contact lines.
     #[allow(clippy::too_many_arguments)]
     pub fn radiosity_at(
         &self,
@@ -372,6 +394,7 @@ impl GatherScene {
         shading: Shading,
         light: &[(f64, f64)],
         hemisphere: &[(f64, f64)],
+        everywhere: bool,
     ) -> [f64; 3] {
         let i = element.0 as usize;
         let rho = self.reflectance[i];
@@ -381,37 +404,99 @@ impl GatherScene {
         }
         let surface = shaded.mesh.element(element).surface.0;
         let direct = self.direct(p, n, surface, light, occluders);
-        let indirect = if hemisphere.is_empty() {
-            match shading {
-                Shading::Flat => self.indirect[i],
-                Shading::Smooth => {
-                    super::interpolate_field(shaded.mesh, &self.indirect_vertex, element, p)
-                }
+        let interpolated = || match shading {
+            Shading::Flat => self.indirect[i],
+            Shading::Smooth => {
+                super::interpolate_field(shaded.mesh, &self.indirect_vertex, element, p)
             }
+        };
+        let weight = if everywhere {
+            1.0
         } else {
-            let reflected = Shaded {
-                mesh: shaded.mesh,
-                element_radiosity: &self.reflected,
-                vertex_radiosity: &self.reflected_vertex,
-                rays: shaded.rays,
-            };
-            // Start just off the surface, on the side seen: the ray caster has no minimum
-            // distance, and the point lies on the surface only to f32 precision.
-            let start = p + n * (crate::accel::SEGMENT_EPSILON * shaded.mesh.scale);
-            let mut sum = [0.0; 3];
-            for &(u1, u2) in hemisphere {
-                let d = cosine_direction(n, u1, u2);
-                let r = reflected.radiosity_along(start, d, shading);
-                for c in 0..3 {
-                    sum[c] += r[c];
-                }
+            self.contact_weight(shaded.mesh, p)
+        };
+        let indirect = if hemisphere.is_empty() || weight <= 0.0 {
+            interpolated()
+        } else {
+            let gathered = self.gather_indirect(shaded, occluders, p, n, light, hemisphere);
+            if weight >= 1.0 {
+                gathered
+            } else {
+                let smooth = interpolated();
+                [0, 1, 2].map(|c| weight * gathered[c] + (1.0 - weight) * smooth[c])
             }
-            sum.map(|s| s / hemisphere.len() as f64)
         };
         for c in 0..3 {
             out[c] += rho[c] * (direct[c] + indirect[c]);
         }
         out
+    }
+}
+
+impl GatherScene {
+    /// Indirect irradiance (W/m²) at `p` gathered with cosine-weighted rays. At each hit the
+    /// reflected radiosity is recomputed from its own direct light (one shadow ray, reusing
+    /// the light strata) plus its interpolated indirect light: the shadows next to a contact
+    /// are finer than the elements, and they are what the contact sees.
+    fn gather_indirect(
+        &self,
+        shaded: &Shaded<'_>,
+        occluders: &dyn Visibility,
+        p: DVec3,
+        n: DVec3,
+        light: &[(f64, f64)],
+        hemisphere: &[(f64, f64)],
+    ) -> [f64; 3] {
+        // Start just off the surface, on the side seen: the ray caster has no minimum
+        // distance, and the point lies on the surface only to f32 precision.
+        let start = p + n * (crate::accel::SEGMENT_EPSILON * shaded.mesh.scale);
+        let mut sum = [0.0; 3];
+        for (k, &(u1, u2)) in hemisphere.iter().enumerate() {
+            let d = cosine_direction(n, u1, u2);
+            let Some(hit) = surface_point(shaded, start, d) else {
+                continue;
+            };
+            let j = hit.element.0 as usize;
+            let rho = self.reflectance[j];
+            if rho.iter().all(|&r| r <= 0.0) {
+                continue;
+            }
+            let strata = if light.is_empty() {
+                &[(0.5, 0.5)][..]
+            } else {
+                std::slice::from_ref(&light[k % light.len()])
+            };
+            let surface = shaded.mesh.element(hit.element).surface.0;
+            let direct = self.direct(hit.position, hit.normal, surface, strata, occluders);
+            let indirect = super::interpolate_field(
+                shaded.mesh,
+                &self.indirect_vertex,
+                hit.element,
+                hit.position,
+            );
+            for c in 0..3 {
+                sum[c] += rho[c] * (direct[c] + indirect[c]);
+            }
+        }
+        sum.map(|s| s / hemisphere.len() as f64)
+    }
+
+    /// 1 within half the contact band of a contact line, falling linearly to 0 at its edge.
+    fn contact_weight(&self, mesh: &Mesh, p: DVec3) -> f64 {
+        if mesh.contact_lines.is_empty() {
+            return 0.0;
+        }
+        let distance = mesh
+            .contact_lines
+            .iter()
+            .map(|&[a, b]| {
+                let ab = b - a;
+                let t = ((p - a).dot(ab) / ab.length_squared().max(1e-300)).clamp(0.0, 1.0);
+                p.distance(a + ab * t)
+            })
+            .fold(f64::INFINITY, f64::min);
+        let half = 0.5 * self.contact_band;
+        (1.0 - (distance - half) / half).clamp(0.0, 1.0)
     }
 }
 

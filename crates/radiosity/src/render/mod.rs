@@ -186,9 +186,10 @@ pub fn render_gathered(
     options: &RenderOptions,
     monitor: Monitor<'_>,
 ) -> Result<Image> {
-    if options.final_gather.is_none() {
+    let Some(settings) = options.final_gather else {
         return render(shaded, camera, options, monitor);
-    }
+    };
+    let everywhere = settings.indirect_rays > 0;
     render_pixels(camera, options, monitor, |d, light, hemisphere| {
         gather::radiance_along(
             shaded,
@@ -199,6 +200,7 @@ pub fn render_gathered(
             options.shading,
             light,
             hemisphere,
+            everywhere,
         )
     })
 }
@@ -230,7 +232,7 @@ where
     options.validate()?;
     let generator = RayGenerator::new(camera, options.width, options.height);
     let (shadow, indirect) = options.final_gather.map_or((0, 0), |g| {
-        (g.shadow_rays as usize, g.indirect_rays as usize)
+        (g.shadow_rays as usize, g.hemisphere_rays() as usize)
     });
     let mut image = Image::new(options.width, options.height);
     monitor.progress.start("render", options.height as u64);
@@ -264,8 +266,8 @@ where
                         .unwrap_or(&[]);
                     let sample = radiance(d, l, h);
                     emitter_hits += usize::from(sample.emitter);
-                    for c in 0..3 {
-                        sum[c] += sample.radiance[c];
+                    for (s, r) in sum.iter_mut().zip(sample.radiance) {
+                        *s += r;
                     }
                 }
                 let mut count = n;
@@ -288,8 +290,8 @@ where
                             .get(k * indirect..(k + 1) * indirect)
                             .unwrap_or(&[]);
                         let sample = radiance(d, l, h);
-                        for c in 0..3 {
-                            sum[c] += sample.radiance[c];
+                        for (s, r) in sum.iter_mut().zip(sample.radiance) {
+                            *s += r;
                         }
                     }
                     count += edge.len();
