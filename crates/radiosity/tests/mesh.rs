@@ -9,7 +9,9 @@ use radiosity::scene::desc::SceneDesc;
 use std::collections::HashMap;
 
 /// Every edge of every element: shared by at most two elements of its sheet, and no vertex of
-/// the sheet lies strictly inside it (a T-vertex).
+/// the same piece lies strictly inside it (a T-vertex). A piece is a set of elements joined
+/// by shared vertices: a surface split at a contact line has two pieces on purpose, whose
+/// vertices along the line are distinct because radiosity jumps there.
 fn assert_conforming(mesh: &Mesh) {
     for ids in &mesh.surface_elements {
         for side in [Side::Front, Side::Back] {
@@ -17,34 +19,72 @@ fn assert_conforming(mesh: &Mesh) {
                 .iter()
                 .filter(|e| mesh.element(**e).side == side)
                 .collect();
-            let mut uses: HashMap<(u32, u32), u32> = HashMap::new();
-            let mut vertices = Vec::new();
-            for e in &sheet {
-                let corners = mesh.element(**e).corners();
-                for k in 0..corners.len() {
-                    let (a, b) = (corners[k].0, corners[(k + 1) % corners.len()].0);
-                    *uses.entry((a.min(b), a.max(b))).or_default() += 1;
-                    vertices.push(a);
-                }
+            for piece in pieces(mesh, &sheet) {
+                assert_piece_conforming(mesh, &piece);
             }
-            vertices.sort_unstable();
-            vertices.dedup();
-            for (&(a, b), &count) in &uses {
-                assert!(count <= 2, "edge used {count} times");
-                let (pa, pb) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
-                for &v in &vertices {
-                    if v == a || v == b {
-                        continue;
-                    }
-                    let p = mesh.vertices[v as usize];
-                    let t = (p - pa).dot(pb - pa) / (pb - pa).length_squared();
-                    let off = (pa + (pb - pa) * t).distance(p);
-                    assert!(
-                        !(t > 1e-9 && t < 1.0 - 1e-9 && off < 1e-9 * mesh.scale),
-                        "T-vertex {v} on edge {a}-{b}"
-                    );
-                }
+        }
+    }
+}
+
+/// The elements of `sheet` grouped by shared vertices (union-find over vertex ids).
+fn pieces(
+    mesh: &Mesh,
+    sheet: &[&radiosity::mesh::ElementId],
+) -> Vec<Vec<radiosity::mesh::ElementId>> {
+    let mut parent: Vec<usize> = (0..sheet.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let mut owner: HashMap<u32, usize> = HashMap::new();
+    for (k, e) in sheet.iter().enumerate() {
+        for v in mesh.element(**e).corners() {
+            if let Some(&other) = owner.get(&v.0) {
+                let (a, b) = (root(&mut parent, k), root(&mut parent, other));
+                parent[a] = b;
+            } else {
+                owner.insert(v.0, k);
             }
+        }
+    }
+    let mut groups: HashMap<usize, Vec<radiosity::mesh::ElementId>> = HashMap::new();
+    for (k, e) in sheet.iter().enumerate() {
+        let r = root(&mut parent, k);
+        groups.entry(r).or_default().push(**e);
+    }
+    groups.into_values().collect()
+}
+
+fn assert_piece_conforming(mesh: &Mesh, sheet: &[radiosity::mesh::ElementId]) {
+    let mut uses: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut vertices = Vec::new();
+    for e in sheet {
+        let corners = mesh.element(*e).corners();
+        for k in 0..corners.len() {
+            let (a, b) = (corners[k].0, corners[(k + 1) % corners.len()].0);
+            *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+            vertices.push(a);
+        }
+    }
+    vertices.sort_unstable();
+    vertices.dedup();
+    for (&(a, b), &count) in &uses {
+        assert!(count <= 2, "edge used {count} times");
+        let (pa, pb) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
+        for &v in &vertices {
+            if v == a || v == b {
+                continue;
+            }
+            let p = mesh.vertices[v as usize];
+            let t = (p - pa).dot(pb - pa) / (pb - pa).length_squared();
+            let off = (pa + (pb - pa) * t).distance(p);
+            assert!(
+                !(t > 1e-9 && t < 1.0 - 1e-9 && off < 1e-9 * mesh.scale),
+                "T-vertex {v} on edge {a}-{b}"
+            );
         }
     }
 }

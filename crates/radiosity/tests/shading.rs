@@ -137,6 +137,7 @@ fn rendered_radiance_of_a_uniform_furnace_is_b_over_pi() {
                     samples_per_pixel: 4,
                     shading,
                     seed: 1,
+                    final_gather: None,
                 },
                 Monitor::none(),
             )
