@@ -129,10 +129,15 @@ fn input_polygon_occluders_block_exactly_what_the_mesh_blocks() {
         );
         // Segments (nearly) in the plane of an end point carry no light (cos θ ≈ 0), and there
         // f32 and f64 may round either way: between two surfaces in one plane, or along the
-        // twisted red wall, whose elements see each other at grazing angles only.
+        // twisted red wall, whose elements see each other at grazing angles only. The trimmed
+        // end lies 1e-5 of the scene (about 10 µm) along the segment from its surface, so
+        // at cos θ it is 10 µm·cos θ off the plane, while the BVH's f32 coordinates round by
+        // about 0.1 µm: below cos θ ≈ 1e-2 the two casters may disagree. (1e-3 passed by luck
+        // of the sample until the floor was split at its contact lines; a floor point 0.6 mm
+        // from the red wall, aiming up along it at cos θ = 1.04e-3, then disagreed.)
         let d = (b - a).normalize();
         let same_surface = mesh.elements[i as usize].surface == mesh.elements[j as usize].surface;
-        if same_surface || na.dot(d).abs() < 1e-3 || nb.dot(d).abs() < 1e-3 {
+        if same_surface || na.dot(d).abs() < 1e-2 || nb.dot(d).abs() < 1e-2 {
             continue;
         }
         let clear = brute.segment_clear(a, b);
