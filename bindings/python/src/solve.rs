@@ -290,6 +290,9 @@ impl PySolution {
             samples_per_pixel: samples,
             shading: if flat { Shading::Flat } else { Shading::Smooth },
             seed,
+            // The solution interpolated, as `Solution.render` documents; the final gather of
+            // the CLI's quality presets is not exposed to Python yet.
+            final_gather: None,
         };
         options.validate().map_err(py_err(py))?;
         let solved = &self.solved;

@@ -5,11 +5,15 @@
 //! with one split level per surface so that neighbouring triangles share their edge vertices.
 //! Either way the elements of a surface form a conforming mesh: no T-vertices.
 //!
+//! Where another surface stands on a surface (a block on the floor), the surface is first
+//! split along the footprint (see `contact`), so that no element straddles a contact line.
+//!
 //! Vertices are shared within a *sheet* (one side of one surface) and never across surfaces,
 //! because radiosity is discontinuous where surfaces meet. A two-sided surface has two sheets
 //! over the same triangles, the back one with its own vertices and reversed winding.
 
 mod adjacency;
+mod contact;
 mod grid;
 pub mod reflectance;
 pub mod sample;
@@ -146,6 +150,9 @@ pub struct Mesh {
     pub adjacency: Adjacency,
     /// Bounding-box diagonal of the scene, in metres: the length scale for ray epsilons.
     pub scale: f64,
+    /// Segments along which one surface stands on another (the mesh is split there), in
+    /// metres: where light changes fastest, for the final gather to look at closely.
+    pub contact_lines: Vec<[DVec3; 2]>,
 }
 
 /// The largest mesh the dense solvers are built for; beyond it ids would overflow u32.
@@ -169,6 +176,8 @@ impl Mesh {
             });
         }
 
+        let (lo, hi) = scene.bounds();
+        let scale = (hi - lo).length().max(1e-9);
         let mut builder = MeshBuilder::default();
         for (index, surface) in scene.surfaces.iter().enumerate() {
             let id = SurfaceId(index as u32);
@@ -177,10 +186,20 @@ impl Mesh {
             let cap = options
                 .max_element_area
                 .is_some_and(|max| max <= element_area * (1.0 + 1e-12));
-            if let Some(quad) = grid::convex_quad(poly) {
-                grid::mesh_quad(&mut builder, id, quad, element_area, cap);
+            if let Some(pieces) = contact::split_at_contacts(scene, index, scale) {
+                // Each piece with its own vertices: radiosity jumps at a contact line.
+                subdivide::mesh_triangulated(&mut builder, id, &pieces.outside, element_area, cap);
+                for footprint in &pieces.footprints {
+                    mesh_polygon(&mut builder, id, footprint, element_area, cap);
+                    let ring = &footprint.points;
+                    for k in 0..ring.len() {
+                        builder
+                            .contact_lines
+                            .push([ring[k], ring[(k + 1) % ring.len()]]);
+                    }
+                }
             } else {
-                subdivide::mesh_triangulated(&mut builder, id, poly, element_area, cap);
+                mesh_polygon(&mut builder, id, poly, element_area, cap);
             }
             let front_range = front..builder.elements.len();
             let mut ids: Vec<ElementId> =
@@ -232,6 +251,22 @@ impl Mesh {
     }
 }
 
+/// Meshes one polygon: a structured grid if it is a convex quad, else its triangulation
+/// subdivided.
+fn mesh_polygon(
+    builder: &mut MeshBuilder,
+    id: SurfaceId,
+    poly: &crate::scene::polygon::PlanarPolygon,
+    element_area: f64,
+    cap: bool,
+) {
+    if let Some(quad) = grid::convex_quad(poly) {
+        grid::mesh_quad(builder, id, quad, element_area, cap);
+    } else {
+        subdivide::mesh_triangulated(builder, id, poly, element_area, cap);
+    }
+}
+
 /// Accumulates vertices, elements and triangles while surfaces are meshed.
 #[derive(Default)]
 pub(crate) struct MeshBuilder {
@@ -240,6 +275,7 @@ pub(crate) struct MeshBuilder {
     triangles: Vec<MeshTriangle>,
     element_triangles: Vec<std::ops::Range<u32>>,
     surface_elements: Vec<Vec<ElementId>>,
+    contact_lines: Vec<[DVec3; 2]>,
 }
 
 impl MeshBuilder {
@@ -341,6 +377,7 @@ impl MeshBuilder {
             surface_elements: self.surface_elements,
             adjacency,
             scale: (hi - lo).length().max(1e-9),
+            contact_lines: self.contact_lines,
         }
     }
 }
