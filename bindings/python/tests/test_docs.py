@@ -42,5 +42,12 @@ def test_the_units_are_in_the_docstrings() -> None:
 
 def test_the_compiled_module_has_what_the_package_uses() -> None:
     assert set(_radiosity.__all__) >= {"Scene", "Mesh", "Solution", "SolveReport", "solve"}
-    assert rad.solver_names() == ["jacobi", "gauss-seidel", "direct", "progressive"]
+    assert rad.solver_names() == [
+        "jacobi",
+        "gauss-seidel",
+        "direct",
+        "progressive",
+        "hierarchical",
+        "auto",
+    ]
     assert rad.__version__ == _radiosity.__version__

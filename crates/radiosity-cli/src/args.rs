@@ -34,9 +34,19 @@ pub enum Command {
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Element counts of the Cornell box cases.
+    /// Element counts of the Cornell box cases with dense form factors (all solvers).
     #[arg(long, value_delimiter = ',', default_values_t = [1000, 4000, 16000])]
     pub elements: Vec<usize>,
+    /// Leaf element counts of the Cornell box cases solved hierarchically.
+    #[arg(long, value_delimiter = ',', default_values_t = [16000, 100000, 400000])]
+    pub hierarchical: Vec<usize>,
+    /// Scene files solved hierarchically at their own element count (each face at least one
+    /// element), e.g. a real model with lights added in JSON.
+    #[arg(long = "scene")]
+    pub scenes: Vec<std::path::PathBuf>,
+    /// Link error of the hierarchical cases.
+    #[arg(long, default_value_t = radiosity::hierarchy::HierarchicalOptions::default().link_error)]
+    pub link_error: f64,
     /// Render size of each case.
     #[arg(long, default_value_t = 512)]
     pub width: usize,

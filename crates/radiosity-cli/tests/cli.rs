@@ -996,3 +996,38 @@ fn auto_solver_says_what_it_chose() {
     assert!(number(&json["hierarchy"]["links"], "links") > 0.0);
     assert_eq!(json["solver_choice"], "hierarchical");
 }
+
+#[test]
+fn bench_runs_dense_and_hierarchical_cases() {
+    let dir = tempdir();
+    let output = run_in(
+        dir.path(),
+        &[
+            "bench",
+            "--elements",
+            "200",
+            "--hierarchical",
+            "3000",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--json",
+            "-q",
+        ],
+    );
+    assert_success(&output);
+    let json: Value = serde_json::from_str(&stdout_of(&output)).expect("bench prints JSON");
+    let dense = &array(&json["cases"], "cases")[0];
+    assert!(number(&dense["form_factor_rays"], "rays") > 0.0);
+    let hier = &array(&json["hierarchical_cases"], "hierarchical cases")[0];
+    let elements = number(&hier["elements"], "elements");
+    assert!((2500.0..3600.0).contains(&elements), "{elements} leaves");
+    let links = number(&hier["links"], "links");
+    assert!(
+        links > elements && links < elements * elements / 4.0,
+        "{links} links"
+    );
+    assert!(number(&hier["visibility_rays"], "rays") > 0.0);
+    assert!(hier["peak_memory_bytes"].is_u64() || hier["peak_memory_bytes"].is_null());
+}

@@ -175,3 +175,91 @@ pub fn occlusion_rate(mesh: &Mesh, rays: &dyn Visibility, count: usize) -> f64 {
     rates.sort_by(f64::total_cmp);
     rates[1]
 }
+
+/// The figures of one hierarchical benchmark case.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct HierarchicalCaseReport {
+    pub name: String,
+    /// Leaf elements.
+    pub elements: usize,
+    /// Input polygons of the scene (what clustering starts from).
+    pub surfaces: usize,
+    pub mesh_seconds: f64,
+    pub bvh_seconds: f64,
+    /// Linking: form factors and visibility of every refinement pass.
+    pub link_seconds: f64,
+    /// Gathering and push-pull.
+    pub iterate_seconds: f64,
+    /// The whole hierarchical solve (tree, linking, iteration).
+    pub solve_seconds: f64,
+    pub render_seconds: f64,
+    pub links: usize,
+    pub leaf_links: usize,
+    pub cluster_links: usize,
+    pub clusters: usize,
+    pub refinement_passes: usize,
+    pub sweeps: usize,
+    pub visibility_rays: u64,
+    pub visibility_rays_per_second: f64,
+    pub link_bytes: u64,
+    pub link_error: f64,
+    /// Mesh + BVH + hierarchical solve + render.
+    pub pipeline_seconds: f64,
+    pub peak_memory_bytes: Option<u64>,
+}
+
+/// Runs one hierarchical case: the scene meshed to `elements`, solved hierarchically, rendered
+/// from its default (or automatic) camera.
+pub fn run_hierarchical_case(
+    name: &str,
+    scene: &Scene,
+    elements: usize,
+    hierarchical: &crate::hierarchy::HierarchicalOptions,
+    render_options: &RenderOptions,
+    monitor: Monitor<'_>,
+) -> Result<HierarchicalCaseReport> {
+    let options = PipelineOptions {
+        mesh: MeshOptions {
+            target_elements: elements,
+            max_element_area: None,
+        },
+        solve: SolveOptions {
+            solver: SolverKind::Hierarchical,
+            ..Default::default()
+        },
+        hierarchical: *hierarchical,
+        ..Default::default()
+    };
+    let solved = crate::pipeline::solve_scene(scene, &options, monitor)?;
+    let Some(h) = solved.hierarchy.clone() else {
+        unreachable!("solved hierarchically")
+    };
+    let t = Instant::now();
+    let _image = solved.render(&scene.camera(None)?, render_options, monitor)?;
+    let render_seconds = t.elapsed().as_secs_f64();
+    let times = solved.prepared.times;
+    let solve_seconds = solved.solution.report.seconds;
+    Ok(HierarchicalCaseReport {
+        name: name.to_string(),
+        elements: solved.prepared.mesh.len(),
+        surfaces: scene.surfaces.len(),
+        mesh_seconds: times.mesh,
+        bvh_seconds: times.bvh,
+        link_seconds: h.link_seconds,
+        iterate_seconds: h.iterate_seconds,
+        solve_seconds,
+        render_seconds,
+        links: h.links,
+        leaf_links: h.leaf_links,
+        cluster_links: h.cluster_links,
+        clusters: h.clusters,
+        refinement_passes: h.refinement_passes,
+        sweeps: solved.solution.report.iterations,
+        visibility_rays: h.rays,
+        visibility_rays_per_second: h.rays_per_second,
+        link_bytes: h.link_bytes,
+        link_error: h.link_error,
+        pipeline_seconds: times.mesh + times.bvh + solve_seconds + render_seconds,
+        peak_memory_bytes: crate::memory::peak_resident_bytes(),
+    })
+}

@@ -3,9 +3,10 @@
 use crate::args::BenchArgs;
 use crate::progress::Bars;
 use anyhow::Result;
-use radiosity::bench::{CaseReport, run_case};
+use radiosity::bench::{CaseReport, HierarchicalCaseReport, run_case, run_hierarchical_case};
 use radiosity::error::human_bytes;
 use radiosity::formfactor::FormFactorOptions;
+use radiosity::hierarchy::HierarchicalOptions;
 use radiosity::progress::Monitor;
 use radiosity::render::RenderOptions;
 use std::io::Write;
@@ -41,12 +42,78 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }
         reports.push(report);
     }
+    let hierarchical = HierarchicalOptions {
+        link_error: args.link_error,
+        ..Default::default()
+    };
+    let mut hierarchical_reports = Vec::new();
+    let mut cases: Vec<(String, radiosity::scene::Scene, usize)> = args
+        .hierarchical
+        .iter()
+        .map(|&n| (format!("cornell-hierarchical-{n}"), scene.clone(), n))
+        .collect();
+    for path in &args.scenes {
+        let loaded = radiosity::io::scene_file::load_scene(path)?;
+        for warning in &loaded.warnings {
+            if !args.quiet {
+                eprintln!("warning: {warning}");
+            }
+        }
+        // The default target: big models get one element per face, which is the point.
+        cases.push((path.display().to_string(), loaded, 2000));
+    }
+    for (name, case_scene, elements) in &cases {
+        if !args.quiet {
+            eprintln!("running {name}");
+        }
+        let report =
+            run_hierarchical_case(name, case_scene, *elements, &hierarchical, &render, monitor)?;
+        if !args.json {
+            print_hierarchical_case(&report)?;
+        }
+        hierarchical_reports.push(report);
+    }
     if args.json {
         let text = serde_json::to_string_pretty(&serde_json::json!({
             "threads": rayon::current_num_threads(),
             "cases": reports,
+            "hierarchical_cases": hierarchical_reports,
         }))?;
         writeln!(std::io::stdout().lock(), "{text}")?;
+    }
+    Ok(())
+}
+
+fn print_hierarchical_case(r: &HierarchicalCaseReport) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "{} ({} leaf elements from {} surfaces, hierarchical, link error {})",
+        r.name, r.elements, r.surfaces, r.link_error
+    )?;
+    writeln!(
+        out,
+        "  mesh {:.3} s, BVH {:.3} s; linking {:.2} s ({} links: {} between leaves, {} with a \
+         cluster; {} passes; {} rays, {:.2} M/s); iteration {:.2} s ({} sweeps)",
+        r.mesh_seconds,
+        r.bvh_seconds,
+        r.link_seconds,
+        r.links,
+        r.leaf_links,
+        r.cluster_links,
+        r.refinement_passes,
+        r.visibility_rays,
+        r.visibility_rays_per_second / 1e6,
+        r.iterate_seconds,
+        r.sweeps
+    )?;
+    writeln!(
+        out,
+        "  solve {:.2} s; render {:.2} s; whole {:.2} s",
+        r.solve_seconds, r.render_seconds, r.pipeline_seconds
+    )?;
+    if let Some(peak) = r.peak_memory_bytes {
+        writeln!(out, "  peak memory {}", human_bytes(peak))?;
     }
     Ok(())
 }

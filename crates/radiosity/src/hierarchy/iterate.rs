@@ -85,12 +85,25 @@ impl State {
         state
     }
 
-    /// The largest channel of each node's radiosity, what the oracle weighs links by.
-    pub fn node_b_max(&self) -> Vec<f64> {
-        self.node_b
-            .iter()
-            .map(|b| b.iter().copied().fold(0.0, f64::max))
-            .collect()
+    /// The largest radiosity (any channel) of any element under each node: what the oracle
+    /// weighs a link from the node by. The node's mean would understate a sender whose bright
+    /// part is near the receiver; on the Cornell box at 4 000 leaves the maximum moved every
+    /// surface's mean towards the dense solve (worst 2.1 → 1.9 %).
+    pub fn node_b_max(&self, tree: &Tree) -> Vec<f64> {
+        let mut m = vec![0.0f64; tree.nodes.len()];
+        for id in (0..tree.nodes.len()).rev() {
+            let node = &tree.nodes[id];
+            m[id] = if node.is_leaf() {
+                self.leaf_b[node.leaves.start as usize]
+                    .iter()
+                    .copied()
+                    .fold(0.0, f64::max)
+            } else {
+                let [a, b] = node.children.map(|c| c as usize);
+                m[a].max(m[b])
+            };
+        }
+        m
     }
 
     /// The largest channel of each node's gathered irradiance, pulled (area-weighted) from

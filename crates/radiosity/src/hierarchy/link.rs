@@ -47,6 +47,9 @@ pub struct Link {
     pub visible: Visible,
 }
 
+/// Pairs of pieces with more leaves than this between them are refined in parallel.
+const PARALLEL_LEAVES: usize = 4096;
+
 /// Pieces whose centroids are closer than this many times the sum of their radii are split.
 const NEAR: f64 = 2.0;
 
@@ -341,11 +344,12 @@ impl Linker<'_> {
         let (np, nq) = (self.node(p), self.node(q));
         if p == q {
             if np.kind == NodeKind::Cluster {
-                for &a in np.children() {
-                    for &b in np.children() {
-                        self.refine(a, b, false, budget, out);
-                    }
-                }
+                let pairs: Vec<(u32, u32)> = np
+                    .children()
+                    .iter()
+                    .flat_map(|&a| np.children().iter().map(move |&b| (a, b)))
+                    .collect();
+                self.refine_all(&pairs, np.leaves.len() > PARALLEL_LEAVES, budget, out);
             }
             return;
         }
@@ -407,14 +411,53 @@ impl Linker<'_> {
     fn split(&self, p: u32, q: u32, inherited_full: bool, budget: &Budget, out: &mut Links) {
         let (np, nq) = (self.node(p), self.node(q));
         let split_receiver = !np.is_leaf() && (nq.is_leaf() || np.radius >= nq.radius);
-        if split_receiver {
-            for &c in np.children() {
-                self.refine(c, q, inherited_full, budget, out);
-            }
+        let pairs: Vec<(u32, u32)> = if split_receiver {
+            np.children().iter().map(|&c| (c, q)).collect()
         } else {
-            for &c in nq.children() {
-                self.refine(p, c, inherited_full, budget, out);
+            nq.children().iter().map(|&c| (p, c)).collect()
+        };
+        let big = np.leaves.len() + nq.leaves.len() > PARALLEL_LEAVES;
+        for &(a, b) in &pairs {
+            if !big {
+                self.refine(a, b, inherited_full, budget, out);
             }
+        }
+        if big {
+            self.refine_all_inherited(&pairs, inherited_full, budget, out);
+        }
+    }
+
+    /// Refines several pairs, in parallel when `parallel`, appending their links in the
+    /// pairs' order (so that the result does not depend on the thread count).
+    fn refine_all(&self, pairs: &[(u32, u32)], parallel: bool, budget: &Budget, out: &mut Links) {
+        if parallel {
+            self.refine_all_inherited(pairs, false, budget, out);
+        } else {
+            for &(a, b) in pairs {
+                self.refine(a, b, false, budget, out);
+            }
+        }
+    }
+
+    fn refine_all_inherited(
+        &self,
+        pairs: &[(u32, u32)],
+        inherited_full: bool,
+        budget: &Budget,
+        out: &mut Links,
+    ) {
+        use rayon::prelude::*;
+        let parts: Vec<Links> = pairs
+            .par_iter()
+            .map(|&(a, b)| {
+                let mut part = Links::default();
+                self.refine(a, b, inherited_full, budget, &mut part);
+                part
+            })
+            .collect();
+        for part in parts {
+            out.links.extend(part.links);
+            out.rays += part.rays;
         }
     }
 

@@ -227,7 +227,7 @@ pub fn solve_hierarchical(
         monitor.check("hierarchical solve")?;
         let t = Instant::now();
         let budget = link::Budget {
-            b_max: state.node_b_max(),
+            b_max: state.node_b_max(&tree),
             allowed_irradiance: state
                 .node_g_max(&tree)
                 .into_iter()
