@@ -31,10 +31,95 @@ pub(super) struct ContactPieces {
     pub footprints: Vec<PlanarPolygon>,
 }
 
+/// Which surfaces can touch which: the surfaces' bounding boxes in a uniform grid, so that a
+/// surface looks only at surfaces whose boxes share a cell with its own. Without it every
+/// surface was checked against every other: hours for the 331 k polygons of the conference
+/// room.
+pub(super) struct ContactIndex {
+    boxes: Vec<(DVec3, DVec3)>,
+    origin: DVec3,
+    cell: f64,
+    cells: std::collections::HashMap<[i64; 3], Vec<u32>>,
+}
+
+/// Grid cells along the scene's diagonal.
+const GRID_CELLS: f64 = 64.0;
+
+impl ContactIndex {
+    pub(super) fn new(scene: &Scene, scale: f64) -> ContactIndex {
+        let eps = CONTACT_EPSILON * scale;
+        let boxes: Vec<(DVec3, DVec3)> = scene
+            .surfaces
+            .iter()
+            .map(|s| {
+                let (lo, hi) = s.polygon.points.iter().fold(
+                    (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+                    |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+                );
+                (lo - DVec3::splat(eps), hi + DVec3::splat(eps))
+            })
+            .collect();
+        let origin = scene.bounds().0 - DVec3::splat(2.0 * eps);
+        let mut index = ContactIndex {
+            boxes,
+            origin,
+            cell: (scale / GRID_CELLS).max(f64::MIN_POSITIVE),
+            cells: std::collections::HashMap::new(),
+        };
+        for t in 0..index.boxes.len() {
+            let (lo, hi) = index.cell_range(t);
+            for x in lo[0]..=hi[0] {
+                for y in lo[1]..=hi[1] {
+                    for z in lo[2]..=hi[2] {
+                        index.cells.entry([x, y, z]).or_default().push(t as u32);
+                    }
+                }
+            }
+        }
+        index
+    }
+
+    fn cell_range(&self, t: usize) -> ([i64; 3], [i64; 3]) {
+        let (lo, hi) = self.boxes[t];
+        let at = |p: DVec3| {
+            let c = ((p - self.origin) / self.cell).floor();
+            [c.x as i64, c.y as i64, c.z as i64]
+        };
+        (at(lo), at(hi))
+    }
+
+    /// Surfaces whose boxes overlap surface `index`'s, in increasing index order.
+    fn overlapping(&self, index: usize) -> Vec<usize> {
+        let (lo, hi) = self.boxes[index];
+        let (clo, chi) = self.cell_range(index);
+        let mut out = Vec::new();
+        for x in clo[0]..=chi[0] {
+            for y in clo[1]..=chi[1] {
+                for z in clo[2]..=chi[2] {
+                    if let Some(list) = self.cells.get(&[x, y, z]) {
+                        out.extend(list.iter().map(|&t| t as usize).filter(|&t| {
+                            let (a, b) = self.boxes[t];
+                            t != index && a.cmple(hi).all() && b.cmpge(lo).all()
+                        }));
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+}
+
 /// The surface `index` split at the footprints of other surfaces, or `None` when nothing
 /// stands strictly inside it (or the split cannot be built, in which case meshing it whole is
 /// the safe fallback).
-pub(super) fn split_at_contacts(scene: &Scene, index: usize, scale: f64) -> Option<ContactPieces> {
+pub(super) fn split_at_contacts(
+    scene: &Scene,
+    index: usize,
+    scale: f64,
+    candidates: &ContactIndex,
+) -> Option<ContactPieces> {
     let surface = &scene.surfaces[index];
     let poly = &surface.polygon;
     if poly.ring_starts.len() != 1 {
@@ -52,7 +137,8 @@ pub(super) fn split_at_contacts(scene: &Scene, index: usize, scale: f64) -> Opti
         |p: DVec3| inside(&outline, flat(p)) && distance_to_outline(&outline, flat(p)) > eps;
 
     let mut segments: Vec<(DVec3, DVec3)> = Vec::new();
-    for (t, other) in scene.surfaces.iter().enumerate() {
+    for t in candidates.overlapping(index) {
+        let other = &scene.surfaces[t];
         if t == index || other.polygon.normal.dot(n).abs() > 1.0 - 1e-9 {
             continue;
         }
@@ -168,7 +254,7 @@ mod tests {
         let (lo, hi) = scene.bounds();
         let scale = (hi - lo).length();
         for (index, surface) in scene.surfaces.iter().enumerate() {
-            let pieces = split_at_contacts(&scene, index, scale);
+            let pieces = split_at_contacts(&scene, index, scale, &ContactIndex::new(&scene, scale));
             if surface.name == "floor" {
                 let pieces = pieces.expect("the blocks stand on the floor");
                 assert_eq!(pieces.footprints.len(), 2);

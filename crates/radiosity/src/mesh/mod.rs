@@ -179,6 +179,7 @@ impl Mesh {
         let (lo, hi) = scene.bounds();
         let scale = (hi - lo).length().max(1e-9);
         let mut builder = MeshBuilder::default();
+        let contacts = contact::ContactIndex::new(scene, scale);
         for (index, surface) in scene.surfaces.iter().enumerate() {
             let id = SurfaceId(index as u32);
             let front = builder.elements.len();
@@ -186,7 +187,7 @@ impl Mesh {
             let cap = options
                 .max_element_area
                 .is_some_and(|max| max <= element_area * (1.0 + 1e-12));
-            if let Some(pieces) = contact::split_at_contacts(scene, index, scale) {
+            if let Some(pieces) = contact::split_at_contacts(scene, index, scale, &contacts) {
                 // Each piece with its own vertices: radiosity jumps at a contact line.
                 subdivide::mesh_triangulated(&mut builder, id, &pieces.outside, element_area, cap);
                 for footprint in &pieces.footprints {
