@@ -242,10 +242,10 @@ fn auto_picks_the_hierarchical_solver_for_big_meshes() {
 
 #[test]
 fn the_default_link_error_stays_within_its_measured_bound() {
-    // A regression guard, not the target: at the default link error the per-surface means
-    // were measured within 3.5 % of the dense solve at 4 000 and 16 000 elements (worst on
-    // the ceiling pieces and block sides, all below: energy is lost somewhere in the coarse
-    // links, see BENCHMARKS.md). The target is 1 %.
+    // A regression guard, not the target: at the default link error the worst per-surface
+    // mean was measured 1.8 % from the dense solve at 2 000 elements (on a block side, whose
+    // few dozen elements move by about 1 % with the visibility rays alone; see
+    // BENCHMARKS.md). The target is 1 %.
     let scene = radiosity::scene::builtin::cornell_box();
     let link_error = HierarchicalOptions::default().link_error;
     let dense = solve_scene(
@@ -269,7 +269,7 @@ fn the_default_link_error_stays_within_its_measured_bound() {
         }
     }
     println!("worst per-surface difference at the default: {worst:.4}");
-    assert!(worst < 0.05, "worst per-surface difference {worst:.4}");
+    assert!(worst < 0.03, "worst per-surface difference {worst:.4}");
     let links = hier.hierarchy.unwrap().links;
     let n = hier.prepared.mesh.len();
     assert!(links < n * n / 8, "{links} links for {n} elements");

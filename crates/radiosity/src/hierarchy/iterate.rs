@@ -85,25 +85,26 @@ impl State {
         state
     }
 
-    /// The largest radiosity (any channel) of any element under each node: what the oracle
-    /// weighs a link from the node by. The node's mean would understate a sender whose bright
-    /// part is near the receiver; on the Cornell box at 4 000 leaves the maximum moved every
-    /// surface's mean towards the dense solve (worst 2.1 → 1.9 %).
-    pub fn node_b_max(&self, tree: &Tree) -> Vec<f64> {
-        let mut m = vec![0.0f64; tree.nodes.len()];
+    /// The largest and smallest radiosity (largest channel) of the elements under each node:
+    /// what the oracle weighs a link from the node by: the node's mean would understate a
+    /// sender whose bright part is near the receiver.
+    pub fn node_b_range(&self, tree: &Tree) -> (Vec<f64>, Vec<f64>) {
+        let mut hi = vec![0.0f64; tree.nodes.len()];
+        let mut lo = vec![0.0f64; tree.nodes.len()];
         for id in (0..tree.nodes.len()).rev() {
             let node = &tree.nodes[id];
-            m[id] = if node.is_leaf() {
-                self.leaf_b[node.leaves.start as usize]
+            (hi[id], lo[id]) = if node.is_leaf() {
+                let b = self.leaf_b[node.leaves.start as usize]
                     .iter()
                     .copied()
-                    .fold(0.0, f64::max)
+                    .fold(0.0, f64::max);
+                (b, b)
             } else {
                 let [a, b] = node.children.map(|c| c as usize);
-                m[a].max(m[b])
+                (hi[a].max(hi[b]), lo[a].min(lo[b]))
             };
         }
-        m
+        (hi, lo)
     }
 
     /// The largest channel of each node's gathered irradiance, pulled (area-weighted) from

@@ -47,6 +47,14 @@ pub struct Link {
     pub visible: Visible,
 }
 
+/// Weight of a sender's radiosity spread (brightest − darkest element) in a link's error.
+/// The spread bounds what using the sender's mean can cost, but the cost is systematic (the
+/// parts of a sender next to a receiver are the ones it sees best), so it counts heavily:
+/// measured on the Cornell box at 2 000 leaves and link error 0.01, the ceiling pieces (the
+/// worst surfaces) came out −1.7 % below the dense solve with weight 1, −1.4 % with 4 and
+/// −0.8 % with 16, for 155 k, 171 k and 235 k links.
+const SENDER_SPREAD: f64 = 16.0;
+
 /// Pairs of pieces with more leaves than this between them are refined in parallel.
 const PARALLEL_LEAVES: usize = 4096;
 
@@ -81,8 +89,9 @@ pub struct Linker<'a> {
 
 /// What the oracle weighs links against.
 pub struct Budget {
-    /// Each node's largest channel of radiosity.
+    /// The largest and smallest radiosity (largest channel) of the elements under each node.
     pub b_max: Vec<f64>,
+    pub b_min: Vec<f64>,
     /// Each node's allowed error of one link, as irradiance: the link error times the larger
     /// of the irradiance the node gathers and a floor (so that links into dark corners are
     /// not refined without end).
@@ -90,6 +99,17 @@ pub struct Budget {
 }
 
 impl Budget {
+    /// The part of what a link from `q` carries, per unit of its factor, that may be wrong:
+    /// the factor's relative uncertainty times q's brightest element, plus the spread of q's
+    /// radiosity (weighted by [`SENDER_SPREAD`]), because a receiver gathers q's mean where
+    /// the truth weighs q's parts by their own factors: on the Cornell box the walls are
+    /// brightest next to the ceiling that gathers from them, and with every sender refined to
+    /// its leaves the systematic loss of the ceiling (−1.7 % at 2 000 leaves) went away.
+    fn uncertain_radiosity(&self, q: u32, uncertainty: f64) -> f64 {
+        let q = q as usize;
+        self.b_max[q] * uncertainty + SENDER_SPREAD * (self.b_max[q] - self.b_min[q])
+    }
+
     /// The power a link into `p` may carry in its uncertain part.
     fn allowed(&self, p: u32, node: &Node) -> f64 {
         self.allowed_irradiance[p as usize] * node.area
@@ -384,8 +404,7 @@ impl Linker<'_> {
         // A hidden link is judged by what it would carry if it were not: if that is a lot, the
         // few rays may have missed a gap, and the children look again.
         let seen = if v == 0.0 { 1.0 } else { v };
-        let carried = budget.b_max[q as usize] * estimate.f * seen;
-        let error = carried * np.area * weight;
+        let error = budget.uncertain_radiosity(q, weight) * estimate.f * seen * np.area;
         if error <= budget.allowed(p, np) {
             let (factor, visible) = if v == 0.0 {
                 (estimate.factor, Visible::Hidden)
@@ -477,7 +496,7 @@ impl Linker<'_> {
             f64::from(link.factor)
         };
         let weight = self.uncertainty(np, nq, link.visible != Visible::Partial);
-        let error = budget.b_max[link.sender as usize] * f * np.area * weight;
+        let error = budget.uncertain_radiosity(link.sender, weight) * f * np.area;
         if error <= budget.allowed(p, np) {
             out.links.push((p, link));
             return false;

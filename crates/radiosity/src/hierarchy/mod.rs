@@ -226,8 +226,10 @@ pub fn solve_hierarchical(
     for pass in 0..=options.max_refinements {
         monitor.check("hierarchical solve")?;
         let t = Instant::now();
+        let (b_max, b_min) = state.node_b_range(&tree);
         let budget = link::Budget {
-            b_max: state.node_b_max(&tree),
+            b_max,
+            b_min,
             allowed_irradiance: state
                 .node_g_max(&tree)
                 .into_iter()
