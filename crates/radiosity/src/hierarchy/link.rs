@@ -11,11 +11,16 @@
 //! - pieces that cannot see each other (one wholly behind the other's plane) get no link;
 //! - two leaves always link, with the contour formula of the dense estimator;
 //! - pieces closer than their sizes are split, because a point estimate means nothing there;
-//! - otherwise the estimate F and visibility V (rays between area-uniform points) give the
-//!   power the link carries, B_q·F·V·A_p; above the threshold the larger piece is split.
-//!   Fully visible links weigh less (only the geometric estimate is uncertain), and their
-//!   children inherit "fully visible" without new rays: shadow rays are spent only where
-//!   visibility is partial.
+//! - otherwise the estimate F and visibility V (rays between area-uniform points) give what
+//!   the link carries, and its uncertain part (see [`Budget`] and `Linker::uncertainty`) is
+//!   weighed against the receiver's own irradiance; above the threshold the larger piece is
+//!   split. Links whose rays all agreed (all arrived, or none) count as less uncertain.
+//!
+//! Children do not inherit a parent's "fully visible" without casting their own rays
+//! (Hanrahan et al. do): with 6 rays per coarse link that missed the blocks of the Cornell
+//! box often enough that the floor under them came out lit, +10 % on the floor's mean
+//! (measured). [`INHERIT_VISIBILITY`] keeps the switch for when a conservative test (shaft
+//! culling against the occluder BVH) can tell full visibility for certain.
 
 use super::sh;
 use super::tree::{Node, NodeKind, Tree};
@@ -30,7 +35,7 @@ use glam::DVec3;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Visible {
-    /// Every ray arrived (children inherit this without casting).
+    /// Every ray arrived.
     Full,
     /// Some rays were blocked, or the link is between leaves.
     Partial,
@@ -61,6 +66,8 @@ const PARALLEL_LEAVES: usize = 4096;
 /// Pieces whose centroids are closer than this many times the sum of their radii are split.
 const NEAR: f64 = 2.0;
 
+/// Whether the children of a link whose rays all arrived skip their own rays (see the
+/// module documentation for why not).
 const INHERIT_VISIBILITY: bool = false;
 
 /// Relative error of a visibility estimate whose rays all agreed (all arrived, or none).

@@ -6,7 +6,8 @@
 //!
 //! The mesh's elements are the leaves (so shading and rendering read the solution as they
 //! read a dense solve's). Each pass re-examines every link against the current radiosities
-//! and splits those that carry too much power; between passes the system is iterated:
+//! and splits those whose uncertain part is too large a share of their receiver's
+//! irradiance (see `link`); between passes the system is iterated:
 //! each node gathers over its links (Jacobi), then push-pull hands gathered irradiance down
 //! to the leaves, where B = E + ρ·G, and pulls area-weighted means back up. The solve ends
 //! when a pass splits nothing and the iteration has converged.
