@@ -177,6 +177,16 @@ pub fn solve_scene(
 }
 
 impl Solved {
+    /// What the renderer reads of the solution.
+    fn shaded(&self) -> Shaded<'_> {
+        Shaded {
+            mesh: &self.prepared.mesh,
+            element_radiosity: &self.solution.radiosity,
+            vertex_radiosity: &self.vertex_radiosity,
+            rays: &self.prepared.rays,
+        }
+    }
+
     /// Renders the solution from `camera`.
     pub fn render(
         &self,
@@ -184,17 +194,9 @@ impl Solved {
         options: &RenderOptions,
         monitor: Monitor<'_>,
     ) -> Result<Image> {
-        let shaded = Shaded {
-            mesh: &self.prepared.mesh,
-            element_radiosity: &self.solution.radiosity,
-            vertex_radiosity: &self.vertex_radiosity,
-            rays: &self.prepared.rays,
-        };
-        render(&shaded, camera, options, monitor)
+        render(&self.shaded(), camera, options, monitor)
     }
-}
 
-impl Solved {
     /// Renders the solution from `camera`, with the final gather of `options` if it asks for
     /// one (the gather reads the scene's emitters and materials, hence `scene`: the one this
     /// solution was solved for).
@@ -205,12 +207,7 @@ impl Solved {
         options: &RenderOptions,
         monitor: Monitor<'_>,
     ) -> Result<Image> {
-        let shaded = Shaded {
-            mesh: &self.prepared.mesh,
-            element_radiosity: &self.solution.radiosity,
-            vertex_radiosity: &self.vertex_radiosity,
-            rays: &self.prepared.rays,
-        };
+        let shaded = self.shaded();
         if options.final_gather.is_none() {
             return render(&shaded, camera, options, monitor);
         }

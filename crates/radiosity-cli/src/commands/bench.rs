@@ -60,7 +60,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             }
         }
         // The default target: big models get one element per face, which is the point.
-        cases.push((path.display().to_string(), loaded, 2000));
+        cases.push((
+            path.display().to_string(),
+            loaded,
+            radiosity::mesh::MeshOptions::default().target_elements,
+        ));
     }
     for (name, case_scene, elements) in &cases {
         if !args.quiet {

@@ -28,7 +28,8 @@ pub struct State {
     /// Slot of each cluster node in the harmonics buffers (u32::MAX for other nodes).
     cluster_slot: Vec<u32>,
     clusters: usize,
-    /// 1 / max |E| per channel: residuals are squared after this scaling.
+    /// 1 / max |E| per channel: residuals are squared after this scaling (as the dense
+    /// solvers' are).
     scale: [f64; 3],
 }
 
@@ -52,19 +53,7 @@ impl State {
                 clusters += 1;
             }
         }
-        let mut max = [0.0f64; 3];
-        for e in emission {
-            for c in 0..3 {
-                max[c] = max[c].max(e[c].abs());
-            }
-        }
-        let scale = max.map(|m| {
-            if m > 0.0 && m.is_finite() {
-                1.0 / m
-            } else {
-                1.0
-            }
-        });
+        let scale = crate::solve::channel_scale(emission);
         let leaf_e = ordered(emission);
         let mut state = State {
             node_b: vec![[0.0; 3]; tree.nodes.len()],
@@ -134,19 +123,13 @@ impl State {
         let old = self.leaf_b.clone();
         self.push_pull(tree, &gathered);
         let mut squares = [0.0; 3];
-        let mut e2 = [0.0; 3];
-        for ((new, old), e) in self.leaf_b.iter().zip(&old).zip(&self.emission) {
+        for (new, old) in self.leaf_b.iter().zip(&old) {
             for c in 0..3 {
                 let d = (new[c] - old[c]) * self.scale[c];
                 squares[c] += d * d;
-                let s = e[c] * self.scale[c];
-                e2[c] += s * s;
             }
         }
-        (0..3)
-            .filter(|&c| e2[c] > 0.0)
-            .map(|c| (squares[c] / e2[c]).sqrt())
-            .fold(0.0, |a: f64, b| if b.is_nan() || b > a { b } else { a })
+        crate::solve::relative_norm(squares, &self.emission, self.scale)
     }
 
     fn gather(&self, tree: &Tree, rows: &LinkRows) -> Gathered {
@@ -192,8 +175,9 @@ impl State {
                     }
                     let f = f64::from(link.factor);
                     let bq = &b[link.sender as usize];
+                    let y = sh::basis(u);
                     for c in 0..3 {
-                        sh::add_clamped_cosine(&mut h[c], u, f * bq[c]);
+                        sh::add_clamped_cosine_of(&mut h[c], &y, f * bq[c]);
                     }
                 }
                 h

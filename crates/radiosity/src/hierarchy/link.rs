@@ -19,8 +19,8 @@
 //! Children do not inherit a parent's "fully visible" without casting their own rays
 //! (Hanrahan et al. do): with 6 rays per coarse link that missed the blocks of the Cornell
 //! box often enough that the floor under them came out lit, +10 % on the floor's mean
-//! (measured). [`INHERIT_VISIBILITY`] keeps the switch for when a conservative test (shaft
-//! culling against the occluder BVH) can tell full visibility for certain.
+//! (measured). Inheriting needs a conservative test first (shaft culling against the
+//! occluder BVH) that can tell full visibility for certain.
 
 use super::sh;
 use super::tree::{Node, NodeKind, Tree};
@@ -65,10 +65,6 @@ const PARALLEL_LEAVES: usize = 4096;
 
 /// Pieces whose centroids are closer than this many times the sum of their radii are split.
 const NEAR: f64 = 2.0;
-
-/// Whether the children of a link whose rays all arrived skip their own rays (see the
-/// module documentation for why not).
-const INHERIT_VISIBILITY: bool = false;
 
 /// Relative error of a visibility estimate whose rays all agreed (all arrived, or none).
 const AGREED_VISIBILITY_ERROR: f64 = 0.1;
@@ -323,16 +319,14 @@ impl Linker<'_> {
     /// and like the dense matrix with reciprocity: the contour value from the sender's side,
     /// A_j F_ji / A_i, is averaged in with the dense estimator's size⁻⁴ weights (the error of
     /// each estimate grows as the square of the size of the element it integrates over).
-    fn leaf_factor(&self, p: &Node, q: &Node, inherited_full: bool, rays: &mut u64) -> f64 {
+    fn leaf_factor(&self, p: &Node, q: &Node, rays: &mut u64) -> f64 {
         let (i, j) = (
             p.element(self.tree).0 as usize,
             q.element(self.tree).0 as usize,
         );
         let pair_seed = splitmix64(((i as u64) << 32) | j as u64);
         let mut scratch = ContourScratch::new(self.mesh, i, self.seed ^ pair_seed);
-        let m = if inherited_full && INHERIT_VISIBILITY {
-            0
-        } else if self.emits[i] || self.emits[j] {
+        let m = if self.emits[i] || self.emits[j] {
             self.emitter_rays
         } else {
             self.leaf_rays
@@ -367,7 +361,7 @@ impl Linker<'_> {
     }
 
     /// Links for the pair (receiver p, sender q), refined where the oracle asks.
-    pub fn refine(&self, p: u32, q: u32, inherited_full: bool, budget: &Budget, out: &mut Links) {
+    pub fn refine(&self, p: u32, q: u32, budget: &Budget, out: &mut Links) {
         let (np, nq) = (self.node(p), self.node(q));
         if p == q {
             if np.kind == NodeKind::Cluster {
@@ -376,7 +370,7 @@ impl Linker<'_> {
                     .iter()
                     .flat_map(|&a| np.children().iter().map(move |&b| (a, b)))
                     .collect();
-                self.refine_all(&pairs, np.leaves.len() > PARALLEL_LEAVES, budget, out);
+                self.refine_pairs(&pairs, np.leaves.len() > PARALLEL_LEAVES, budget, out);
             }
             return;
         }
@@ -384,7 +378,7 @@ impl Linker<'_> {
             return;
         }
         if np.is_leaf() && nq.is_leaf() {
-            let f = self.leaf_factor(np, nq, inherited_full, &mut out.rays);
+            let f = self.leaf_factor(np, nq, &mut out.rays);
             if f > 0.0 {
                 out.links.push((
                     p,
@@ -399,14 +393,10 @@ impl Linker<'_> {
         }
         let estimate = self.estimate(p, q);
         if estimate.near || estimate.f <= 0.0 {
-            self.split(p, q, inherited_full, budget, out);
+            self.split(p, q, budget, out);
             return;
         }
-        let (v, full) = if inherited_full && INHERIT_VISIBILITY {
-            (1.0, true)
-        } else {
-            self.node_visibility(p, q, &mut out.rays)
-        };
+        let (v, full) = self.node_visibility(p, q, &mut out.rays);
         let weight = self.uncertainty(np, nq, full || v == 0.0);
         // A hidden link is judged by what it would carry if it were not: if that is a lot, the
         // few rays may have missed a gap, and the children look again.
@@ -430,11 +420,11 @@ impl Linker<'_> {
             ));
             return;
         }
-        self.split(p, q, full, budget, out);
+        self.split(p, q, budget, out);
     }
 
     /// Refines the pair by splitting the larger of the two pieces (never a leaf).
-    fn split(&self, p: u32, q: u32, inherited_full: bool, budget: &Budget, out: &mut Links) {
+    fn split(&self, p: u32, q: u32, budget: &Budget, out: &mut Links) {
         let (np, nq) = (self.node(p), self.node(q));
         let split_receiver = !np.is_leaf() && (nq.is_leaf() || np.radius >= nq.radius);
         let pairs: Vec<(u32, u32)> = if split_receiver {
@@ -443,41 +433,24 @@ impl Linker<'_> {
             nq.children().iter().map(|&c| (p, c)).collect()
         };
         let big = np.leaves.len() + nq.leaves.len() > PARALLEL_LEAVES;
-        for &(a, b) in &pairs {
-            if !big {
-                self.refine(a, b, inherited_full, budget, out);
-            }
-        }
-        if big {
-            self.refine_all_inherited(&pairs, inherited_full, budget, out);
-        }
+        self.refine_pairs(&pairs, big, budget, out);
     }
 
     /// Refines several pairs, in parallel when `parallel`, appending their links in the
     /// pairs' order (so that the result does not depend on the thread count).
-    fn refine_all(&self, pairs: &[(u32, u32)], parallel: bool, budget: &Budget, out: &mut Links) {
-        if parallel {
-            self.refine_all_inherited(pairs, false, budget, out);
-        } else {
+    fn refine_pairs(&self, pairs: &[(u32, u32)], parallel: bool, budget: &Budget, out: &mut Links) {
+        if !parallel {
             for &(a, b) in pairs {
-                self.refine(a, b, false, budget, out);
+                self.refine(a, b, budget, out);
             }
+            return;
         }
-    }
-
-    fn refine_all_inherited(
-        &self,
-        pairs: &[(u32, u32)],
-        inherited_full: bool,
-        budget: &Budget,
-        out: &mut Links,
-    ) {
         use rayon::prelude::*;
         let parts: Vec<Links> = pairs
             .par_iter()
             .map(|&(a, b)| {
                 let mut part = Links::default();
-                self.refine(a, b, inherited_full, budget, &mut part);
+                self.refine(a, b, budget, &mut part);
                 part
             })
             .collect();
@@ -508,7 +481,7 @@ impl Linker<'_> {
             out.links.push((p, link));
             return false;
         }
-        self.split(p, link.sender, link.visible == Visible::Full, budget, out);
+        self.split(p, link.sender, budget, out);
         true
     }
 }

@@ -243,7 +243,7 @@ pub fn solve_hierarchical(
         let (pairs, refined, cast) = match &rows {
             None => {
                 let mut out = Links::default();
-                linker.refine(tree.root, tree.root, false, &budget, &mut out);
+                linker.refine(tree.root, tree.root, &budget, &mut out);
                 (out.links, 1, out.rays)
             }
             Some(rows) => revisit(&linker, rows, &budget),

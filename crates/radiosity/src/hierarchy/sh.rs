@@ -45,9 +45,14 @@ const CLAMPED_COSINE: [f64; 9] = {
 
 /// Adds `weight · max(0, axis·d)` (as a function of d) to `sh`.
 pub fn add_clamped_cosine(sh: &mut Sh9, axis: DVec3, weight: f64) {
-    let y = basis(axis);
+    add_clamped_cosine_of(sh, &basis(axis), weight);
+}
+
+/// [`add_clamped_cosine`] with the basis at the axis already evaluated, for adding the same
+/// direction to several functions.
+pub fn add_clamped_cosine_of(sh: &mut Sh9, basis_at_axis: &Sh9, weight: f64) {
     for k in 0..9 {
-        sh[k] += weight * CLAMPED_COSINE[k] * y[k];
+        sh[k] += weight * CLAMPED_COSINE[k] * basis_at_axis[k];
     }
 }
 

@@ -203,37 +203,48 @@ impl<'a> System<'a> {
 
     /// Relative residual from per-channel sums of squared residuals.
     fn relative(&self, squares: [f64; 3]) -> f64 {
-        let scale = self.channel_scale();
-        let mut e2 = [0.0; 3];
-        for e in &self.emission {
-            for c in 0..3 {
-                let scaled = e[c] * scale[c];
-                e2[c] += scaled * scaled;
-            }
-        }
-        (0..3)
-            .filter(|&c| e2[c] > 0.0)
-            .map(|c| (squares[c] / e2[c]).sqrt())
-            .fold(0.0, |a: f64, b| if b.is_nan() || b > a { b } else { a })
+        relative_norm(squares, &self.emission, self.channel_scale())
     }
 
     /// 1 / max_i |E_i| per channel (1 for a dark channel): residuals are squared after this
     /// scaling, so that neither huge nor tiny emissions overflow or underflow the norms.
     pub(crate) fn channel_scale(&self) -> [f64; 3] {
-        let mut max = [0.0f64; 3];
-        for e in &self.emission {
-            for c in 0..3 {
-                max[c] = max[c].max(e[c].abs());
-            }
-        }
-        max.map(|m| {
-            if m > 0.0 && m.is_finite() {
-                1.0 / m
-            } else {
-                1.0
-            }
-        })
+        channel_scale(&self.emission)
     }
+}
+
+/// 1 / max_i |E_i| per channel (1 for a dark channel), the scaling residual norms use.
+pub(crate) fn channel_scale(emission: &[[f64; 3]]) -> [f64; 3] {
+    let mut max = [0.0f64; 3];
+    for e in emission {
+        for c in 0..3 {
+            max[c] = max[c].max(e[c].abs());
+        }
+    }
+    max.map(|m| {
+        if m > 0.0 && m.is_finite() {
+            1.0 / m
+        } else {
+            1.0
+        }
+    })
+}
+
+/// √(squares / ‖scale·E‖²) per channel, the largest over the channels that emit (NaN wins,
+/// so that a diverged solve is never "converged"). `squares` are sums of residuals squared
+/// after multiplying by `scale`.
+pub(crate) fn relative_norm(squares: [f64; 3], emission: &[[f64; 3]], scale: [f64; 3]) -> f64 {
+    let mut e2 = [0.0; 3];
+    for e in emission {
+        for c in 0..3 {
+            let scaled = e[c] * scale[c];
+            e2[c] += scaled * scaled;
+        }
+    }
+    (0..3)
+        .filter(|&c| e2[c] > 0.0)
+        .map(|c| (squares[c] / e2[c]).sqrt())
+        .fold(0.0, |a: f64, b| if b.is_nan() || b > a { b } else { a })
 }
 
 /// Sums per-row values sequentially, so that the result does not depend on how rayon split
