@@ -10,7 +10,9 @@
 //! Refinement of a pair (p, q):
 //! - pieces that cannot see each other (one wholly behind the other's plane) get no link;
 //! - two leaves always link, with the contour formula of the dense estimator;
-//! - pieces closer than their sizes are split, because a point estimate means nothing there;
+//! - pieces closer than their sizes are split, because a point estimate means nothing there,
+//!   unless neither can be split (a leaf, or a cluster no larger than an element: see
+//!   `Tree::splittable`), when they link with the bounded estimate whatever its error;
 //! - otherwise the estimate F and visibility V (rays between area-uniform points) give what
 //!   the link carries, and its uncertain part (see [`Budget`] and `Linker::uncertainty`) is
 //!   weighed against the receiver's own irradiance; above the threshold the larger piece is
@@ -364,7 +366,7 @@ impl Linker<'_> {
     pub fn refine(&self, p: u32, q: u32, budget: &Budget, out: &mut Links) {
         let (np, nq) = (self.node(p), self.node(q));
         if p == q {
-            if np.kind == NodeKind::Cluster {
+            if np.kind == NodeKind::Cluster && self.tree.splittable(np) {
                 let pairs: Vec<(u32, u32)> = np
                     .children()
                     .iter()
@@ -392,8 +394,12 @@ impl Linker<'_> {
             return;
         }
         let estimate = self.estimate(p, q);
-        if estimate.near || estimate.f <= 0.0 {
+        let splittable = self.tree.splittable(np) || self.tree.splittable(nq);
+        if splittable && (estimate.near || estimate.f <= 0.0) {
             self.split(p, q, budget, out);
+            return;
+        }
+        if estimate.f <= 0.0 {
             return;
         }
         let (v, full) = self.node_visibility(p, q, &mut out.rays);
@@ -402,7 +408,8 @@ impl Linker<'_> {
         // few rays may have missed a gap, and the children look again.
         let seen = if v == 0.0 { 1.0 } else { v };
         let error = budget.uncertain_radiosity(q, weight) * estimate.f * seen * np.area;
-        if error <= budget.allowed(p, np) {
+        // Pieces at the resolution floor link whatever their error: nothing finer exists.
+        if !splittable || error <= budget.allowed(p, np) {
             let (factor, visible) = if v == 0.0 {
                 (estimate.factor, Visible::Hidden)
             } else if full {
@@ -423,10 +430,13 @@ impl Linker<'_> {
         self.split(p, q, budget, out);
     }
 
-    /// Refines the pair by splitting the larger of the two pieces (never a leaf).
+    /// Refines the pair by splitting the larger of the two pieces that can be split (at
+    /// least one can: see [`Tree::splittable`]).
     fn split(&self, p: u32, q: u32, budget: &Budget, out: &mut Links) {
         let (np, nq) = (self.node(p), self.node(q));
-        let split_receiver = !np.is_leaf() && (nq.is_leaf() || np.radius >= nq.radius);
+        let (sp, sq) = (self.tree.splittable(np), self.tree.splittable(nq));
+        debug_assert!(sp || sq, "split of a pair at the resolution floor");
+        let split_receiver = sp && (!sq || np.radius >= nq.radius);
         let pairs: Vec<(u32, u32)> = if split_receiver {
             np.children().iter().map(|&c| (c, q)).collect()
         } else {
@@ -477,7 +487,8 @@ impl Linker<'_> {
         };
         let weight = self.uncertainty(np, nq, link.visible != Visible::Partial);
         let error = budget.uncertain_radiosity(link.sender, weight) * f * np.area;
-        if error <= budget.allowed(p, np) {
+        let splittable = self.tree.splittable(np) || self.tree.splittable(nq);
+        if !splittable || error <= budget.allowed(p, np) {
             out.links.push((p, link));
             return false;
         }

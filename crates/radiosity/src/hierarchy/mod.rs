@@ -115,6 +115,11 @@ pub struct HierarchyReport {
     /// Bytes held by the links.
     pub link_bytes: u64,
     pub link_error: f64,
+    /// Clusters no larger than the coarsest element, which are never split (the outermost
+    /// ones), and the fraction of the scene's area under them: light that the elements of
+    /// one such cluster exchange among themselves is not computed.
+    pub terminal_clusters: usize,
+    pub terminal_area_fraction: f64,
 }
 
 /// The hierarchical solution, per mesh element.
@@ -370,7 +375,10 @@ fn report(
             }
         }
     }
+    let (terminal_clusters, terminal_area_fraction) = tree.terminal_clusters();
     HierarchyReport {
+        terminal_clusters,
+        terminal_area_fraction,
         leaves: tree.leaf_order.len(),
         nodes: tree.nodes.len(),
         clusters: tree

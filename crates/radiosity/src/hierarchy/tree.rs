@@ -65,6 +65,8 @@ pub struct Tree {
     /// Projected-area harmonics Σ_e A_e max(0, n_e·d) of each node (used for clusters).
     pub projected_area: Vec<Sh9>,
     pub root: u32,
+    /// Clusters no larger than this (radius, m) are never split: see [`Tree::splittable`].
+    pub terminal_radius: f64,
 }
 
 /// A sheet's elements waiting to be grouped into clusters.
@@ -124,7 +126,46 @@ impl Tree {
             cumulative_area,
             projected_area,
             root,
+            terminal_radius: terminal_radius(mesh),
         }
+    }
+
+    /// Whether refinement may replace a link of this node by links of its children. Leaves
+    /// cannot be split, and neither can a cluster no larger than the mesh's coarsest
+    /// element: the element size is the resolution the user asked for, and a model's detail
+    /// below it (a 260 k-triangle interior has furniture of thousands of sub-millimetre
+    /// triangles) would otherwise be resolved pair by pair, since pieces that close are
+    /// always "near". This is Hanrahan, Salzman & Aupperle's minimum area A_ε applied to
+    /// clusters; what it gives up is the light such a cluster exchanges with itself.
+    pub fn splittable(&self, node: &Node) -> bool {
+        match node.kind {
+            NodeKind::Leaf => false,
+            NodeKind::Planar => true,
+            NodeKind::Cluster => node.radius > self.terminal_radius,
+        }
+    }
+
+    /// The outermost terminal clusters (see [`Tree::splittable`]): how many, and the
+    /// fraction of the scene's area they hold.
+    pub fn terminal_clusters(&self) -> (usize, f64) {
+        let (mut count, mut area) = (0, 0.0);
+        let mut stack = vec![self.root];
+        while let Some(id) = stack.pop() {
+            let node = self.node(id);
+            if node.kind != NodeKind::Cluster {
+                continue;
+            }
+            if self.splittable(node) {
+                stack.extend_from_slice(node.children());
+            } else {
+                count += 1;
+                area += node.area;
+            }
+        }
+        (
+            count,
+            area / self.node(self.root).area.max(f64::MIN_POSITIVE),
+        )
     }
 
     pub fn node(&self, id: u32) -> &Node {
@@ -142,6 +183,15 @@ impl Tree {
         let k = slice.partition_point(|&c| c <= target).min(hi - lo - 1);
         ElementId(self.leaf_order[lo + k])
     }
+}
+
+/// The bounding radius of a square as large as the mesh's largest element: meshing cuts
+/// every surface into elements of at most about the requested area, so the largest element
+/// stands for the requested resolution (or, where every input polygon is smaller than that,
+/// for the coarsest the model has).
+fn terminal_radius(mesh: &Mesh) -> f64 {
+    let largest = mesh.elements.iter().map(|e| e.area).fold(0.0, f64::max);
+    (largest / 2.0).sqrt()
 }
 
 struct Builder<'a> {

@@ -17,7 +17,11 @@
 
 use crate::scene::Scene;
 use crate::scene::polygon::{PlanarPolygon, PlanarityTolerance, build_polygon};
-use glam::{DVec2, DVec3};
+use glam::{DVec2, DVec3, Vec3A};
+use obvhs::BvhBuildParams;
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::builder::build_bvh2;
 
 /// Relative distance (times the scene's diagonal) within which points count as on a plane
 /// or as the same point: far above f64 rounding of measured scenes, far below any feature.
@@ -31,19 +35,20 @@ pub(super) struct ContactPieces {
     pub footprints: Vec<PlanarPolygon>,
 }
 
-/// Which surfaces can touch which: the surfaces' bounding boxes in a uniform grid, so that a
-/// surface looks only at surfaces whose boxes share a cell with its own. Without it every
-/// surface was checked against every other: hours for the 331 k polygons of the conference
-/// room.
+/// Which surfaces can touch which: a BVH over the surfaces' bounding boxes (obvhs's
+/// binary BVH), so that a surface looks only at surfaces whose boxes overlap its own. Every
+/// surface against every other took hours for the 331 k polygons of the conference room; a
+/// uniform grid of 64 cells along the diagonal still took 40 s there, because 206 k of its
+/// triangles lie in one 8 cm speck, a single cell.
 pub(super) struct ContactIndex {
+    /// The exact boxes (padded by the contact epsilon), which decide.
     boxes: Vec<(DVec3, DVec3)>,
+    /// The same boxes in f32 relative to `origin`, padded past their rounding, which find
+    /// the candidates.
+    bvh: Bvh2,
     origin: DVec3,
-    cell: f64,
-    cells: std::collections::HashMap<[i64; 3], Vec<u32>>,
+    pad: f32,
 }
-
-/// Grid cells along the scene's diagonal.
-const GRID_CELLS: f64 = 64.0;
 
 impl ContactIndex {
     pub(super) fn new(scene: &Scene, scale: f64) -> ContactIndex {
@@ -59,52 +64,49 @@ impl ContactIndex {
                 (lo - DVec3::splat(eps), hi + DVec3::splat(eps))
             })
             .collect();
-        let origin = scene.bounds().0 - DVec3::splat(2.0 * eps);
+        let origin = scene.bounds().0;
+        // Coordinates relative to the scene's corner lie within its diagonal, so f32 rounds
+        // them by under 1e-7 of it: a pad of the contact epsilon covers that.
+        let pad = eps as f32;
         let mut index = ContactIndex {
             boxes,
+            bvh: Bvh2::default(),
             origin,
-            cell: (scale / GRID_CELLS).max(f64::MIN_POSITIVE),
-            cells: std::collections::HashMap::new(),
+            pad,
         };
-        for t in 0..index.boxes.len() {
-            let (lo, hi) = index.cell_range(t);
-            for x in lo[0]..=hi[0] {
-                for y in lo[1]..=hi[1] {
-                    for z in lo[2]..=hi[2] {
-                        index.cells.entry([x, y, z]).or_default().push(t as u32);
-                    }
-                }
-            }
+        let aabbs: Vec<Aabb> = (0..index.boxes.len()).map(|t| index.aabb(t)).collect();
+        if !aabbs.is_empty() {
+            let mut build_time = std::time::Duration::ZERO;
+            index.bvh = build_bvh2(&aabbs, BvhBuildParams::fast_build(), &mut build_time);
         }
         index
     }
 
-    fn cell_range(&self, t: usize) -> ([i64; 3], [i64; 3]) {
+    fn aabb(&self, t: usize) -> Aabb {
         let (lo, hi) = self.boxes[t];
-        let at = |p: DVec3| {
-            let c = ((p - self.origin) / self.cell).floor();
-            [c.x as i64, c.y as i64, c.z as i64]
-        };
-        (at(lo), at(hi))
+        let f = |p: DVec3| (p - self.origin).as_vec3();
+        Aabb::new(
+            Vec3A::from(f(lo)) - Vec3A::splat(self.pad),
+            Vec3A::from(f(hi)) + Vec3A::splat(self.pad),
+        )
     }
 
     /// Surfaces whose boxes overlap surface `index`'s, in increasing index order.
     fn overlapping(&self, index: usize) -> Vec<usize> {
         let (lo, hi) = self.boxes[index];
-        let (clo, chi) = self.cell_range(index);
         let mut out = Vec::new();
-        for x in clo[0]..=chi[0] {
-            for y in clo[1]..=chi[1] {
-                for z in clo[2]..=chi[2] {
-                    if let Some(list) = self.cells.get(&[x, y, z]) {
-                        out.extend(list.iter().map(|&t| t as usize).filter(|&t| {
-                            let (a, b) = self.boxes[t];
-                            t != index && a.cmple(hi).all() && b.cmpge(lo).all()
-                        }));
-                    }
+        self.bvh.aabb_traverse(self.aabb(index), |bvh, node| {
+            let node = &bvh.nodes[node as usize];
+            let first = node.first_index as usize;
+            for &t in &bvh.primitive_indices[first..first + node.prim_count as usize] {
+                let t = t as usize;
+                let (a, b) = self.boxes[t];
+                if t != index && a.cmple(hi).all() && b.cmpge(lo).all() {
+                    out.push(t);
                 }
             }
-        }
+            true
+        });
         out.sort_unstable();
         out.dedup();
         out

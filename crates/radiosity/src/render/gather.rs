@@ -25,6 +25,7 @@
 //! Randomness comes from the render's per-row generators, so images are bit-identical for a
 //! seed on any thread count.
 
+use super::contact_lines::ContactLines;
 use super::{Sample, Shaded};
 use crate::accel::Visibility;
 use crate::error::{Error, Result};
@@ -141,6 +142,7 @@ pub struct GatherScene {
     indirect_vertex: Vec<[f64; 3]>,
     /// Half-width (m) of the band around contact lines where indirect light is gathered.
     contact_band: f64,
+    contact_lines: ContactLines,
 }
 
 /// A point seen along a ray.
@@ -209,6 +211,9 @@ impl GatherScene {
             .zip(&emission)
             .map(|(b, e)| [0, 1, 2].map(|c| (b[c] - e[c]).max(0.0)))
             .collect();
+        // Two typical element sizes: the elements next to a contact are the ones whose
+        // interpolated indirect light is wrong.
+        let contact_band = 2.0 * (scene.total_area() / mesh.len().max(1) as f64).sqrt();
         let mut gather = GatherScene {
             emitters,
             reflectance,
@@ -216,9 +221,8 @@ impl GatherScene {
             reflected,
             indirect: Vec::new(),
             indirect_vertex: Vec::new(),
-            // Two typical element sizes: the elements next to a contact are the ones whose
-            // interpolated indirect light is wrong.
-            contact_band: 2.0 * (scene.total_area() / mesh.len().max(1) as f64).sqrt(),
+            contact_band,
+            contact_lines: ContactLines::new(&mesh.contact_lines, contact_band, mesh.scale),
         };
         let indirect: Vec<[f64; 3]> = (0..mesh.len())
             .into_par_iter()
@@ -413,7 +417,7 @@ impl GatherScene {
         let weight = if everywhere {
             1.0
         } else {
-            self.contact_weight(shaded.mesh, p)
+            self.contact_weight(p)
         };
         let indirect = if hemisphere.is_empty() || weight <= 0.0 {
             interpolated()
@@ -482,19 +486,10 @@ impl GatherScene {
     }
 
     /// 1 within half the contact band of a contact line, falling linearly to 0 at its edge.
-    fn contact_weight(&self, mesh: &Mesh, p: DVec3) -> f64 {
-        if mesh.contact_lines.is_empty() {
+    fn contact_weight(&self, p: DVec3) -> f64 {
+        let Some(distance) = self.contact_lines.distance_within_reach(p) else {
             return 0.0;
-        }
-        let distance = mesh
-            .contact_lines
-            .iter()
-            .map(|&[a, b]| {
-                let ab = b - a;
-                let t = ((p - a).dot(ab) / ab.length_squared().max(1e-300)).clamp(0.0, 1.0);
-                p.distance(a + ab * t)
-            })
-            .fold(f64::INFINITY, f64::min);
+        };
         let half = 0.5 * self.contact_band;
         (1.0 - (distance - half) / half).clamp(0.0, 1.0)
     }
