@@ -4,7 +4,7 @@ use crate::errors::py_err;
 use crate::rows3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use radiosity::formfactor::check_dense_fits;
+use radiosity::hierarchy::check_fits;
 use radiosity::mesh::{Mesh, MeshOptions, Side};
 use radiosity::scene::Scene;
 use std::sync::Arc;
@@ -20,12 +20,13 @@ pub struct PyMesh {
 }
 
 impl PyMesh {
-    /// Meshes `scene`, refusing first a mesh whose dense form-factor matrix cannot fit.
+    /// Meshes `scene`, refusing first a mesh that not even the hierarchical solver could
+    /// hold (a dense solve checks its matrix when it is asked for).
     pub fn build(py: Python<'_>, scene: Arc<Scene>, options: MeshOptions) -> PyResult<PyMesh> {
         let mesh = py
             .detach(|| {
                 let estimated = options.estimated_elements(&scene)?;
-                check_dense_fits(estimated, radiosity::memory::available_bytes())?;
+                check_fits(estimated, radiosity::memory::available_bytes())?;
                 Mesh::build(&scene, &options)
             })
             .map_err(py_err(py))?;

@@ -171,7 +171,7 @@ pub struct PySolution {
 
 /// Solves the radiosity equation B = E + ρ F B on the mesh.
 #[pyfunction]
-#[pyo3(signature = (mesh, *, solver = "gauss-seidel", tolerance = 1e-4, max_iterations = 10000, estimator = "contour", rays_per_pair = 4, emitter_rays_per_pair = 16, seed = 0, link_error = 0.01, progress = None))]
+#[pyo3(signature = (mesh, *, solver = "auto", tolerance = 1e-4, max_iterations = 10000, estimator = "contour", rays_per_pair = 4, emitter_rays_per_pair = 16, seed = 0, link_error = 0.01, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve<'py>(
     py: Python<'py>,

@@ -120,8 +120,16 @@ def test_bad_image_arguments_are_option_errors(tmp_path: Path) -> None:
 
 
 def test_a_mesh_too_large_for_memory_is_a_memory_limit_error() -> None:
-    with pytest.raises(rad.MemoryLimitError, match="dense form-factor matrix"):
+    with pytest.raises(rad.MemoryLimitError, match="mesh and hierarchy of"):
         rad.scenes.furnace().mesh(elements=10**9)
+
+
+def test_a_dense_solve_too_large_for_memory_is_a_memory_limit_error() -> None:
+    # 300 000 elements fit as a mesh (about 1.2 GB for a hierarchical solve), but their
+    # dense matrix (360 GB of f32) fits no machine's memory.
+    mesh = rad.scenes.furnace().mesh(elements=300_000)
+    with pytest.raises(rad.MemoryLimitError, match="dense form-factor matrix"):
+        rad.solve(mesh, solver="jacobi")
 
 
 def test_a_corrupt_image_is_an_image_error(tmp_path: Path) -> None:

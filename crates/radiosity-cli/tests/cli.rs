@@ -1031,3 +1031,42 @@ fn bench_runs_dense_and_hierarchical_cases() {
     assert!(number(&hier["visibility_rays"], "rays") > 0.0);
     assert!(hier["peak_memory_bytes"].is_u64() || hier["peak_memory_bytes"].is_null());
 }
+
+/// More elements than memory holds: refused before any meshing, saying how much would be
+/// needed and what to do, with no output left behind. A billion elements fit no machine
+/// even hierarchically; 300 000 fit hierarchically but their dense matrix (360 GB) does not.
+#[test]
+fn too_many_elements_for_memory_are_refused_before_meshing() {
+    for (solver, elements, needle, fix) in [
+        ("auto", "1000000000", "mesh and hierarchy of", "--elements"),
+        (
+            "jacobi",
+            "300000",
+            "dense form-factor matrix",
+            "--solver hierarchical",
+        ),
+    ] {
+        let dir = tempdir();
+        let out = dir.path().join("out.json");
+        let args = [
+            "solve",
+            "furnace",
+            "--solver",
+            solver,
+            "--elements",
+            elements,
+            "--quiet",
+            "-o",
+            text(&out),
+        ];
+        let output = run_in(dir.path(), &args);
+        assert_eq!(output.status.code(), Some(1), "{}", describe(&output));
+        let message = stderr_of(&output);
+        assert!(
+            message.contains(needle),
+            "says what would not fit: {message}"
+        );
+        assert!(message.contains(fix), "says how to fix it: {message}");
+        assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+    }
+}

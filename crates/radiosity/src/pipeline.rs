@@ -68,6 +68,8 @@ pub fn prepare(scene: &Scene, options: &PipelineOptions, monitor: Monitor<'_>) -
     let estimated = options.mesh.estimated_elements(scene)?;
     if options.solve.solver.resolve(estimated).is_dense() {
         crate::formfactor::check_dense_fits(estimated, crate::memory::available_bytes())?;
+    } else {
+        crate::hierarchy::check_fits(estimated, crate::memory::available_bytes())?;
     }
     options.form_factors.validate()?;
     options.hierarchical.validate()?;

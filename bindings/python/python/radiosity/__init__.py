@@ -175,7 +175,7 @@ def view_factors(
 def solve(
     scene: SceneLike | Mesh,
     *,
-    solver: str = "gauss-seidel",
+    solver: str = "auto",
     tolerance: float = 1e-4,
     max_iterations: int = 10_000,
     elements: int = 2000,
@@ -195,7 +195,8 @@ def solve(
         solver: one of `solver_names()`: "jacobi", "gauss-seidel", "direct" (LU, small
             meshes only), "progressive" (progressive refinement), "hierarchical"
             (hierarchical radiosity with clustering: no dense matrix, for big meshes) or
-            "auto" (gauss-seidel up to 10 000 elements, hierarchical beyond).
+            "auto", the default (gauss-seidel up to 10 000 elements, hierarchical beyond;
+            `report.solver` says which ran).
         tolerance: stop when the relative residual ‖E − M·B‖₂ / ‖E‖₂ of every channel is at
             most this.
         max_iterations: give up after this many sweeps, raising `ConvergenceError`.

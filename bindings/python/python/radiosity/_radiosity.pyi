@@ -187,7 +187,7 @@ def view_factors(
 def solve(
     mesh: Mesh,
     *,
-    solver: str = "gauss-seidel",
+    solver: str = "auto",
     tolerance: float = 1e-4,
     max_iterations: int = 10000,
     estimator: str = "contour",

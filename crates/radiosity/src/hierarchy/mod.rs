@@ -35,6 +35,28 @@ use tree::Tree;
 /// links are judged as if they gathered that much.
 const DARK_FRACTION: f64 = 0.01;
 
+/// Peak bytes per leaf element of a hierarchical solve, mesh and BVH included, with room to
+/// spare: measured 3.6 kB per leaf on the Cornell box at 100 k leaves (360 MB) and on the
+/// conference room at 265 k (0.95 GB).
+pub const BYTES_PER_ELEMENT: u64 = 4096;
+
+/// Refuses a hierarchical solve of `elements` leaves that would not fit in half of the
+/// memory available (`None`: unknown, allowed).
+pub fn check_fits(elements: usize, available: Option<u64>) -> Result<()> {
+    let needed = (elements as u64).saturating_mul(BYTES_PER_ELEMENT);
+    if let Some(available) = available
+        && needed > available / 2
+    {
+        return Err(Error::OutOfMemory {
+            what: format!("the mesh and hierarchy of {elements} elements"),
+            needed_bytes: needed,
+            available_bytes: available / 2,
+            fix: "ask for fewer elements (--elements), or run on a machine with more memory".into(),
+        });
+    }
+    Ok(())
+}
+
 /// Settings of the hierarchical solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HierarchicalOptions {
