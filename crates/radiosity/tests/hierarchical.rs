@@ -274,3 +274,94 @@ fn the_default_link_error_stays_within_its_measured_bound() {
     let n = hier.prepared.mesh.len();
     assert!(links < n * n / 8, "{links} links for {n} elements");
 }
+
+/// A closed box with a speck in it: 400 small two-sided triangles, crumpled together in a
+/// 4 cm cube, all of the box's material. The white furnace still holds exactly there (every
+/// point's hemisphere sees B = E / (1 − ρ)), so it checks the terminal clusters: the speck
+/// is smaller than one element, so it is never split into pairs of triangles, and what its
+/// triangles exchange among themselves must come back through its self-link.
+fn scene_of_box(rho: f64, emission: f64) -> Scene {
+    scene(&shapes::closed_box([1.0, 1.0, 1.0], rho, emission))
+}
+
+#[test]
+fn a_speck_smaller_than_an_element_stays_one_cluster_and_keeps_the_furnace() {
+    let (rho, emission) = (0.5, 1.0);
+    let mut desc = shapes::closed_box([1.0, 1.0, 1.0], rho, emission);
+    let material = desc.surfaces[0].material.clone();
+    let mut rng = radiosity::rng::Pcg32::new(5, 17);
+    let mut point =
+        |centre: [f64; 3], half: f64| centre.map(|c| c + half * (2.0 * rng.next_f64() - 1.0));
+    let mut speck_area = 0.0;
+    for k in 0..400 {
+        let centre = point([0.5, 0.5, 0.5], 0.015);
+        let corners = [
+            point(centre, 0.005),
+            point(centre, 0.005),
+            point(centre, 0.005),
+        ];
+        let [a, b, c] = corners.map(glam::DVec3::from_array);
+        speck_area += 0.5 * (b - a).cross(c - a).length();
+        desc.surfaces.push(radiosity::scene::desc::SurfaceDesc {
+            name: format!("speck_{k}"),
+            material: material.clone(),
+            polygon: corners.to_vec(),
+            holes: Vec::new(),
+            two_sided: true,
+        });
+    }
+    let scene = scene(&desc);
+    let solved = solve_scene(
+        &scene,
+        &options(300, SolverKind::Hierarchical, FINE_LINK_ERROR),
+        Monitor::none(),
+    )
+    .unwrap();
+    let report = solved.hierarchy.as_ref().unwrap();
+    let mesh = &solved.prepared.mesh;
+    // Terminal clusters hold the speck and nothing else; not quite all of it, since the
+    // median splits of the cluster tree may pair a speck triangle with a wall (then it is a
+    // leaf under a big cluster, unsplittable anyway).
+    let total_area: f64 = mesh.elements.iter().map(|e| e.area).sum();
+    let speck_fraction = 2.0 * speck_area / total_area;
+    assert!(report.terminal_clusters >= 1, "{report:?}");
+    assert!(
+        report.terminal_area_fraction <= speck_fraction * (1.0 + 1e-9)
+            && report.terminal_area_fraction > 0.95 * speck_fraction,
+        "terminal area {} vs the speck's {speck_fraction}",
+        report.terminal_area_fraction
+    );
+    // Refined pair by pair, the speck's 800 sides would add up to 800² / 2 links to those of
+    // the empty box; as clusters they add links to the walls' elements.
+    let empty = solve_scene(
+        &scene_of_box(rho, emission),
+        &options(300, SolverKind::Hierarchical, FINE_LINK_ERROR),
+        Monitor::none(),
+    )
+    .unwrap();
+    let empty_links = empty.hierarchy.as_ref().unwrap().links;
+    let speck_sides = 800;
+    assert!(
+        report.links < empty_links + speck_sides * speck_sides / 16,
+        "{} links with the speck, {empty_links} without",
+        report.links
+    );
+    let exact = emission / (1.0 - rho);
+    let (mut speck_power, mut speck_area_meshed) = (0.0, 0.0);
+    for (i, b) in solved.solution.radiosity.iter().enumerate() {
+        let element = &mesh.elements[i];
+        if element.surface.0 >= 6 {
+            speck_power += b[0] * element.area;
+            speck_area_meshed += element.area;
+            continue;
+        }
+        let err = (b[0] - exact).abs() / exact;
+        assert!(err < 5e-3, "wall element {i}: B = {} ({err:.2e})", b[0]);
+    }
+    // With self-links but the bounded point estimate between touching speck clusters, its
+    // mean came out 12 % low (measured); measured exchange links bring it to +1.2 %, within
+    // the 3 % standard error of one 256-ray fraction.
+    let speck_mean = speck_power / speck_area_meshed;
+    let err = (speck_mean - exact).abs() / exact;
+    assert!(err < 0.03, "speck mean B = {speck_mean} ({err:.3})");
+}

@@ -21,7 +21,7 @@
 //! segment epsilon. Segment tests trim both ends by a small epsilon proportional to the scene
 //! size, so that a ray between two points on surfaces does not hit those surfaces.
 
-mod brute_force;
+pub(crate) mod brute_force;
 mod bvh;
 
 pub use brute_force::{BruteForce, intersect_triangle};

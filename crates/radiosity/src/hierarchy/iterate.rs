@@ -168,13 +168,21 @@ impl State {
                     if link.visible == Visible::Hidden {
                         continue;
                     }
+                    let f = f64::from(link.factor);
+                    let bq = &b[link.sender as usize];
+                    if link.visible == Visible::Around {
+                        // The same irradiance whatever an element's normal (see
+                        // `Linker::self_factor`): the constant function f·B.
+                        for c in 0..3 {
+                            h[c][0] += f * bq[c] / sh::basis(DVec3::Z)[0];
+                        }
+                        continue;
+                    }
                     let sender = &tree.nodes[link.sender as usize];
                     let u = (sender.centroid - centre).normalize_or_zero();
                     if u == DVec3::ZERO {
                         continue;
                     }
-                    let f = f64::from(link.factor);
-                    let bq = &b[link.sender as usize];
                     let y = sh::basis(u);
                     for c in 0..3 {
                         sh::add_clamped_cosine_of(&mut h[c], &y, f * bq[c]);

@@ -27,9 +27,10 @@
 use super::sh;
 use super::tree::{Node, NodeKind, Tree};
 use crate::accel::Visibility;
+use crate::accel::brute_force::intersect_triangle;
 use crate::formfactor::{ContourScratch, clear_between, contour_pair};
-use crate::mesh::Mesh;
 use crate::mesh::sample::uniform_point;
+use crate::mesh::{ElementId, Mesh};
 use crate::rng::{Pcg32, splitmix64};
 use glam::DVec3;
 
@@ -44,6 +45,10 @@ pub enum Visible {
     /// No ray arrived: the link carries nothing, and its factor is the unoccluded estimate,
     /// kept so that later passes can judge whether a gap the rays missed would matter.
     Hidden,
+    /// A terminal cluster's light onto itself: the factor is the mean irradiance over its
+    /// elements per unit of its mean radiosity, measured by rays, and every element gathers
+    /// it whatever its normal (see `Linker::self_factor`).
+    Around,
 }
 
 /// One light transport from a sender node into the receiver that holds the link.
@@ -77,6 +82,16 @@ const RECEIVER_SPREAD: f64 = 2.0;
 
 /// Relative error of the pieces' midpoint rule at (sum of radii / distance) = 1.
 const GEOMETRIC_ERROR: f64 = 0.5;
+
+/// Rays that measure the light a terminal cluster sends to itself: see
+/// `Linker::self_factor`. The fraction's standard error is at most 0.5/√256 = 3 %.
+const AROUND_RAYS: usize = 256;
+
+/// The most ray–triangle tests that measurement may make; it happens once per terminal
+/// cluster (a fraction of a second at most). The same measurement between touching
+/// terminal clusters was tried and dropped: the conference room has 1.65 M such pairs with
+/// 209 elements each on average, 88 G tests at 256 rays.
+const SELF_AROUND_TESTS: usize = 64_000_000;
 
 /// What refinement reads.
 pub struct Linker<'a> {
@@ -317,6 +332,76 @@ impl Linker<'_> {
         (clear as f64 / facing as f64, clear == facing)
     }
 
+    /// Links a terminal cluster to itself with [`Visible::Around`], if any light returns.
+    fn link_self(&self, id: u32, out: &mut Links) {
+        let factor = self.self_factor(id, &mut out.rays);
+        if factor > 0.0 {
+            out.links.push((
+                id,
+                Link {
+                    sender: id,
+                    factor: factor as f32,
+                    visible: Visible::Around,
+                },
+            ));
+        }
+    }
+
+    /// The fraction of the light leaving a terminal cluster's elements that lands on its own
+    /// elements. A terminal cluster is never split into pairs of its parts, so what they
+    /// exchange (a chair's seat lighting its back) comes back through one self-link: every
+    /// element gathers this fraction of the cluster's mean radiosity, which returns in
+    /// expectation exactly the power the cluster sends to itself. Rays leave area-uniform
+    /// points in cosine-distributed directions; the nearest of the cluster's triangles is
+    /// found by testing them all (a cluster this small holds few), and a ray counts when the
+    /// side it hits is live (a one-sided surface's back receives nothing) and nothing else is
+    /// in between.
+    fn self_factor(&self, id: u32, rays: &mut u64) -> f64 {
+        let node = self.node(id);
+        let leaves = &self.tree.leaf_order[node.leaves.start as usize..node.leaves.end as usize];
+        let mut rng = self.rng(id, id);
+        let floor = 1e-9 * self.mesh.scale;
+        let mut landed = 0usize;
+        for s in 0..AROUND_RAYS {
+            let u = (s as f64 + rng.next_f64()) / AROUND_RAYS as f64;
+            let from = self.tree.element_at(node, u);
+            let (x, nx) = uniform_point(self.mesh, from, rng.next_f64(), rng.next_f64());
+            let d = crate::render::gather::cosine_direction(nx, rng.next_f64(), rng.next_f64());
+            let (mut nearest, mut live, mut normal) = (f64::INFINITY, false, DVec3::ZERO);
+            for &e in leaves {
+                let element = ElementId(e);
+                if element == from {
+                    continue;
+                }
+                let n = self.mesh.element(element).normal;
+                for t in self.mesh.element_triangle_points(element) {
+                    let Some(hit) = intersect_triangle(x, d, &t) else {
+                        continue;
+                    };
+                    if hit <= floor || hit > nearest * (1.0 + 1e-12) {
+                        continue;
+                    }
+                    // Both sides of a two-sided surface share its triangles: either live
+                    // side facing the ray receives.
+                    let facing = d.dot(n) < 0.0;
+                    if hit < nearest * (1.0 - 1e-12) {
+                        (nearest, live, normal) = (hit, facing, n);
+                    } else if facing {
+                        (live, normal) = (true, n);
+                    }
+                }
+            }
+            if !live {
+                continue;
+            }
+            *rays += 1;
+            if clear_between(self.mesh, self.rays, x, nx, x + d * nearest, normal) {
+                landed += 1;
+            }
+        }
+        landed as f64 / AROUND_RAYS as f64
+    }
+
     /// F between two leaf elements: the dense estimator's contour formula with visibility,
     /// and like the dense matrix with reciprocity: the contour value from the sender's side,
     /// A_j F_ji / A_i, is averaged in with the dense estimator's size⁻⁴ weights (the error of
@@ -373,6 +458,10 @@ impl Linker<'_> {
                     .flat_map(|&a| np.children().iter().map(move |&b| (a, b)))
                     .collect();
                 self.refine_pairs(&pairs, np.leaves.len() > PARALLEL_LEAVES, budget, out);
+            } else if np.kind == NodeKind::Cluster
+                && np.leaves.len() * AROUND_RAYS <= SELF_AROUND_TESTS
+            {
+                self.link_self(p, out);
             }
             return;
         }

@@ -10,7 +10,11 @@
 
 use super::sh::{self, Sh9};
 use crate::mesh::{ElementId, Mesh};
-use glam::DVec3;
+use glam::{DVec3, Vec3A};
+use obvhs::BvhBuildParams;
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::builder::build_bvh2;
 
 /// What a node stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -106,7 +110,7 @@ impl Tree {
             leaf_order: Vec::with_capacity(mesh.len()),
             projected_area: Vec::with_capacity(2 * mesh.len()),
         };
-        let root = builder.clusters(&mut sheets);
+        let root = builder.cluster_tree(sheets);
         let Builder {
             nodes,
             leaf_order,
@@ -219,7 +223,72 @@ fn longest_axis(points: impl Iterator<Item = DVec3>) -> usize {
 }
 
 impl Builder<'_> {
-    /// Groups sheets into clusters; a single sheet is its own planar tree.
+    /// Groups sheets into clusters by a surface-area-heuristic BVH over their bounding boxes
+    /// (obvhs's PLOC builder): it merges what is small and close first, so a compact group of
+    /// sheets (a chair of a thousand triangles, a speck of tiny ones) becomes one subtree
+    /// and then one terminal cluster (see [`Tree::splittable`]). Median splits of the sheets'
+    /// centroids, which the tree used before, cut such a group wherever the count fell, and
+    /// its fragments, each unsplittable, exchanged light only through point estimates.
+    fn cluster_tree(&mut self, mut sheets: Vec<Sheet>) -> u32 {
+        if sheets.len() <= 1 {
+            return self.clusters(&mut sheets);
+        }
+        let mesh = self.mesh;
+        let origin = mesh
+            .vertices
+            .iter()
+            .fold(DVec3::splat(f64::INFINITY), |lo, p| lo.min(*p));
+        let boxes: Vec<Aabb> = sheets
+            .iter()
+            .map(|sheet| {
+                let (lo, hi) = sheet
+                    .elements
+                    .iter()
+                    .flat_map(|&e| mesh.elements[e as usize].corners())
+                    .map(|v| mesh.vertices[v.0 as usize] - origin)
+                    .fold(
+                        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+                        |(lo, hi), p| (lo.min(p), hi.max(p)),
+                    );
+                Aabb::new(Vec3A::from(lo.as_vec3()), Vec3A::from(hi.as_vec3()))
+            })
+            .collect();
+        let params = BvhBuildParams {
+            max_prims_per_leaf: 1,
+            ..BvhBuildParams::medium_build()
+        };
+        let mut build_time = std::time::Duration::ZERO;
+        let bvh = build_bvh2(&boxes, params, &mut build_time);
+        self.from_bvh(&bvh, 0, &mut sheets)
+    }
+
+    /// Our nodes for BVH node `index` and below, in preorder.
+    fn from_bvh(&mut self, bvh: &Bvh2, index: usize, sheets: &mut [Sheet]) -> u32 {
+        let node = &bvh.nodes[index];
+        if node.is_leaf() {
+            let first = node.first_index as usize;
+            let ids = &bvh.primitive_indices[first..first + node.prim_count as usize];
+            let mut group: Vec<Sheet> = ids
+                .iter()
+                .map(|&i| {
+                    let sheet = &mut sheets[i as usize];
+                    Sheet {
+                        elements: std::mem::take(&mut sheet.elements),
+                        centroid: sheet.centroid,
+                    }
+                })
+                .collect();
+            return self.clusters(&mut group);
+        }
+        let id = self.reserve(NodeKind::Cluster);
+        let first = node.first_index as usize;
+        let a = self.from_bvh(bvh, first, sheets);
+        let b = self.from_bvh(bvh, first + 1, sheets);
+        self.finish_inner(id, [a, b]);
+        id
+    }
+
+    /// Groups sheets into clusters by median splits; a single sheet is its own planar tree.
     fn clusters(&mut self, sheets: &mut [Sheet]) -> u32 {
         if sheets.len() == 1 {
             let mut elements = std::mem::take(&mut sheets[0].elements);

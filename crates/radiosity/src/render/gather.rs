@@ -512,7 +512,7 @@ fn surface_point(shaded: &Shaded<'_>, origin: DVec3, direction: DVec3) -> Option
 }
 
 /// A cosine-weighted direction about unit `n` from (u1, u2) ∈ [0, 1)² (Malley's method).
-fn cosine_direction(n: DVec3, u1: f64, u2: f64) -> DVec3 {
+pub(crate) fn cosine_direction(n: DVec3, u1: f64, u2: f64) -> DVec3 {
     let r = u1.sqrt();
     let phi = 2.0 * PI * u2;
     let z = (1.0 - u1).max(0.0).sqrt();
