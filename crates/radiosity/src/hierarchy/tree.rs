@@ -259,11 +259,11 @@ impl Builder<'_> {
         };
         let mut build_time = std::time::Duration::ZERO;
         let bvh = build_bvh2(&boxes, params, &mut build_time);
-        self.from_bvh(&bvh, 0, &mut sheets)
+        self.clusters_of_bvh(&bvh, 0, &mut sheets)
     }
 
     /// Our nodes for BVH node `index` and below, in preorder.
-    fn from_bvh(&mut self, bvh: &Bvh2, index: usize, sheets: &mut [Sheet]) -> u32 {
+    fn clusters_of_bvh(&mut self, bvh: &Bvh2, index: usize, sheets: &mut [Sheet]) -> u32 {
         let node = &bvh.nodes[index];
         if node.is_leaf() {
             let first = node.first_index as usize;
@@ -282,8 +282,8 @@ impl Builder<'_> {
         }
         let id = self.reserve(NodeKind::Cluster);
         let first = node.first_index as usize;
-        let a = self.from_bvh(bvh, first, sheets);
-        let b = self.from_bvh(bvh, first + 1, sheets);
+        let a = self.clusters_of_bvh(bvh, first, sheets);
+        let b = self.clusters_of_bvh(bvh, first + 1, sheets);
         self.finish_inner(id, [a, b]);
         id
     }
