@@ -13,7 +13,10 @@ use crate::progress::Monitor;
 use crate::render::{RenderOptions, Shaded, render};
 use crate::scene::{Camera, Scene};
 use crate::shade::vertex_radiosity;
-use crate::solve::{Solution, SolveOptions, SolverKind, System, solve};
+use crate::solve::{
+    Progressive, ProgressiveState, Solution, SolveOptions, SolverKind, System, solve,
+    solve_progressive_steps,
+};
 use std::time::Instant;
 
 /// Settings of every stage up to the solution.
@@ -58,7 +61,12 @@ pub struct Solved {
     pub solution: Solution,
     /// Nodes, links and rays of a hierarchical solve.
     pub hierarchy: Option<HierarchyReport>,
-    /// Radiosity at each mesh vertex (METHOD.md's rules), W/m².
+    /// The end state of a stepped progressive solve ([`solve_prepared_progressive`]): its
+    /// ambient term and display radiosity, which images and exports show in place of
+    /// `solution.radiosity` if it stopped before the tolerance.
+    pub progressive: Option<ProgressiveState>,
+    /// Radiosity at each mesh vertex (METHOD.md's rules), W/m², of what is shown
+    /// ([`Solved::shown_radiosity`]).
     pub vertex_radiosity: Vec<[f64; 3]>,
 }
 
@@ -158,8 +166,69 @@ pub fn solve_prepared(
         prepared,
         solution,
         hierarchy,
+        progressive: None,
         vertex_radiosity,
     })
+}
+
+/// Called with the prepared scene and the state of the solve after every so many shots:
+/// render [`Progressive::display_radiosity`] with [`Prepared::render_radiosity`] to see the
+/// solve progress.
+pub type PreparedFrameHook<'h> = (
+    usize,
+    &'h mut dyn FnMut(&Prepared, &Progressive<'_, '_>) -> Result<()>,
+);
+
+/// Progressive refinement stopped after at most `shots` shots (if given; sooner if it reaches
+/// the tolerance), calling `frames`'s hook every so many shots. Stopped before the tolerance,
+/// the result is an intermediate state, shown with the ambient term of Cohen et al. 1988
+/// (display radiosity B_i + ρ_i · ambient, [`crate::solve::Progressive`]):
+/// `solution.radiosity` is the radiosity shot so far, while images, exports and
+/// `vertex_radiosity` use the display radiosity ([`Solved::shown_radiosity`]).
+/// `options.solver` must be [`SolverKind::Progressive`], `shots` and the frame interval at
+/// least 1.
+pub fn solve_prepared_progressive(
+    scene: &Scene,
+    mut prepared: Prepared,
+    options: &SolveOptions,
+    shots: Option<usize>,
+    frames: Option<PreparedFrameHook<'_>>,
+    monitor: Monitor<'_>,
+) -> Result<Solved> {
+    scene.require_emitter()?;
+    crate::solve::validate_progressive(options.solver, shots, frames.as_ref().map(|f| f.0))?;
+    prepared.solver = SolverKind::Progressive;
+    crate::formfactor::check_dense_fits(prepared.mesh.len(), crate::memory::available_bytes())?;
+    prepared.compute_form_factors(scene, monitor)?;
+    let Some(form_factors) = prepared.form_factors.as_ref() else {
+        unreachable!("computed just above")
+    };
+    let system = System::new(scene, &prepared.mesh, form_factors);
+    let (solution, state) = match frames {
+        Some((every, hook)) => {
+            let prepared = &prepared;
+            let mut on_frame = |state: &Progressive<'_, '_>| hook(prepared, state);
+            solve_progressive_steps(
+                &system,
+                options,
+                shots,
+                Some((every, &mut on_frame)),
+                monitor,
+            )?
+        }
+        None => solve_progressive_steps(&system, options, shots, None, monitor)?,
+    };
+    drop(system);
+    prepared.times.solve = solution.report.seconds;
+    let mut solved = Solved {
+        prepared,
+        solution,
+        hierarchy: None,
+        progressive: Some(state),
+        vertex_radiosity: Vec::new(),
+    };
+    solved.vertex_radiosity = vertex_radiosity(&solved.prepared.mesh, solved.shown_radiosity());
+    Ok(solved)
 }
 
 /// Mesh, form factors and solve in one call.
@@ -177,14 +246,28 @@ pub fn solve_scene(
 }
 
 impl Solved {
+    /// The radiosity per element that images and exports show: the solution's, or for an
+    /// intermediate progressive state its display radiosity with the ambient term.
+    pub fn shown_radiosity(&self) -> &[[f64; 3]] {
+        match &self.progressive {
+            Some(state) if !state.converged => &state.display_radiosity,
+            _ => &self.solution.radiosity,
+        }
+    }
+
+    /// True for an intermediate state of progressive refinement, stopped before the
+    /// tolerance: its images show the display radiosity with the ambient term.
+    pub fn is_intermediate(&self) -> bool {
+        self.progressive.as_ref().is_some_and(|s| !s.converged)
+    }
+
     /// What the renderer reads of the solution.
     fn shaded(&self) -> Shaded<'_> {
-        Shaded {
-            mesh: &self.prepared.mesh,
-            element_radiosity: &self.solution.radiosity,
-            vertex_radiosity: &self.vertex_radiosity,
-            rays: &self.prepared.rays,
-        }
+        shaded(
+            &self.prepared,
+            self.shown_radiosity(),
+            &self.vertex_radiosity,
+        )
     }
 
     /// Renders the solution from `camera`.
@@ -207,22 +290,79 @@ impl Solved {
         options: &RenderOptions,
         monitor: Monitor<'_>,
     ) -> Result<Image> {
-        let shaded = self.shaded();
-        if options.final_gather.is_none() {
-            return render(&shaded, camera, options, monitor);
-        }
-        options.validate()?;
-        let gather = crate::render::GatherScene::new(
+        render_shaded(
+            &self.prepared,
+            &self.shaded(),
             scene,
-            &self.prepared.mesh,
-            &self.solution.radiosity,
-            &self.prepared.occluders,
-            options.seed,
-        );
-        crate::render::render_gathered(
-            &shaded,
-            &gather,
-            &self.prepared.occluders,
+            camera,
+            options,
+            monitor,
+        )
+    }
+}
+
+/// What the renderer reads of a prepared scene with radiosity per element and per vertex.
+fn shaded<'a>(
+    prepared: &'a Prepared,
+    element_radiosity: &'a [[f64; 3]],
+    vertex_radiosity: &'a [[f64; 3]],
+) -> Shaded<'a> {
+    Shaded {
+        mesh: &prepared.mesh,
+        element_radiosity,
+        vertex_radiosity,
+        rays: &prepared.rays,
+    }
+}
+
+/// Renders with the final gather of `options` if it asks for one.
+fn render_shaded(
+    prepared: &Prepared,
+    shaded: &Shaded<'_>,
+    scene: &Scene,
+    camera: &Camera,
+    options: &RenderOptions,
+    monitor: Monitor<'_>,
+) -> Result<Image> {
+    if options.final_gather.is_none() {
+        return render(shaded, camera, options, monitor);
+    }
+    options.validate()?;
+    let gather = crate::render::GatherScene::new(
+        scene,
+        &prepared.mesh,
+        shaded.element_radiosity,
+        &prepared.occluders,
+        options.seed,
+    );
+    crate::render::render_gathered(
+        shaded,
+        &gather,
+        &prepared.occluders,
+        camera,
+        options,
+        monitor,
+    )
+}
+
+impl Prepared {
+    /// Renders any radiosity per element over this mesh (an intermediate state of a solve,
+    /// [`crate::solve::Progressive::display_radiosity`]), as [`Solved::render_scene`] renders
+    /// a solution: vertex radiosity by METHOD.md's rules, then the final gather of `options`
+    /// if it asks for one.
+    pub fn render_radiosity(
+        &self,
+        scene: &Scene,
+        radiosity: &[[f64; 3]],
+        camera: &Camera,
+        options: &RenderOptions,
+        monitor: Monitor<'_>,
+    ) -> Result<Image> {
+        let vertex = vertex_radiosity(&self.mesh, radiosity);
+        render_shaded(
+            self,
+            &shaded(self, radiosity, &vertex),
+            scene,
             camera,
             options,
             monitor,

@@ -8,6 +8,8 @@ mod direct;
 mod iterative;
 mod progressive;
 
+pub use progressive::{FrameHook, Progressive};
+
 use crate::error::{Error, Result};
 use crate::formfactor::FormFactors;
 use crate::mesh::{Mesh, Side};
@@ -266,9 +268,7 @@ pub fn solve(
     let (radiosity, iterations, history) = match solver {
         SolverKind::Jacobi => iterative::jacobi(system, options, monitor)?,
         SolverKind::GaussSeidel => iterative::gauss_seidel(system, options, monitor)?,
-        SolverKind::Progressive => {
-            progressive::progressive(system, &system.areas, options, monitor)?
-        }
+        SolverKind::Progressive => progressive::progressive(system, options, monitor)?,
         SolverKind::Direct => {
             let b = direct::solve_direct(system, monitor)?;
             let residual = system.relative_residual(&b);
@@ -293,6 +293,98 @@ pub fn solve(
             tolerance: options.tolerance,
         },
     })
+}
+
+/// Where a progressive solve stopped early ([`solve_progressive_shots`]) stands: what an image
+/// of an intermediate state shows and how far it is from converged.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ProgressiveState {
+    /// Shots made.
+    pub shots: usize,
+    /// Whether the tolerance was reached (at or before `shots`): then the state is the
+    /// solution, and the ambient term is below the residual.
+    pub converged: bool,
+    /// The ambient term R · Σ ΔB_i A_i / Σ A_i (W/m² per channel), [`Progressive::ambient`].
+    pub ambient: [f64; 3],
+    /// R = 1 / (1 − ρ_avg) per channel.
+    pub interreflection_factor: [f64; 3],
+    /// Σ ΔB_i A_i per channel, in W: power received but not yet shot.
+    pub unshot_power: [f64; 3],
+    /// B_i + ρ_i · ambient per element (W/m²), for display only.
+    #[serde(skip)]
+    pub display_radiosity: Vec<[f64; 3]>,
+}
+
+/// Progressive refinement through [`Progressive`], stopped after at most `shots` shots (if
+/// given; not an error: an intermediate state) or at the tolerance, whichever comes first,
+/// calling `frames`'s hook with the state after every so many shots. The solution holds the
+/// radiosity B shot so far (its report counts the shots and gives the residual of that B);
+/// the state has the display radiosity with the ambient term. `options.solver` must be
+/// [`SolverKind::Progressive`].
+pub fn solve_progressive_steps(
+    system: &System<'_>,
+    options: &SolveOptions,
+    shots: Option<usize>,
+    frames: Option<FrameHook<'_>>,
+    monitor: Monitor<'_>,
+) -> Result<(Solution, ProgressiveState)> {
+    options.validate(system.len())?;
+    validate_progressive(options.solver, shots, frames.as_ref().map(|f| f.0))?;
+    let start = Instant::now();
+    let (state, history) = progressive::run(system, options, shots, frames, monitor)?;
+    let residual = history.last().copied().unwrap_or(0.0);
+    let progress = ProgressiveState {
+        shots: state.shots(),
+        converged: residual.is_finite() && residual <= options.tolerance,
+        ambient: state.ambient(),
+        interreflection_factor: state.interreflection_factor(),
+        unshot_power: state.unshot_power(),
+        display_radiosity: state.display_radiosity(),
+    };
+    let solution = Solution {
+        report: SolveReport {
+            solver: SolverKind::Progressive.name(),
+            iterations: state.shots(),
+            residual,
+            residual_history: history,
+            seconds: start.elapsed().as_secs_f64(),
+            tolerance: options.tolerance,
+        },
+        radiosity: state.into_radiosity(),
+    };
+    Ok((solution, progress))
+}
+
+/// Checks the options of a stepped progressive solve: only for progressive refinement, at
+/// least 1 shot, frames at least every 1 shot.
+pub fn validate_progressive(
+    solver: SolverKind,
+    shots: Option<usize>,
+    every: Option<usize>,
+) -> Result<()> {
+    if solver != SolverKind::Progressive {
+        return Err(Error::InvalidOption {
+            problem: format!(
+                "stopping after a number of shots and frames of the solve apply to progressive \
+                 refinement, not to the {} solver",
+                solver.name()
+            ),
+            fix: "add --solver progressive, or leave out --shots and --progress-images".into(),
+        });
+    }
+    if shots == Some(0) {
+        return Err(Error::InvalidOption {
+            problem: "0 shots would show only the light sources".into(),
+            fix: "give --shots 1 or more (a few hundred already give a useful image)".into(),
+        });
+    }
+    if every == Some(0) {
+        return Err(Error::InvalidOption {
+            problem: "a frame every 0 shots".into(),
+            fix: "give --every 1 or more".into(),
+        });
+    }
+    Ok(())
 }
 
 /// The area-averaged radiosity of one surface.
