@@ -14,6 +14,33 @@ pub struct Cli {
     pub threads: Option<usize>,
 }
 
+impl Cli {
+    /// Usage errors clap cannot see: option combinations that depend on a value. Exits with
+    /// status 2, as clap does for its own.
+    pub fn check_usage(&self) {
+        if let Command::Render(render) = &self.command {
+            let stepped = render.shots.is_some() || render.progress_images.is_some();
+            if stepped && render.solver.solver != SolverArg::Progressive {
+                use clap::CommandFactory;
+                let option = if render.shots.is_some() {
+                    "--shots"
+                } else {
+                    "--progress-images"
+                };
+                Cli::command()
+                    .error(
+                        clap::error::ErrorKind::ArgumentConflict,
+                        format!(
+                            "{option} stops or shows progressive refinement, so it needs \
+                             --solver progressive"
+                        ),
+                    )
+                    .exit();
+            }
+        }
+    }
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Solve a scene and render it to an image (PNG tone-mapped, EXR or PFM linear).
@@ -149,6 +176,18 @@ pub struct RenderArgs {
     /// No final gather: show the interpolated solution (as --quality draft does).
     #[arg(long, conflicts_with_all = ["shadow_rays", "gather_rays", "contact_rays"])]
     pub no_gather: bool,
+    /// Progressive refinement (needs --solver progressive): stop after N shots, or sooner at
+    /// the tolerance, and render that intermediate state, the light not yet shot shown as
+    /// Cohen et al.'s ambient term.
+    #[arg(long, value_name = "N", value_parser = at_least_one("--shots"))]
+    pub shots: Option<usize>,
+    /// Progressive refinement (needs --solver progressive): also write an image of the state
+    /// after every --every shots into DIR, named shots-NNNNNN with the output's extension.
+    #[arg(long, value_name = "DIR", requires = "every")]
+    pub progress_images: Option<PathBuf>,
+    /// Shots between the images of --progress-images.
+    #[arg(long, value_name = "K", requires = "progress_images", value_parser = at_least_one("--every"))]
+    pub every: Option<usize>,
     #[command(flatten)]
     pub mesh: MeshArgs,
     #[command(flatten)]
@@ -216,6 +255,17 @@ pub struct ViewFactorArgs {
     pub format: Option<FormatArg>,
     #[command(flatten)]
     pub mesh: MeshArgs,
+}
+
+/// A parser of counts that must be at least 1, with a message naming the option.
+fn at_least_one(option: &'static str) -> impl Fn(&str) -> Result<usize, String> + Clone {
+    move |text: &str| match text.parse::<usize>() {
+        Ok(0) => Err(format!("{option} must be at least 1")),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!(
+            "{option} takes a whole number of shots, at least 1"
+        )),
+    }
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

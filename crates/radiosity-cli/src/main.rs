@@ -13,6 +13,7 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
+    cli.check_usage();
     if let Err(error) = configure_threads(cli.threads) {
         eprintln!("error: {error:#}");
         return ExitCode::from(2);

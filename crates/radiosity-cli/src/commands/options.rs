@@ -6,7 +6,9 @@ use radiosity::formfactor::{Estimator, FormFactorOptions};
 use radiosity::hierarchy::HierarchicalOptions;
 use radiosity::mesh::MeshOptions;
 use radiosity::pipeline::PipelineOptions;
-use radiosity::pipeline::{Solved, solve_scene};
+use radiosity::pipeline::{
+    PreparedFrameHook, Solved, prepare, solve_prepared_progressive, solve_scene,
+};
 use radiosity::progress::Monitor;
 use radiosity::scene::Scene;
 use radiosity::solve::{SolveOptions, SolverKind};
@@ -111,4 +113,40 @@ pub fn auto_choice(solved: &Solved) -> String {
             solved.prepared.solver.name()
         )
     }
+}
+
+/// As [`solve_with_elements`], for progressive refinement stopped after `shots` shots (if
+/// given) and calling `frames`'s hook every so many shots.
+pub fn solve_progressive(
+    scene: &Scene,
+    mesh: &MeshArgs,
+    solver: &SolverArgs,
+    default_elements: usize,
+    shots: Option<usize>,
+    frames: Option<PreparedFrameHook<'_>>,
+) -> anyhow::Result<Solved> {
+    let bars = Bars::new(mesh.quiet);
+    let monitor = Monitor {
+        progress: &bars,
+        cancel: None,
+    };
+    let options = pipeline_with_elements(mesh, Some(solver), default_elements);
+    scene.require_emitter()?;
+    options
+        .solve
+        .validate(options.mesh.estimated_elements(scene)?)?;
+    radiosity::solve::validate_progressive(
+        options.solve.solver,
+        shots,
+        frames.as_ref().map(|f| f.0),
+    )?;
+    let prepared = prepare(scene, &options, monitor)?;
+    Ok(solve_prepared_progressive(
+        scene,
+        prepared,
+        &options.solve,
+        shots,
+        frames,
+        monitor,
+    )?)
 }

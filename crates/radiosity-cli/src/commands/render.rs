@@ -61,27 +61,194 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     render_options.validate()?;
 
     let total = Instant::now();
-    let solved =
-        options::solve_with_elements(&scene, &args.mesh, &args.solver, quality.elements())?;
+    let mut frames = if args.shots.is_some() || args.progress_images.is_some() {
+        Some(Frames::new(args, &output)?)
+    } else {
+        None
+    };
+    let mut solve_and_write = || -> Result<()> {
+        let solved = match frames.as_mut() {
+            Some(frames) => {
+                solve_with_frames(args, &scene, &camera, &render_options, quality, frames)?
+            }
+            None => {
+                options::solve_with_elements(&scene, &args.mesh, &args.solver, quality.elements())?
+            }
+        };
+        render_and_write(
+            args,
+            &scene,
+            &camera,
+            &render_options,
+            &output,
+            &solved,
+            total,
+        )
+    };
+    let result = solve_and_write();
+    if result.is_err()
+        && let Some(frames) = &frames
+    {
+        frames.remove();
+    }
+    result
+}
+
+/// Renders the solved scene and writes the image, with the summary unless --quiet.
+fn render_and_write(
+    args: &RenderArgs,
+    scene: &radiosity::scene::Scene,
+    camera: &radiosity::scene::Camera,
+    render_options: &RenderOptions,
+    output: &std::path::Path,
+    solved: &radiosity::pipeline::Solved,
+    total: Instant,
+) -> Result<()> {
     let bars = Bars::new(args.mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
         cancel: None,
     };
     let t = Instant::now();
-    let image = solved.render_scene(&scene, &camera, &render_options, monitor)?;
+    let image = solved.render_scene(scene, camera, render_options, monitor)?;
     let render_seconds = t.elapsed().as_secs_f64();
-    write_image(&output, &image, args.exposure)?;
+    write_image(output, &image, args.exposure)?;
     if !args.mesh.quiet {
+        if let Some(state) = solved.progressive.as_ref().filter(|s| !s.converged) {
+            eprintln!(
+                "note: {} is an intermediate state of progressive refinement, not the solution: \
+                 {} shots, residual {:.1e} (tolerance {:.0e}); the {:.1} W not yet shot are shown \
+                 as an ambient term of {:.3} W/m² (RGB mean, times each reflectance)",
+                output.display(),
+                state.shots,
+                solved.solution.report.residual,
+                solved.solution.report.tolerance,
+                state.unshot_power.iter().sum::<f64>() / 3.0,
+                state.ambient.iter().sum::<f64>() / 3.0,
+            );
+        }
         eprintln!(
             "wrote {} ({}×{}): {}; render {:.2} s; total {:.2} s",
             output.display(),
             image.width,
             image.height,
-            summary(&solved),
+            summary(solved),
             render_seconds,
             total.elapsed().as_secs_f64()
         );
     }
     Ok(())
+}
+
+/// Solves by progressive refinement with --shots and --progress-images, writing the frames.
+fn solve_with_frames(
+    args: &RenderArgs,
+    scene: &radiosity::scene::Scene,
+    camera: &radiosity::scene::Camera,
+    render_options: &RenderOptions,
+    quality: Quality,
+    frames: &mut Frames,
+) -> Result<radiosity::pipeline::Solved> {
+    let mut hook = |prepared: &radiosity::pipeline::Prepared,
+                    state: &radiosity::solve::Progressive<'_, '_>|
+     -> radiosity::Result<()> {
+        let Some(dir) = frames.dir.clone() else {
+            return Ok(());
+        };
+        let image = prepared.render_radiosity(
+            scene,
+            &state.display_radiosity(),
+            camera,
+            render_options,
+            Monitor::none(),
+        )?;
+        let path = dir.join(format!("shots-{:06}.{}", state.shots(), frames.extension));
+        write_image(&path, &image, args.exposure)?;
+        frames.written.push(path);
+        Ok(())
+    };
+    let every = args.every.unwrap_or(1);
+    let hook: Option<radiosity::pipeline::PreparedFrameHook<'_>> = if args.progress_images.is_some()
+    {
+        Some((every, &mut hook))
+    } else {
+        None
+    };
+    let solved = options::solve_progressive(
+        scene,
+        &args.mesh,
+        &args.solver,
+        quality.elements(),
+        args.shots,
+        hook,
+    )?;
+    if !args.mesh.quiet && !frames.written.is_empty() {
+        eprintln!(
+            "wrote {} images of the solve in progress to {}",
+            frames.written.len(),
+            frames
+                .dir
+                .as_ref()
+                .map_or(String::new(), |d| d.display().to_string())
+        );
+    }
+    Ok(solved)
+}
+
+/// The images of --progress-images: where they go and which were written, to remove them if
+/// the run fails.
+struct Frames {
+    dir: Option<PathBuf>,
+    /// The directory was made by this run (and is removed with the frames on failure).
+    created: bool,
+    extension: String,
+    written: Vec<PathBuf>,
+}
+
+impl Frames {
+    fn new(args: &RenderArgs, output: &std::path::Path) -> Result<Frames> {
+        let extension = output
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("png")
+            .to_ascii_lowercase();
+        let mut created = false;
+        if let Some(dir) = &args.progress_images {
+            if dir.exists() && !dir.is_dir() {
+                anyhow::bail!(
+                    "{}: --progress-images names a file, not a directory. Fix: give a directory \
+                     (it is created if missing)",
+                    dir.display()
+                );
+            }
+            if !dir.exists() {
+                std::fs::create_dir_all(dir).map_err(|e| {
+                    anyhow::anyhow!(
+                        "{}: could not create the directory for --progress-images: {e}. Fix: \
+                         check the path and its permissions",
+                        dir.display()
+                    )
+                })?;
+                created = true;
+            }
+        }
+        Ok(Frames {
+            dir: args.progress_images.clone(),
+            created,
+            extension,
+            written: Vec::new(),
+        })
+    }
+
+    /// Removes what this run wrote.
+    fn remove(&self) {
+        for path in &self.written {
+            let _ = std::fs::remove_file(path);
+        }
+        if self.created
+            && let Some(dir) = &self.dir
+        {
+            let _ = std::fs::remove_dir(dir);
+        }
+    }
 }
