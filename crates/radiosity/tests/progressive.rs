@@ -365,6 +365,8 @@ fn after_a_few_shots_the_ambient_brings_the_cornell_box_closer_to_its_solution()
         let surf_raw = surface_error(&prepared.mesh, &scene, raw, &converged.radiosity);
         let surf_display = surface_error(&prepared.mesh, &scene, &display, &converged.radiosity);
         eprintln!("{k:5} | {mean_raw:.4} {mean_display:.4} | {surf_raw:.4} {surf_display:.4}");
+        // Measured: mean 0.449 → 0.284 after 1 shot, 0.246 → 0.116 after 10, 0.197 → 0.091
+        // after 100; per surface 0.556 → 0.358 after 10, 0.437 → 0.262 after 100.
         assert!(
             mean_display < 0.7 * mean_raw,
             "{k} shots: mean {mean_display} vs {mean_raw}"
@@ -401,5 +403,42 @@ fn a_progressive_solve_with_nothing_left_to_shoot_stops_and_says_so() {
         }
         Ok(solution) => assert!(solution.report.residual <= 1e-8),
         Err(other) => panic!("{other}"),
+    }
+}
+
+#[test]
+fn after_a_few_shots_the_ambient_brings_the_cornell_box_image_closer_to_its_solution() {
+    let (scene, prepared) = cornell();
+    let system = system(&scene, &prepared);
+    let converged = solve(&system, &options(1e-6), Monitor::none()).unwrap();
+    let camera = scene.camera(None).unwrap();
+    let render_options = RenderOptions {
+        width: 64,
+        height: 64,
+        samples_per_pixel: 1,
+        final_gather: None,
+        ..Default::default()
+    };
+    let image = |b: &[[f64; 3]]| {
+        prepared
+            .render_radiosity(&scene, b, &camera, &render_options, Monitor::none())
+            .unwrap()
+    };
+    let reference = image(&converged.radiosity);
+    let error = |b: &[[f64; 3]]| {
+        radiosity::compare::compare(&image(b), &reference, 4, 1)
+            .unwrap()
+            .relative_mae_overall
+    };
+    let mut state = Progressive::new(&system);
+    eprintln!("shots | image rel. MAE without the ambient, with it");
+    for k in [10, 100, 1000, 2000] {
+        state.step(k - state.shots());
+        let raw = error(state.radiosity());
+        let display = error(&state.display_radiosity());
+        eprintln!("{k:5} | {raw:.4} {display:.4}");
+        // Measured (1 045 elements, 64 × 64, no final gather): 0.214 → 0.155 after 10 shots,
+        // 0.164 → 0.119 after 100, 0.051 → 0.035 after 1 000, 0.015 → 0.010 after 2 000.
+        assert!(display < 0.8 * raw, "{k} shots: {display} vs {raw}");
     }
 }
