@@ -10,7 +10,9 @@ use pyo3::types::PyDict;
 use radiosity::formfactor::surfaces::surface_view_factors;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
 use radiosity::hierarchy::HierarchicalOptions;
-use radiosity::pipeline::{PipelineOptions, Solved, prepare, solve_scene};
+use radiosity::pipeline::{
+    PipelineOptions, Solved, prepare, solve_prepared_progressive, solve_scene,
+};
 use radiosity::render::RenderOptions;
 use radiosity::scene::Scene;
 use radiosity::shade::Shading;
@@ -171,7 +173,7 @@ pub struct PySolution {
 
 /// Solves the radiosity equation B = E + ρ F B on the mesh.
 #[pyfunction]
-#[pyo3(signature = (mesh, *, solver = "gauss-seidel", tolerance = 1e-4, max_iterations = 10000, estimator = "contour", rays_per_pair = 4, emitter_rays_per_pair = 16, seed = 0, link_error = 0.01, progress = None))]
+#[pyo3(signature = (mesh, *, solver = "gauss-seidel", tolerance = 1e-4, max_iterations = 10000, estimator = "contour", rays_per_pair = 4, emitter_rays_per_pair = 16, seed = 0, link_error = 0.01, shots = None, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve<'py>(
     py: Python<'py>,
@@ -184,6 +186,7 @@ pub fn solve<'py>(
     emitter_rays_per_pair: u32,
     seed: u64,
     link_error: f64,
+    shots: Option<i64>,
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<PySolution> {
     let inner = mesh.get();
@@ -207,9 +210,42 @@ pub fn solve<'py>(
         },
     };
     let scene = Arc::clone(&inner.scene);
-    let solved = run(py, progress, |monitor| {
-        solve_scene(&scene, &options, monitor)
-    })?;
+    let solved = match shots {
+        // Progressive refinement stopped after `shots` shots: an intermediate state.
+        Some(shots) => {
+            if options.solve.solver != SolverKind::Progressive {
+                return Err(invalid_option(
+                    py,
+                    format!("shots stops progressive refinement, not the {solver:?} solver"),
+                    "pass solver=\"progressive\", or leave out shots",
+                ));
+            }
+            let shots = match usize::try_from(shots) {
+                Ok(n) if n >= 1 => n,
+                _ => {
+                    return Err(invalid_option(
+                        py,
+                        format!("shots={shots} is below 1"),
+                        "give shots=1 or more (a few hundred already give a useful image)",
+                    ));
+                }
+            };
+            run(py, progress, |monitor| {
+                let prepared = prepare(&scene, &options, monitor)?;
+                solve_prepared_progressive(
+                    &scene,
+                    prepared,
+                    &options.solve,
+                    Some(shots),
+                    None,
+                    monitor,
+                )
+            })?
+        }
+        None => run(py, progress, |monitor| {
+            solve_scene(&scene, &options, monitor)
+        })?,
+    };
     Ok(PySolution {
         scene,
         mesh: mesh.clone().unbind(),
@@ -225,7 +261,32 @@ impl PySolution {
         rows3(py, &self.solved.solution.radiosity)
     }
 
-    /// Radiosity at each mesh vertex (METHOD.md's rules) in W/m², shape (n_vertices, 3).
+    /// True when progressive refinement stopped at `shots` before the tolerance: `render()`
+    /// then shows `display_radiosity`, the light not yet shot as an ambient term.
+    #[getter]
+    fn is_intermediate(&self) -> bool {
+        self.solved.is_intermediate()
+    }
+
+    /// What images show of each element in W/m², shape (n_elements, 3): `radiosity`, or for
+    /// an intermediate state B_i + ρ_i · ambient (Cohen et al. 1988).
+    #[getter]
+    fn display_radiosity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows3(py, self.solved.shown_radiosity())
+    }
+
+    /// The ambient term R · Σ ΔB_i A_i / Σ A_i in W/m², shape (3,), of a solve with `shots`
+    /// (R = 1 / (1 − ρ_avg), ΔB the unshot radiosity); None for other solves.
+    #[getter]
+    fn ambient<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.solved
+            .progressive
+            .as_ref()
+            .map(|state| PyArray1::from_vec(py, state.ambient.to_vec()))
+    }
+
+    /// Radiosity at each mesh vertex (METHOD.md's rules) in W/m², shape (n_vertices, 3), of
+    /// what images show (`display_radiosity`).
     #[getter]
     fn vertex_radiosity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         rows3(py, &self.solved.vertex_radiosity)

@@ -169,3 +169,42 @@ def test_a_dict_may_hold_numpy_values() -> None:
 def test_a_solved_scene_exports(cornell_solution: rad.Solution, tmp_path: Path) -> None:
     cornell_solution.export(str(tmp_path / "cornell.glb"))
     assert (tmp_path / "cornell.glb").read_bytes()[:4] == b"glTF"
+
+
+def test_progressive_refinement_stops_after_shots_with_the_ambient_term() -> None:
+    # The white furnace (closed, uniform ρ = 0.5, E = 1 W/m²): after any number of shots the
+    # display radiosity B + ρ · ambient averages to the converged 2 W/m².
+    mesh = rad.scenes.furnace().mesh(elements=300)
+    early = rad.solve(mesh, solver="progressive", shots=10)
+    assert early.is_intermediate
+    assert early.report.iterations == 10
+    assert early.report.residual > early.report.tolerance
+    ambient = early.ambient
+    assert ambient is not None
+    assert ambient.shape == (3,)
+    assert (ambient > 1.0).all()
+    areas = mesh.areas
+    raw_mean = (early.radiosity * areas[:, None]).sum(axis=0) / areas.sum()
+    shown_mean = (early.display_radiosity * areas[:, None]).sum(axis=0) / areas.sum()
+    assert (raw_mean < 1.1).all()
+    np.testing.assert_allclose(shown_mean, 2.0, rtol=1e-5)
+    np.testing.assert_allclose(early.display_radiosity, early.radiosity + 0.5 * ambient)
+    assert early.render(width=8, height=8, samples=1).mean() > 0.9 * 2.0 / np.pi
+
+    done = rad.solve(mesh, solver="progressive", shots=10**9)
+    assert not done.is_intermediate
+    assert done.ambient is not None
+    assert (done.ambient < 1e-3).all()
+    assert np.array_equal(done.display_radiosity, done.radiosity)
+    plain = rad.solve(mesh, solver="progressive")
+    assert np.array_equal(done.radiosity, plain.radiosity)
+    assert plain.ambient is None
+    assert not plain.is_intermediate
+
+
+@pytest.mark.parametrize(
+    ("solver", "shots"), [("progressive", 0), ("progressive", -2), ("jacobi", 5)]
+)
+def test_bad_shots_are_option_errors(solver: str, shots: int) -> None:
+    with pytest.raises(rad.OptionError, match="shots"):
+        rad.solve(rad.scenes.furnace(), elements=60, solver=solver, shots=shots)

@@ -185,6 +185,7 @@ def solve(
     emitter_rays_per_pair: int = 16,
     seed: int = 0,
     link_error: float = 0.01,
+    shots: int | None = None,
     progress: Progress | None = None,
 ) -> Solution:
     """Computes the form factors and solves B = E + ρ F B for every element, per channel.
@@ -203,6 +204,10 @@ def solve(
         link_error: hierarchical solver only: a link is refined while the uncertain part of
             what it carries exceeds this fraction of its receiver's irradiance (smaller: more
             accurate, more links).
+        shots: "progressive" only: stop after this many shots (at least 1), or sooner at the
+            tolerance, without raising: an intermediate state (`Solution.is_intermediate`)
+            whose `render()` shows `display_radiosity`, B_i + ρ_i · `ambient`, the light not
+            yet shot spread as Cohen et al.'s (1988) ambient term.
         progress: optional callback `progress(stage, done, total)`.
 
     Returns:
@@ -210,7 +215,8 @@ def solve(
 
     Raises:
         SceneError: no surface emits light.
-        OptionError: an unknown solver or estimator, a non-positive tolerance.
+        OptionError: an unknown solver or estimator, a non-positive tolerance, `shots` below
+            1 or with a solver other than "progressive".
         ConvergenceError: the tolerance was not reached within `max_iterations`.
     """
     return _solve(
@@ -223,6 +229,7 @@ def solve(
         emitter_rays_per_pair=emitter_rays_per_pair,
         seed=seed,
         link_error=link_error,
+        shots=shots,
         progress=progress,
     )
 

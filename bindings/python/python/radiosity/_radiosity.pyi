@@ -129,6 +129,15 @@ class Solution:
     def radiosity(self) -> npt.NDArray[np.float64]:
         """Radiosity B of each element in W/m², shape (n_elements, 3) RGB."""
     @property
+    def is_intermediate(self) -> bool:
+        """True when progressive refinement stopped at `shots` before the tolerance."""
+    @property
+    def display_radiosity(self) -> npt.NDArray[np.float64]:
+        """What images show of each element in W/m², shape (n_elements, 3)."""
+    @property
+    def ambient(self) -> npt.NDArray[np.float64] | None:
+        """The ambient term in W/m², shape (3,), of a solve with `shots`; else None."""
+    @property
     def vertex_radiosity(self) -> npt.NDArray[np.float64]:
         """Radiosity at each mesh vertex in W/m², shape (n_vertices, 3)."""
     @property
@@ -195,6 +204,7 @@ def solve(
     emitter_rays_per_pair: int = 16,
     seed: int = 0,
     link_error: float = 0.01,
+    shots: int | None = None,
     progress: _Progress | None = None,
 ) -> Solution:
     """Solves the radiosity equation B = E + ρ F B on the mesh."""
