@@ -217,8 +217,8 @@ fn the_ambient_term_vanishes_once_converged() {
             solution.report.residual, state.shots, state.ambient
         );
         // The residual E − M·B = ρ F ΔB is made of the unshot radiosity: at a residual r the
-        // ambient is a small multiple of r relative to the mean radiosity (measured: 13 and
-        // 20 times at 1e-4 and 1e-6).
+        // ambient is a small multiple of r relative to the mean radiosity (measured on red:
+        // 9.0e-4 at a residual of 3.9e-5, 2.0e-5 at 8.8e-7, about 23 times both).
         for c in 0..3 {
             assert!(
                 relative[c] <= bound,

@@ -295,14 +295,15 @@ pub fn solve(
     })
 }
 
-/// Where a progressive solve stopped early ([`solve_progressive_shots`]) stands: what an image
+/// Where a stepped progressive solve ([`solve_progressive_steps`]) stopped: what an image
 /// of an intermediate state shows and how far it is from converged.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct ProgressiveState {
     /// Shots made.
     pub shots: usize,
     /// Whether the tolerance was reached (at or before `shots`): then the state is the
-    /// solution, and the ambient term is below the residual.
+    /// solution, and the ambient term is a small multiple of the residual relative to the
+    /// mean radiosity (about 23 times on the Cornell box).
     pub converged: bool,
     /// The ambient term R · Σ ΔB_i A_i / Σ A_i (W/m² per channel), [`Progressive::ambient`].
     pub ambient: [f64; 3],
