@@ -118,6 +118,60 @@ fn the_stepped_solver_is_the_solver() {
     assert_eq!(state.shots, solved.report.iterations);
 }
 
+/// The progressive solver as it was before it could be stepped (commit 8f7ba96), written
+/// with the public System: shots of the brightest unshot power, the residual every n shots.
+fn original_progressive(system: &System<'_>, tolerance: f64) -> (Vec<[f64; 3]>, usize, Vec<f64>) {
+    let n = system.len();
+    let areas = &system.areas;
+    let mut b = system.emission.clone();
+    let mut unshot = system.emission.clone();
+    let mut history = vec![system.relative_residual(&b)];
+    let mut shots = 0;
+    while !(history.last().unwrap().is_finite() && *history.last().unwrap() <= tolerance) {
+        for _ in 0..n {
+            let mut best = None;
+            let mut best_power = 0.0;
+            for (i, (u, a)) in unshot.iter().zip(areas).enumerate() {
+                let power = (u[0] + u[1] + u[2]) * a;
+                if power > best_power {
+                    best_power = power;
+                    best = Some(i);
+                }
+            }
+            let Some(i) = best else { break };
+            let shoot = unshot[i];
+            unshot[i] = [0.0; 3];
+            for (j, &f) in system.form_factors.row(i).iter().enumerate() {
+                if f == 0.0 {
+                    continue;
+                }
+                let f_ji = f64::from(f) * areas[i] / areas[j];
+                for c in 0..3 {
+                    let received = system.reflectance[j][c] * f_ji * shoot[c];
+                    b[j][c] += received;
+                    unshot[j][c] += received;
+                }
+            }
+            shots += 1;
+        }
+        history.push(system.relative_residual(&b));
+    }
+    (b, shots, history)
+}
+
+#[test]
+fn the_solve_gives_what_it_gave_before_it_could_be_stepped() {
+    let (scene, prepared) = cornell();
+    let system = system(&scene, &prepared);
+    for tolerance in [1e-4, 1e-6] {
+        let (b, shots, history) = original_progressive(&system, tolerance);
+        let now = solve(&system, &options(tolerance), Monitor::none()).unwrap();
+        assert_eq!(now.radiosity, b);
+        assert_eq!(now.report.iterations, shots);
+        assert_eq!(now.report.residual_history, history);
+    }
+}
+
 #[test]
 fn a_stopped_solve_is_an_intermediate_state_and_frames_come_every_k_shots() {
     let (scene, prepared) = cornell();
