@@ -27,6 +27,8 @@ pub enum SolverKind {
     /// LU factorisation with partial pivoting: exact up to rounding, O(n³), small scenes only.
     Direct,
     /// Progressive refinement: shoot the largest unshot power first (Cohen et al. 1988).
+    /// [`Progressive`] steps it and shows intermediate states with the paper's ambient term;
+    /// [`solve_progressive_steps`] stops it after a number of shots.
     Progressive,
     /// Hierarchical radiosity with clustering (Hanrahan et al. 1991; Smits et al. 1994): no
     /// dense matrix, links between pieces of the scene at the level the error allows. Needs
