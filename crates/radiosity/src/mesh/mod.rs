@@ -15,6 +15,7 @@
 mod adjacency;
 mod contact;
 mod grid;
+mod refine;
 pub mod reflectance;
 pub mod sample;
 mod subdivide;
@@ -153,6 +154,9 @@ pub struct Mesh {
     /// Segments along which one surface stands on another (the mesh is split there), in
     /// metres: where light changes fastest, for the final gather to look at closely.
     pub contact_lines: Vec<[DVec3; 2]>,
+    /// Per element: true when it lies on a footprint (another surface stands on it there, so
+    /// it is hidden and refining it would buy nothing).
+    pub footprint: Vec<bool>,
 }
 
 /// The largest mesh the dense solvers are built for; beyond it ids would overflow u32.
@@ -191,7 +195,9 @@ impl Mesh {
                 // Each piece with its own vertices: radiosity jumps at a contact line.
                 subdivide::mesh_triangulated(&mut builder, id, &pieces.outside, element_area, cap);
                 for footprint in &pieces.footprints {
+                    builder.in_footprint = true;
                     mesh_polygon(&mut builder, id, footprint, element_area, cap);
+                    builder.in_footprint = false;
                     let ring = &footprint.points;
                     for k in 0..ring.len() {
                         builder
@@ -277,6 +283,9 @@ pub(crate) struct MeshBuilder {
     element_triangles: Vec<std::ops::Range<u32>>,
     surface_elements: Vec<Vec<ElementId>>,
     contact_lines: Vec<[DVec3; 2]>,
+    footprint: Vec<bool>,
+    /// Whether the elements being added lie on a footprint.
+    in_footprint: bool,
 }
 
 impl MeshBuilder {
@@ -331,12 +340,13 @@ impl MeshBuilder {
             centroid: weighted_centroid / area,
             diameter,
         });
+        self.footprint.push(self.in_footprint);
         self.element_triangles
             .push(first_tri..self.triangles.len() as u32);
     }
 
     /// Adds back-side twins of the given front elements, with their own vertex copies.
-    fn add_back_sheet(&mut self, front: std::ops::Range<usize>) -> Vec<ElementId> {
+    pub(super) fn add_back_sheet(&mut self, front: std::ops::Range<usize>) -> Vec<ElementId> {
         let mut copies = std::collections::HashMap::new();
         let mut ids = Vec::with_capacity(front.len());
         for f in front {
@@ -362,12 +372,13 @@ impl MeshBuilder {
                 ..twin
             });
             self.element_triangles.push(tris);
+            self.footprint.push(self.footprint[f]);
             ids.push(id);
         }
         ids
     }
 
-    fn finish(self, scene: &Scene) -> Mesh {
+    pub(super) fn finish(self, scene: &Scene) -> Mesh {
         let (lo, hi) = scene.bounds();
         let adjacency = Adjacency::build(self.vertices.len(), &self.elements);
         Mesh {
@@ -379,6 +390,7 @@ impl MeshBuilder {
             adjacency,
             scale: (hi - lo).length().max(1e-9),
             contact_lines: self.contact_lines,
+            footprint: self.footprint,
         }
     }
 }
