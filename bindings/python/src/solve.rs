@@ -205,6 +205,8 @@ pub fn solve<'py>(
             link_error,
             ..Default::default()
         },
+        // Adaptive subdivision is a quality preset's, not the Python API's (yet).
+        refine: Default::default(),
     };
     let scene = Arc::clone(&inner.scene);
     let solved = run(py, progress, |monitor| {

@@ -34,6 +34,7 @@
 //! and emission E in W/m², pixel values are radiance L = B/π in W/(m²·sr).
 
 pub mod accel;
+pub mod adaptive;
 pub mod bench;
 pub mod compare;
 pub mod error;

@@ -4,6 +4,7 @@
 //! them together and times them, as the command-line program and the bindings need.
 
 use crate::accel::{Occluders, RayCaster};
+use crate::adaptive::{RefineOptions, gradient_marks, refine_at_shadows};
 use crate::error::Result;
 use crate::formfactor::{FormFactorOptions, FormFactors, compute_form_factors};
 use crate::hierarchy::{HierarchicalOptions, HierarchyReport, solve_hierarchical};
@@ -23,6 +24,8 @@ pub struct PipelineOptions {
     pub form_factors: FormFactorOptions,
     pub solve: SolveOptions,
     pub hierarchical: HierarchicalOptions,
+    /// Adaptive subdivision (none by default).
+    pub refine: RefineOptions,
 }
 
 /// Wall times of the stages, in seconds.
@@ -49,6 +52,10 @@ pub struct Prepared {
     pub solver: SolverKind,
     pub form_factor_options: FormFactorOptions,
     pub hierarchical: HierarchicalOptions,
+    /// The gradient rounds of adaptive subdivision still to run after the solve, and the
+    /// smallest element area they may make (m²).
+    pub refine: RefineOptions,
+    pub smallest_area: f64,
     pub times: StageTimes,
 }
 
@@ -71,9 +78,24 @@ pub fn prepare(scene: &Scene, options: &PipelineOptions, monitor: Monitor<'_>) -
     }
     options.form_factors.validate()?;
     options.hierarchical.validate()?;
+    options.refine.validate()?;
     let mut times = StageTimes::default();
     let t = Instant::now();
-    let mesh = Mesh::build(scene, &options.mesh)?;
+    let mut mesh = Mesh::build(scene, &options.mesh)?;
+    let smallest_area = options
+        .refine
+        .smallest_area(options.mesh.element_area(scene)?);
+    if options.refine.is_active() && options.refine.shadow_rounds > 0 {
+        let occluders = Occluders::new(scene, &mesh);
+        mesh = refine_at_shadows(
+            scene,
+            mesh,
+            &occluders,
+            &options.refine,
+            smallest_area,
+            options.form_factors.seed,
+        );
+    }
     times.mesh = t.elapsed().as_secs_f64();
     let solver = options.solve.solver.resolve(mesh.len());
     let t = Instant::now();
@@ -88,6 +110,8 @@ pub fn prepare(scene: &Scene, options: &PipelineOptions, monitor: Monitor<'_>) -
         solver,
         form_factor_options: options.form_factors,
         hierarchical: options.hierarchical,
+        refine: options.refine,
+        smallest_area,
         times,
     };
     if solver.is_dense() {
@@ -107,7 +131,7 @@ impl Prepared {
                 &self.form_factor_options,
                 monitor,
             )?;
-            self.times.form_factors = ff.report.seconds;
+            self.times.form_factors += ff.report.seconds;
             self.form_factors = Some(ff);
         }
         Ok(())
@@ -116,7 +140,9 @@ impl Prepared {
 
 /// Solves a prepared scene with the scene's current materials. `options.solver` is resolved
 /// against the mesh; a dense solver on a scene prepared for the hierarchical one computes its
-/// matrix first.
+/// matrix first. With gradient rounds of adaptive subdivision in `prepared.refine`, a dense
+/// solve then splits the elements where the solution changes fast, recomputes the matrix and
+/// solves again, once per round; the returned `Solved` holds the refined mesh.
 pub fn solve_prepared(
     scene: &Scene,
     mut prepared: Prepared,
@@ -126,15 +152,39 @@ pub fn solve_prepared(
     scene.require_emitter()?;
     let solver = options.solver.resolve(prepared.mesh.len());
     prepared.solver = solver;
+    prepared.times.solve = 0.0;
     let (solution, hierarchy) = if solver.is_dense() {
-        crate::formfactor::check_dense_fits(prepared.mesh.len(), crate::memory::available_bytes())?;
-        prepared.compute_form_factors(scene, monitor)?;
-        let Some(form_factors) = prepared.form_factors.as_ref() else {
-            unreachable!("computed just above")
+        let mut solution = solve_dense(scene, &mut prepared, options, monitor)?;
+        // Gradient rounds: split where the solution changes fast, then solve the finer mesh.
+        let refine = prepared.refine;
+        let rounds = if refine.is_active() {
+            refine.gradient_rounds
+        } else {
+            0
         };
-        let system = System::new(scene, &prepared.mesh, form_factors);
-        let options = SolveOptions { solver, ..*options };
-        (solve(&system, &options, monitor)?, None)
+        for _ in 0..rounds {
+            let marks = gradient_marks(
+                &prepared.mesh,
+                &solution.radiosity,
+                refine.gradient_threshold,
+                prepared.smallest_area,
+            );
+            if !marks.contains(&true) {
+                break;
+            }
+            let t = Instant::now();
+            prepared.mesh = prepared.mesh.refine(scene, &marks);
+            prepared.times.mesh += t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            prepared.rays = RayCaster::new(&prepared.mesh);
+            prepared.occluders = Occluders::new(scene, &prepared.mesh);
+            prepared.times.bvh += t.elapsed().as_secs_f64();
+            prepared.form_factors = None;
+            solution = solve_dense(scene, &mut prepared, options, monitor)?;
+        }
+        // Done: solving this mesh again (new materials) reuses it and its matrix.
+        prepared.refine.gradient_rounds = 0;
+        (solution, None)
     } else {
         let h = solve_hierarchical(
             scene,
@@ -146,13 +196,13 @@ pub fn solve_prepared(
             monitor,
         )?;
         prepared.times.form_factors = h.hierarchy.link_seconds;
+        prepared.times.solve = h.report.seconds;
         let solution = Solution {
             radiosity: h.radiosity,
             report: h.report,
         };
         (solution, Some(h.hierarchy))
     };
-    prepared.times.solve = solution.report.seconds;
     let vertex_radiosity = vertex_radiosity(&prepared.mesh, &solution.radiosity);
     Ok(Solved {
         prepared,
@@ -160,6 +210,28 @@ pub fn solve_prepared(
         hierarchy,
         vertex_radiosity,
     })
+}
+
+/// Computes the dense matrix of `prepared` if need be and solves it with a dense solver.
+fn solve_dense(
+    scene: &Scene,
+    prepared: &mut Prepared,
+    options: &SolveOptions,
+    monitor: Monitor<'_>,
+) -> Result<Solution> {
+    crate::formfactor::check_dense_fits(prepared.mesh.len(), crate::memory::available_bytes())?;
+    prepared.compute_form_factors(scene, monitor)?;
+    let Some(form_factors) = prepared.form_factors.as_ref() else {
+        unreachable!("computed just above")
+    };
+    let system = System::new(scene, &prepared.mesh, form_factors);
+    let options = SolveOptions {
+        solver: prepared.solver,
+        ..*options
+    };
+    let solution = solve(&system, &options, monitor)?;
+    prepared.times.solve += solution.report.seconds;
+    Ok(solution)
 }
 
 /// Mesh, form factors and solve in one call.

@@ -1,6 +1,7 @@
 //! Quality presets: meshing, final gather and sampling chosen together, so that one word
 //! trades time for accuracy. Figures for the Cornell box are in BENCHMARKS.md.
 
+use crate::adaptive::RefineOptions;
 use crate::mesh::MeshOptions;
 use crate::pipeline::PipelineOptions;
 use crate::render::{FinalGather, RenderOptions};
@@ -16,19 +17,39 @@ pub enum Quality {
     /// lines.
     #[default]
     Default,
-    /// The default's gather on a finer solve, with twice the shadow rays and four times the
-    /// contact rays. (Gathering indirect light at every sample, `indirect_rays`, measured no
+    /// The default's gather on an adaptively refined solve, with twice the shadow rays and
+    /// four times the contact rays. (Gathering indirect light at every sample, `indirect_rays`, measured no
     /// better on the Cornell box at several times the cost: its noise offsets its gain.)
     High,
 }
 
 impl Quality {
-    /// Target element count of the solve.
+    /// Target element count of the base mesh (before adaptive subdivision).
     pub fn elements(self) -> usize {
         match self {
             Quality::Draft => 1000,
             Quality::Default => 1000,
-            Quality::High => 2000,
+            Quality::High => 1000,
+        }
+    }
+
+    /// Adaptive subdivision of the preset. `high`: two rounds of splitting at contact lines
+    /// and sharp shadow edges, then one where the solved luminance of neighbours differs by
+    /// more than 30 % (and a second solve), down to 1/16 of the base element area; its 1 000
+    /// base elements become 2 830 on the Cornell box, and the image along the blocks'
+    /// bases keeps within 10 % of the reference. The other presets do none: on the Cornell box
+    /// every setting measured either took the default preset past its 2 s or, with a coarser
+    /// base mesh to pay for it, its large surfaces past 1 % of the Monte Carlo gather
+    /// (BENCHMARKS.md).
+    pub fn refine(self) -> RefineOptions {
+        match self {
+            Quality::Draft | Quality::Default => RefineOptions::default(),
+            Quality::High => RefineOptions {
+                shadow_rounds: 2,
+                gradient_rounds: 1,
+                gradient_threshold: 0.3,
+                max_depth: 2,
+            },
         }
     }
 
@@ -65,6 +86,7 @@ impl Quality {
                 target_elements: self.elements(),
                 ..Default::default()
             },
+            refine: self.refine(),
             ..Default::default()
         }
     }

@@ -49,6 +49,11 @@ fn default_render() -> &'static (Solved, Image) {
     RENDER.get_or_init(|| render(Quality::Default))
 }
 
+fn high_render() -> &'static (Solved, Image) {
+    static RENDER: OnceLock<(Solved, Image)> = OnceLock::new();
+    RENDER.get_or_init(|| render(Quality::High))
+}
+
 #[test]
 fn default_preset_is_within_one_percent_of_the_path_traced_reference() {
     let (_, image) = default_render();
@@ -133,12 +138,22 @@ fn project(camera: &Camera, p: DVec3) -> Option<(f64, f64)> {
 }
 
 #[test]
-#[ignore = "fails: in the default preset the floor and face base along the short block's \
-            front are 12-29 % brighter than the reference (15 tiles; 20 % with indirect light \
-            gathered at every sample, 13 % at 4 000 elements), two tiles at the tall block's \
-            base 12 %; all others within 10 %. See BENCHMARKS.md"]
+#[ignore = "fails: in the default preset (uniform elements) the floor and face base along the \
+            short block's front are 12-29 % brighter than the reference (15 tiles), two tiles \
+            at the tall block's base 12 %; the high preset, with adaptive subdivision, meets \
+            it (next test). See BENCHMARKS.md"]
 fn no_light_leaks_along_the_block_bases() {
-    let (solved, image) = default_render();
+    no_leaks(default_render());
+}
+
+#[test]
+fn no_light_leaks_along_the_block_bases_at_the_high_preset() {
+    // Adaptive subdivision at the contact lines and where the solution changes fast: every
+    // tile within the issue's 10 % (measured: none above it; uniform elements, 29 %).
+    no_leaks(high_render());
+}
+
+fn no_leaks((solved, image): &(Solved, Image)) {
     let scene = cornell();
     let camera = scene.camera(Some("default")).unwrap();
     let generator = RayGenerator::new(&camera, SIZE, SIZE);
@@ -292,13 +307,12 @@ fn element_points(
 }
 
 /// Per surface (name, solved and gathered area-averaged radiosity, summed over channels).
-fn solve_against_gather() -> Vec<(String, f64, f64)> {
+fn solve_against_gather(solved: &Solved) -> Vec<(String, f64, f64)> {
     // Per surface, the area-averaged radiosity of the solve against an estimate that does not
     // use its form factors: at stratified points of every element, direct light from the
     // emitters (contour formula, shadow rays) plus indirect light gathered with cosine-weighted
     // rays (each hit's own direct light recomputed, its indirect light from the solution),
     // then E + ρ·H averaged by area.
-    let (solved, _) = default_render();
     let scene = cornell();
     let mesh = &solved.prepared.mesh;
     let gather = radiosity::render::GatherScene::new(
@@ -367,7 +381,7 @@ fn solved_radiosity_of_the_large_surfaces_agrees_with_a_monte_carlo_gather() {
     // Walls, floor, ceiling and the block tops: within the issue's 1 % (measured at most
     // 0.8 %, the sampling error of the gather about 0.2 %).
     let (error, name) = worst(
-        solve_against_gather()
+        solve_against_gather(&default_render().0)
             .into_iter()
             .filter(|(name, _, _)| !name.contains("_side_")),
     );
@@ -379,11 +393,11 @@ fn solved_radiosity_of_the_large_surfaces_agrees_with_a_monte_carlo_gather() {
 }
 
 #[test]
-#[ignore = "fails: the blocks' vertical faces are up to 6 % off at the default preset's \
-            1 000 elements (the dark faces see the floor's shadow next to them, which uniform \
-            elements do not resolve: adaptive subdivision is the fix); see BENCHMARKS.md"]
+#[ignore = "fails: with the high preset's adaptive subdivision the short block's dark front \
+            face is 1.5 % below the gather, every other surface within 0.95 % (with the \
+            default preset's uniform 1 000 elements: +6.2 %); see BENCHMARKS.md"]
 fn solved_radiosity_of_every_surface_agrees_with_a_monte_carlo_gather() {
-    let (error, name) = worst(solve_against_gather().into_iter());
+    let (error, name) = worst(solve_against_gather(&high_render().0).into_iter());
     assert!(
         error <= 0.01,
         "{name} is {:.2} % off its gathered radiosity",

@@ -2,6 +2,7 @@
 
 use crate::args::{EstimatorArg, MeshArgs, SolverArg, SolverArgs};
 use crate::progress::Bars;
+use radiosity::adaptive::RefineOptions;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
 use radiosity::hierarchy::HierarchicalOptions;
 use radiosity::mesh::MeshOptions;
@@ -15,14 +16,21 @@ use radiosity::solve::{SolveOptions, SolverKind};
 pub const DEFAULT_ELEMENTS: usize = 2000;
 
 pub fn pipeline(mesh: &MeshArgs, solver: Option<&SolverArgs>) -> PipelineOptions {
-    pipeline_with_elements(mesh, solver, mesh.elements.unwrap_or(DEFAULT_ELEMENTS))
+    pipeline_with_elements(
+        mesh,
+        solver,
+        mesh.elements.unwrap_or(DEFAULT_ELEMENTS),
+        RefineOptions::default(),
+    )
 }
 
-/// As [`pipeline`], with the element target used when --elements is not given.
+/// As [`pipeline`], with the element target used when --elements is not given and a quality
+/// preset's adaptive subdivision.
 pub fn pipeline_with_elements(
     mesh: &MeshArgs,
     solver: Option<&SolverArgs>,
     default_elements: usize,
+    refine: RefineOptions,
 ) -> PipelineOptions {
     PipelineOptions {
         mesh: MeshOptions {
@@ -44,6 +52,7 @@ pub fn pipeline_with_elements(
             link_error: solver.map_or(HierarchicalOptions::default().link_error, |s| s.link_error),
             ..Default::default()
         },
+        refine,
     }
 }
 
@@ -69,7 +78,13 @@ pub fn solve_with_progress(
     mesh: &MeshArgs,
     solver: &SolverArgs,
 ) -> anyhow::Result<Solved> {
-    solve_with_elements(scene, mesh, solver, DEFAULT_ELEMENTS)
+    solve_with_elements(
+        scene,
+        mesh,
+        solver,
+        DEFAULT_ELEMENTS,
+        RefineOptions::default(),
+    )
 }
 
 /// As [`solve_with_progress`], with the element target used when --elements is not given.
@@ -78,6 +93,7 @@ pub fn solve_with_elements(
     mesh: &MeshArgs,
     solver: &SolverArgs,
     default_elements: usize,
+    refine: RefineOptions,
 ) -> anyhow::Result<Solved> {
     let bars = Bars::new(mesh.quiet);
     let monitor = Monitor {
@@ -86,7 +102,7 @@ pub fn solve_with_elements(
     };
     let solved = solve_scene(
         scene,
-        &pipeline_with_elements(mesh, Some(solver), default_elements),
+        &pipeline_with_elements(mesh, Some(solver), default_elements, refine),
         monitor,
     )?;
     if solver.solver == SolverArg::Auto && !mesh.quiet {

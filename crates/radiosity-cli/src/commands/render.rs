@@ -61,8 +61,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     render_options.validate()?;
 
     let total = Instant::now();
-    let solved =
-        options::solve_with_elements(&scene, &args.mesh, &args.solver, quality.elements())?;
+    let solved = options::solve_with_elements(
+        &scene,
+        &args.mesh,
+        &args.solver,
+        quality.elements(),
+        quality.pipeline_options().refine,
+    )?;
     let bars = Bars::new(args.mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
