@@ -132,7 +132,8 @@ pub struct RenderArgs {
     /// Show each element's constant radiosity instead of interpolating.
     #[arg(long)]
     pub flat: bool,
-    /// Preset of meshing, final gather and sampling; explicit options override its parts.
+    /// Preset of meshing (high: with adaptive subdivision), final gather and sampling;
+    /// explicit options override its parts.
     #[arg(long, value_enum, default_value_t = QualityArg::Default)]
     pub quality: QualityArg,
     /// Final gather: shadow rays per emitter per pixel sample [default: from --quality].

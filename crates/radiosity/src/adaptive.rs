@@ -10,7 +10,7 @@
 //!   Merely lying in a penumbra is not enough: on the Cornell box, whose light is large,
 //!   marking every element that sees the light partly split most of the floor and walls
 //!   (4 370 elements from 1 000) for no gain in the image, and marking every element across
-//!   which the direct irradiance changes by half made 5 550;
+//!   which the direct irradiance changes by half made 5 553;
 //! - the radiosity gradient, after a solve: both elements of a shared edge whose luminances
 //!   differ by more than a threshold relative to the brighter one; the mesh is then refined
 //!   and solved again.
@@ -96,8 +96,9 @@ impl RefineOptions {
     }
 }
 
-/// An element can be split when its quarters would not fall below `smallest` (a triangle
-/// from a fan split is half its parent, hence the factor 2 rather than 4).
+/// An element is split by its own mark only while it is more than twice the smallest area, so
+/// that its quarters stay above half of it (the closure of [`Mesh::refine`] may still split
+/// or fan a smaller neighbour, to keep the mesh conforming).
 fn splittable(mesh: &Mesh, i: usize, smallest: f64) -> bool {
     !mesh.footprint[i] && mesh.elements[i].area > 2.0 * smallest
 }
