@@ -2,6 +2,7 @@
 
 use crate::args::{EstimatorArg, MeshArgs, SolverArg, SolverArgs};
 use crate::progress::Bars;
+use radiosity::adaptive::RefineOptions;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
 use radiosity::hierarchy::HierarchicalOptions;
 use radiosity::mesh::MeshOptions;
@@ -17,14 +18,21 @@ use radiosity::solve::{SolveOptions, SolverKind};
 pub const DEFAULT_ELEMENTS: usize = 2000;
 
 pub fn pipeline(mesh: &MeshArgs, solver: Option<&SolverArgs>) -> PipelineOptions {
-    pipeline_with_elements(mesh, solver, mesh.elements.unwrap_or(DEFAULT_ELEMENTS))
+    pipeline_with_elements(
+        mesh,
+        solver,
+        mesh.elements.unwrap_or(DEFAULT_ELEMENTS),
+        RefineOptions::default(),
+    )
 }
 
-/// As [`pipeline`], with the element target used when --elements is not given.
+/// As [`pipeline`], with the element target used when --elements is not given and a quality
+/// preset's adaptive subdivision.
 pub fn pipeline_with_elements(
     mesh: &MeshArgs,
     solver: Option<&SolverArgs>,
     default_elements: usize,
+    refine: RefineOptions,
 ) -> PipelineOptions {
     PipelineOptions {
         mesh: MeshOptions {
@@ -46,6 +54,7 @@ pub fn pipeline_with_elements(
             link_error: solver.map_or(HierarchicalOptions::default().link_error, |s| s.link_error),
             ..Default::default()
         },
+        refine,
     }
 }
 
@@ -71,7 +80,13 @@ pub fn solve_with_progress(
     mesh: &MeshArgs,
     solver: &SolverArgs,
 ) -> anyhow::Result<Solved> {
-    solve_with_elements(scene, mesh, solver, DEFAULT_ELEMENTS)
+    solve_with_elements(
+        scene,
+        mesh,
+        solver,
+        DEFAULT_ELEMENTS,
+        RefineOptions::default(),
+    )
 }
 
 /// As [`solve_with_progress`], with the element target used when --elements is not given.
@@ -80,6 +95,7 @@ pub fn solve_with_elements(
     mesh: &MeshArgs,
     solver: &SolverArgs,
     default_elements: usize,
+    refine: RefineOptions,
 ) -> anyhow::Result<Solved> {
     let bars = Bars::new(mesh.quiet);
     let monitor = Monitor {
@@ -88,7 +104,7 @@ pub fn solve_with_elements(
     };
     let solved = solve_scene(
         scene,
-        &pipeline_with_elements(mesh, Some(solver), default_elements),
+        &pipeline_with_elements(mesh, Some(solver), default_elements, refine),
         monitor,
     )?;
     if solver.solver == SolverArg::Auto && !mesh.quiet {
@@ -122,6 +138,7 @@ pub fn solve_progressive(
     mesh: &MeshArgs,
     solver: &SolverArgs,
     default_elements: usize,
+    refine: RefineOptions,
     shots: Option<usize>,
     frames: Option<PreparedFrameHook<'_>>,
 ) -> anyhow::Result<Solved> {
@@ -130,7 +147,7 @@ pub fn solve_progressive(
         progress: &bars,
         cancel: None,
     };
-    let options = pipeline_with_elements(mesh, Some(solver), default_elements);
+    let options = pipeline_with_elements(mesh, Some(solver), default_elements, refine);
     scene.require_emitter()?;
     options
         .solve

@@ -71,9 +71,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             Some(frames) => {
                 solve_with_frames(args, &scene, &camera, &render_options, quality, frames)?
             }
-            None => {
-                options::solve_with_elements(&scene, &args.mesh, &args.solver, quality.elements())?
-            }
+            None => options::solve_with_elements(
+                &scene,
+                &args.mesh,
+                &args.solver,
+                quality.elements(),
+                quality.pipeline_options().refine,
+            )?,
         };
         render_and_write(
             args,
@@ -179,6 +183,7 @@ fn solve_with_frames(
         &args.mesh,
         &args.solver,
         quality.elements(),
+        quality.pipeline_options().refine,
         args.shots,
         hook,
     )?;
