@@ -274,3 +274,62 @@ fn the_default_link_error_stays_within_its_measured_bound() {
     let n = hier.prepared.mesh.len();
     assert!(links < n * n / 8, "{links} links for {n} elements");
 }
+
+/// The occluders without their list of blockers: the solver cannot cull shafts and casts
+/// rays for every link.
+struct RaysOnly(Occluders);
+
+impl radiosity::accel::Visibility for RaysOnly {
+    fn segment_clear(&self, from: glam::DVec3, to: glam::DVec3) -> bool {
+        self.0.segment_clear(from, to)
+    }
+}
+
+#[test]
+fn shaft_culling_saves_rays_and_changes_nothing() {
+    // Where the shaft test proves a pair clear, its rays would all have arrived, so the links
+    // are the ones the rays give. The one difference allowed: a pair none of whose sample
+    // point pairs face each other counts as half seen with rays and as seen with the shaft,
+    // which can change a refinement decision (none did in this case; see the assertion).
+    let scene = radiosity::scene::builtin::cornell_box();
+    let mesh = Mesh::build(
+        &scene,
+        &MeshOptions {
+            target_elements: 2000,
+            max_element_area: None,
+        },
+    )
+    .unwrap();
+    let solve = |rays: &dyn radiosity::accel::Visibility| {
+        solve_hierarchical(
+            &scene,
+            &mesh,
+            rays,
+            &HierarchicalOptions::default(),
+            &SolveOptions::default(),
+            0,
+            Monitor::none(),
+        )
+        .unwrap()
+    };
+    let culled = solve(&Occluders::new(&scene, &mesh));
+    let rays_only = solve(&RaysOnly(Occluders::new(&scene, &mesh)));
+    println!(
+        "rays {} with shafts, {} without; links {} and {}",
+        culled.hierarchy.rays,
+        rays_only.hierarchy.rays,
+        culled.hierarchy.links,
+        rays_only.hierarchy.links
+    );
+    assert!(
+        (culled.hierarchy.rays as f64) < 0.9 * rays_only.hierarchy.rays as f64,
+        "{} rays with shafts, {} without",
+        culled.hierarchy.rays,
+        rays_only.hierarchy.rays
+    );
+    assert_eq!(culled.hierarchy.links, rays_only.hierarchy.links);
+    assert!(
+        culled.radiosity == rays_only.radiosity,
+        "radiosities differ"
+    );
+}

@@ -21,6 +21,14 @@ impl BruteForce {
             epsilon: SEGMENT_EPSILON * mesh.scale,
         }
     }
+
+    /// A caster over given triangles in a scene of diagonal `scale` (metres).
+    pub fn from_triangles(triangles: Vec<[DVec3; 3]>, scale: f64) -> BruteForce {
+        BruteForce {
+            triangles,
+            epsilon: SEGMENT_EPSILON * scale,
+        }
+    }
 }
 
 /// Möller–Trumbore, two-sided, in f64: distance along `d` or `None`.
@@ -58,6 +66,10 @@ impl Visibility for BruteForce {
             intersect_triangle(from, dir, tri)
                 .is_some_and(|t| t >= self.epsilon && t <= length - self.epsilon)
         })
+    }
+
+    fn blockers(&self) -> Option<&[[DVec3; 3]]> {
+        Some(&self.triangles)
     }
 }
 

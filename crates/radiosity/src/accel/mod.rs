@@ -55,6 +55,13 @@ pub struct Hit {
 pub trait Visibility: Sync {
     /// True when nothing blocks the open segment between `from` and `to` (ends trimmed).
     fn segment_clear(&self, from: DVec3, to: DVec3) -> bool;
+
+    /// Every triangle that can block a segment, in metres, when the caster can list them:
+    /// callers may then prove a whole region clear (shaft culling) instead of sampling it.
+    /// `None` (the default) when unknown.
+    fn blockers(&self) -> Option<&[[DVec3; 3]]> {
+        None
+    }
 }
 
 /// Closest hits on the mesh, what rendering needs.
@@ -99,6 +106,8 @@ impl RayQuery for RayCaster {
 /// triangles where they are not.
 pub struct Occluders {
     bvh: Bvh,
+    /// The triangles of `bvh` in metres, in input order (what [`Visibility::blockers`] lists).
+    triangles: Vec<[DVec3; 3]>,
 }
 
 impl Occluders {
@@ -122,7 +131,8 @@ impl Occluders {
             }
         }
         Occluders {
-            bvh: Bvh::new(triangles, mesh.scale),
+            bvh: Bvh::new(triangles.clone(), mesh.scale),
+            triangles,
         }
     }
 
@@ -183,5 +193,9 @@ pub struct SegmentRay {
 impl Visibility for Occluders {
     fn segment_clear(&self, from: DVec3, to: DVec3) -> bool {
         self.bvh.segment_clear(from, to)
+    }
+
+    fn blockers(&self) -> Option<&[[DVec3; 3]]> {
+        Some(&self.triangles)
     }
 }

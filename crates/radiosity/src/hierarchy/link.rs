@@ -16,13 +16,15 @@
 //!   weighed against the receiver's own irradiance; above the threshold the larger piece is
 //!   split. Links whose rays all agreed (all arrived, or none) count as less uncertain.
 //!
-//! Children do not inherit a parent's "fully visible" without casting their own rays
-//! (Hanrahan et al. do): with 6 rays per coarse link that missed the blocks of the Cornell
-//! box often enough that the floor under them came out lit, +10 % on the floor's mean
-//! (measured). Inheriting needs a conservative test first (shaft culling against the
-//! occluder BVH) that can tell full visibility for certain.
+//! Children do not inherit a parent's "fully visible" from its rays (Hanrahan et al. do):
+//! with 6 rays per coarse link that missed the blocks of the Cornell box often enough that
+//! the floor under them came out lit, +10 % on the floor's mean (measured). Instead every
+//! pair first asks the conservative shaft test (`shaft`): where no blocker can cross the
+//! shaft between the two pieces, the pair is fully visible for certain and casts no rays.
+//! The rays would all have arrived there, so the links are the same as with rays.
 
 use super::sh;
+use super::shaft::Shafts;
 use super::tree::{Node, NodeKind, Tree};
 use crate::accel::Visibility;
 use crate::formfactor::{ContourScratch, clear_between, contour_pair};
@@ -88,6 +90,8 @@ pub struct Linker<'a> {
     pub leaf_rays: usize,
     pub emitter_rays: usize,
     pub seed: u64,
+    /// The shaft test, when the visibility can list its blockers.
+    pub shafts: Option<Shafts>,
 }
 
 /// What the oracle weighs links against.
@@ -273,6 +277,11 @@ impl Linker<'_> {
         geometric + visibility
     }
 
+    /// True when the shaft test proves every segment between nodes p and q clear.
+    fn certainly_clear(&self, p: u32, q: u32) -> bool {
+        self.shafts.as_ref().is_some_and(|s| s.clear(p, q))
+    }
+
     fn rng(&self, p: u32, q: u32) -> Pcg32 {
         Pcg32::new(
             self.seed,
@@ -283,6 +292,9 @@ impl Linker<'_> {
     /// Fraction of `link_rays` rays between area-uniform points of p and q (facing pairs
     /// only) that arrive, and whether all did.
     fn node_visibility(&self, p_id: u32, q_id: u32, rays: &mut u64) -> (f64, bool) {
+        if self.certainly_clear(p_id, q_id) {
+            return (1.0, true);
+        }
         let (p, q) = (self.node(p_id), self.node(q_id));
         let mut rng = self.rng(p_id, q_id);
         let k = self.link_rays.max(1);
@@ -319,14 +331,17 @@ impl Linker<'_> {
     /// and like the dense matrix with reciprocity: the contour value from the sender's side,
     /// A_j F_ji / A_i, is averaged in with the dense estimator's size⁻⁴ weights (the error of
     /// each estimate grows as the square of the size of the element it integrates over).
-    fn leaf_factor(&self, p: &Node, q: &Node, rays: &mut u64) -> f64 {
+    fn leaf_factor(&self, p_id: u32, q_id: u32, rays: &mut u64) -> f64 {
+        let (p, q) = (self.node(p_id), self.node(q_id));
         let (i, j) = (
             p.element(self.tree).0 as usize,
             q.element(self.tree).0 as usize,
         );
         let pair_seed = splitmix64(((i as u64) << 32) | j as u64);
         let mut scratch = ContourScratch::new(self.mesh, i, self.seed ^ pair_seed);
-        let m = if self.emits[i] || self.emits[j] {
+        let m = if self.certainly_clear(p_id, q_id) {
+            0
+        } else if self.emits[i] || self.emits[j] {
             self.emitter_rays
         } else {
             self.leaf_rays
@@ -378,7 +393,7 @@ impl Linker<'_> {
             return;
         }
         if np.is_leaf() && nq.is_leaf() {
-            let f = self.leaf_factor(np, nq, &mut out.rays);
+            let f = self.leaf_factor(p, q, &mut out.rays);
             if f > 0.0 {
                 out.links.push((
                     p,

@@ -18,6 +18,7 @@
 mod iterate;
 mod link;
 mod sh;
+mod shaft;
 mod tree;
 
 use crate::accel::Visibility;
@@ -200,6 +201,14 @@ pub fn solve_hierarchical(
         leaf_rays: options.leaf_rays as usize,
         emitter_rays: options.emitter_rays as usize,
         seed,
+        shafts: rays.blockers().map(|blockers| {
+            let points: Vec<glam::DVec3> = scene
+                .surfaces
+                .iter()
+                .flat_map(|s| s.polygon.points.iter().copied())
+                .collect();
+            shaft::Shafts::new(&tree, mesh, blockers, &points)
+        }),
     };
     let mut state = iterate::State::new(&tree, &emission, &reflectance);
     let emitted: f64 = mesh
