@@ -359,6 +359,7 @@ pub(crate) fn contour_pair(
         ei.centroid.distance(ej.centroid),
         ei.diameter.max(ej.diameter),
     );
+    scratch.build_rule(mesh, level);
     let rule = &scratch.rules[level as usize];
     scratch.point_values.clear();
     let mut unoccluded = 0.0;
@@ -414,10 +415,12 @@ pub(crate) fn clear_between(
     rays.segment_clear(x + nx * lift, y + ny * lift)
 }
 
-/// Per-row state of the contour estimator: element i's quadrature rules, its random stream,
-/// and buffers reused across the row.
+/// Per-row state of the contour estimator: element i's quadrature rules (each made when a
+/// pair first needs it), its random stream, and buffers reused across the row.
 pub(crate) struct ContourScratch {
+    element: usize,
     rules: [Vec<QuadraturePoint>; 3],
+    built: [bool; 3],
     rng: Pcg32,
     strata: Vec<(f64, f64)>,
     point_values: Vec<f64>,
@@ -425,22 +428,50 @@ pub(crate) struct ContourScratch {
 }
 
 impl ContourScratch {
-    pub(crate) fn new(mesh: &Mesh, i: usize, seed: u64) -> ContourScratch {
-        let levels = [
-            QuadratureLevel::Centroid,
-            QuadratureLevel::Degree2,
-            QuadratureLevel::Fine,
-        ];
-        let mut rules: [Vec<QuadraturePoint>; 3] = Default::default();
-        for (rule, level) in rules.iter_mut().zip(levels) {
-            quadrature(mesh, ElementId(i as u32), level, rule);
-        }
+    pub(crate) fn new(_mesh: &Mesh, i: usize, seed: u64) -> ContourScratch {
         ContourScratch {
-            rules,
+            element: i,
+            rules: Default::default(),
+            built: [false; 3],
             rng: Pcg32::new(seed, i as u64),
             strata: Vec::new(),
             point_values: Vec::new(),
             rays_cast: 0,
+        }
+    }
+
+    /// A scratch for element 0 with seed 0, to be [`ContourScratch::reset`] before use.
+    pub(crate) fn empty() -> ContourScratch {
+        ContourScratch {
+            element: 0,
+            rules: Default::default(),
+            built: [false; 3],
+            rng: Pcg32::new(0, 0),
+            strata: Vec::new(),
+            point_values: Vec::new(),
+            rays_cast: 0,
+        }
+    }
+
+    /// Makes this scratch the one [`ContourScratch::new`] would give for element i and
+    /// `seed`, keeping its buffers.
+    pub(crate) fn reset(&mut self, i: usize, seed: u64) {
+        self.element = i;
+        self.built = [false; 3];
+        self.rng = Pcg32::new(seed, i as u64);
+        self.rays_cast = 0;
+    }
+
+    fn build_rule(&mut self, mesh: &Mesh, level: QuadratureLevel) {
+        let k = level as usize;
+        if !self.built[k] {
+            quadrature(
+                mesh,
+                ElementId(self.element as u32),
+                level,
+                &mut self.rules[k],
+            );
+            self.built[k] = true;
         }
     }
 }

@@ -78,6 +78,15 @@ const RECEIVER_SPREAD: f64 = 2.0;
 /// Relative error of the pieces' midpoint rule at (sum of radii / distance) = 1.
 const GEOMETRIC_ERROR: f64 = 0.5;
 
+thread_local! {
+    /// Contour scratch for the two directions of a leaf pair, reused across the pairs a
+    /// thread links (each pair resets them, so the result does not depend on the thread).
+    static SCRATCH: std::cell::RefCell<[ContourScratch; 2]> = std::cell::RefCell::new([
+        ContourScratch::empty(),
+        ContourScratch::empty(),
+    ]);
+}
+
 /// What refinement reads.
 pub struct Linker<'a> {
     pub mesh: &'a Mesh,
@@ -338,7 +347,26 @@ impl Linker<'_> {
             q.element(self.tree).0 as usize,
         );
         let pair_seed = splitmix64(((i as u64) << 32) | j as u64);
-        let mut scratch = ContourScratch::new(self.mesh, i, self.seed ^ pair_seed);
+        SCRATCH.with_borrow_mut(|[scratch, back]| {
+            scratch.reset(i, self.seed ^ pair_seed);
+            back.reset(j, self.seed ^ pair_seed);
+            self.symmetric_factor(p_id, q_id, i, j, scratch, back, rays)
+        })
+    }
+
+    /// [`Linker::leaf_factor`] for elements i (of node p) and j (of node q), with scratch made
+    /// for each.
+    #[allow(clippy::too_many_arguments)]
+    fn symmetric_factor(
+        &self,
+        p_id: u32,
+        q_id: u32,
+        i: usize,
+        j: usize,
+        scratch: &mut ContourScratch,
+        back: &mut ContourScratch,
+        rays: &mut u64,
+    ) -> f64 {
         let m = if self.certainly_clear(p_id, q_id) {
             0
         } else if self.emits[i] || self.emits[j] {
@@ -353,22 +381,13 @@ impl Linker<'_> {
             j,
             &self.polygons[j],
             |_| m,
-            &mut scratch,
+            scratch,
         );
         *rays += scratch.rays_cast;
         if seen <= 0.0 {
             return 0.0;
         }
-        let mut back = ContourScratch::new(self.mesh, j, self.seed ^ pair_seed);
-        let (reverse, _) = contour_pair(
-            self.mesh,
-            self.rays,
-            j,
-            i,
-            &self.polygons[i],
-            |_| 0,
-            &mut back,
-        );
+        let (reverse, _) = contour_pair(self.mesh, self.rays, j, i, &self.polygons[i], |_| 0, back);
         let (ei, ej) = (&self.mesh.elements[i], &self.mesh.elements[j]);
         let wj = (ei.diameter / ej.diameter).powi(4).min(1e300);
         let symmetric = (unoccluded + wj * reverse * ej.area / ei.area) / (1.0 + wj);
