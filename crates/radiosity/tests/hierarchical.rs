@@ -285,13 +285,31 @@ impl radiosity::accel::Visibility for RaysOnly {
     }
 }
 
+/// The Cornell box with its red wall made flat (its top back corner moved 3.2 mm, so that
+/// the four corners lie in one plane): every wall is then one polygon, and only the blocks are
+/// left as blockers for the shaft test.
+fn flat_cornell_box() -> Scene {
+    let mut desc: serde_json::Value =
+        serde_json::from_str(include_str!("../../../scenes/cornell.json")).unwrap();
+    let surfaces = desc["surfaces"].as_array_mut().unwrap();
+    let red = surfaces
+        .iter_mut()
+        .find(|s| s["name"] == "left_wall_red")
+        .unwrap();
+    // p2 = p1 + p3 − p0.
+    let p = |k: usize, c: usize| red["polygon"][k][c].as_f64().unwrap();
+    let corner: Vec<f64> = (0..3).map(|c| p(1, c) + p(3, c) - p(0, c)).collect();
+    red["polygon"][2] = serde_json::json!(corner);
+    radiosity::io::scene_file::parse_scene(&desc.to_string(), "flat-cornell", "test").unwrap()
+}
+
 #[test]
 fn shaft_culling_saves_rays_and_changes_nothing() {
     // Where the shaft test proves a pair clear, its rays would all have arrived, so the links
-    // are the ones the rays give. The one difference allowed: a pair none of whose sample
-    // point pairs face each other counts as half seen with rays and as seen with the shaft,
-    // which can change a refinement decision (none did in this case; see the assertion).
-    let scene = radiosity::scene::builtin::cornell_box();
+    // are the ones the rays give and the solution is identical. (One case could differ: a pair
+    // none of whose sample point pairs face each other counts as half seen with rays and as
+    // seen with the shaft; it did not happen here.)
+    let scene = flat_cornell_box();
     let mesh = Mesh::build(
         &scene,
         &MeshOptions {
@@ -321,8 +339,9 @@ fn shaft_culling_saves_rays_and_changes_nothing() {
         culled.hierarchy.links,
         rays_only.hierarchy.links
     );
+    // Measured: 26 % fewer; a regression guard well below that.
     assert!(
-        (culled.hierarchy.rays as f64) < 0.9 * rays_only.hierarchy.rays as f64,
+        (culled.hierarchy.rays as f64) < 0.85 * rays_only.hierarchy.rays as f64,
         "{} rays with shafts, {} without",
         culled.hierarchy.rays,
         rays_only.hierarchy.rays

@@ -135,11 +135,15 @@ pub(crate) struct LinkRows {
 }
 
 impl LinkRows {
-    /// Groups (receiver, link) pairs by receiver, keeping their order within a receiver.
-    fn new(nodes: usize, pairs: &[(u32, Link)]) -> LinkRows {
+    /// Groups the (receiver, link) pairs of `parts`, taken in order, by receiver, keeping
+    /// their order within a receiver. Each part is freed once placed, so that the pairs and
+    /// the rows are not all held at once.
+    fn new(nodes: usize, parts: Vec<Links>) -> LinkRows {
         let mut offsets = vec![0u32; nodes + 1];
-        for (p, _) in pairs {
-            offsets[*p as usize + 1] += 1;
+        for part in &parts {
+            for (p, _) in &part.links {
+                offsets[*p as usize + 1] += 1;
+            }
         }
         for k in 0..nodes {
             offsets[k + 1] += offsets[k];
@@ -151,12 +155,14 @@ impl LinkRows {
                 factor: 0.0,
                 visible: link::Visible::Partial,
             };
-            pairs.len()
+            offsets[nodes] as usize
         ];
-        for (p, l) in pairs {
-            let slot = &mut next[*p as usize];
-            links[*slot as usize] = *l;
-            *slot += 1;
+        for part in parts {
+            for (p, l) in part.links {
+                let slot = &mut next[p as usize];
+                links[*slot as usize] = l;
+                *slot += 1;
+            }
         }
         LinkRows { offsets, links }
     }
@@ -201,7 +207,7 @@ pub fn solve_hierarchical(
         leaf_rays: options.leaf_rays as usize,
         emitter_rays: options.emitter_rays as usize,
         seed,
-        shafts: rays.blockers().map(|blockers| {
+        shafts: rays.blockers().and_then(|blockers| {
             let points: Vec<glam::DVec3> = scene
                 .surfaces
                 .iter()
@@ -249,11 +255,12 @@ pub fn solve_hierarchical(
                 })
                 .collect(),
         };
-        let (pairs, refined, cast) = match &rows {
+        let (parts, refined, cast) = match &rows {
             None => {
                 let mut out = Links::default();
                 linker.refine(tree.root, tree.root, &budget, &mut out);
-                (out.links, 1, out.rays)
+                let rays = out.rays;
+                (vec![out], 1, rays)
             }
             Some(rows) => revisit(&linker, rows, &budget),
         };
@@ -265,8 +272,9 @@ pub fn solve_hierarchical(
         if pass > 0 {
             refinement_passes += 1;
         }
-        rows = Some(LinkRows::new(tree.nodes.len(), &pairs));
-        drop(pairs);
+        // The old rows go before the new ones are made.
+        drop(rows.take());
+        rows = Some(LinkRows::new(tree.nodes.len(), parts));
         link_seconds += t.elapsed().as_secs_f64();
 
         let t = Instant::now();
@@ -325,36 +333,42 @@ pub fn solve_hierarchical(
     })
 }
 
+/// Receivers re-examined together: one output buffer per this many rows.
+const REVISIT_ROWS: usize = 256;
+
 /// Re-examines every link in parallel; returns the new (receiver, link) pairs in a fixed
-/// order, how many links were refined and the rays cast.
+/// order (in parts of [`REVISIT_ROWS`] receivers), how many links were refined and the rays
+/// cast.
 fn revisit(
     linker: &Linker<'_>,
     rows: &LinkRows,
     budget: &link::Budget,
-) -> (Vec<(u32, Link)>, usize, u64) {
-    let parts: Vec<(Links, usize)> = (0..rows.offsets.len() - 1)
+) -> (Vec<Links>, usize, u64) {
+    let nodes = rows.offsets.len() - 1;
+    let parts: Vec<(Links, usize)> = (0..nodes.div_ceil(REVISIT_ROWS))
         .into_par_iter()
-        .with_min_len(64)
-        .map(|p| {
+        .map(|chunk| {
             let mut out = Links::default();
             let mut refined = 0;
-            for link in rows.row(p) {
-                if linker.revisit(p as u32, *link, budget, &mut out) {
-                    refined += 1;
+            for p in chunk * REVISIT_ROWS..((chunk + 1) * REVISIT_ROWS).min(nodes) {
+                for link in rows.row(p) {
+                    if linker.revisit(p as u32, *link, budget, &mut out) {
+                        refined += 1;
+                    }
                 }
             }
+            out.links.shrink_to_fit();
             (out, refined)
         })
         .collect();
-    let total = parts.iter().map(|(l, _)| l.links.len()).sum();
-    let mut pairs = Vec::with_capacity(total);
     let (mut refined, mut rays) = (0, 0);
+    let mut links = Vec::with_capacity(parts.len());
     for (out, r) in parts {
-        pairs.extend(out.links);
         refined += r;
         rays += out.rays;
+        links.push(out);
     }
-    (pairs, refined, rays)
+    (links, refined, rays)
 }
 
 fn report(

@@ -25,6 +25,18 @@ use glam::DVec3;
 /// Blocker triangles per leaf of the blockers' tree.
 const LEAF_TRIANGLES: usize = 4;
 
+/// The most blockers (after the walls are left out) for which shafts are tested. Measured on
+/// the built-in Cornell box, whose red wall is twisted, so that its mesh triangles stay
+/// blockers (5 118 at 16 000 elements, 31 000 at 100 000): the test proved 20–30 % of the
+/// pairs clear and saved 9–23 % of the rays, but took as much CPU time as they did (the
+/// twisted triangles lie along the boundary of every shaft beside the wall, and each test
+/// then visits its budget of nodes before giving up).
+const MAX_BLOCKERS: usize = 256;
+
+/// Nodes of the blockers' tree one shaft test may visit before it gives up (conservatively,
+/// as "may be blocked").
+const MAX_VISITS: usize = 32;
+
 /// The inside of a plane: n · x ≤ d.
 #[derive(Clone, Copy, Debug)]
 struct Plane {
@@ -32,10 +44,10 @@ struct Plane {
     d: f64,
 }
 
-/// Bounding planes of a shaft: six of the union box, up to eight bridges per coordinate
+/// Bounding planes of a shaft: six of the union box, up to four bridges per coordinate
 /// plane.
 pub struct Shaft {
-    planes: [Plane; 30],
+    planes: [Plane; 18],
     count: usize,
 }
 
@@ -46,7 +58,7 @@ impl Shaft {
             planes: [Plane {
                 n: DVec3::ZERO,
                 d: 0.0,
-            }; 30],
+            }; 18],
             count: 0,
         };
         let (lo, hi) = (a.0.min(b.0), a.1.max(b.1));
@@ -57,41 +69,48 @@ impl Shaft {
             shaft.push(e, hi[k]);
         }
         for (i, j) in [(0, 1), (0, 2), (1, 2)] {
-            let corners = |(lo, hi): (DVec3, DVec3)| {
-                [
-                    [lo[i], lo[j]],
-                    [hi[i], lo[j]],
-                    [lo[i], hi[j]],
-                    [hi[i], hi[j]],
-                ]
-            };
-            let mut points = [[0.0; 2]; 8];
-            points[..4].copy_from_slice(&corners(a));
-            points[4..].copy_from_slice(&corners(b));
-            let mut hull = [[0.0; 2]; 16];
-            let count = convex_hull(&mut points, &mut hull);
-            if count < 2 {
-                continue;
-            }
-            for k in 0..count {
-                let (p, q) = (hull[k], hull[(k + 1) % count]);
-                let (ex, ey) = (q[0] - p[0], q[1] - p[1]);
-                // Edges along an axis lie on the union box's faces.
-                if ex == 0.0 || ey == 0.0 {
+            // A corner of the projections where one box reaches past the other along i and
+            // the other past the first along j needs a bridge: the plane through the two
+            // boxes' corners there, parallel to the third axis (Haines & Wallace's rule).
+            for corner in 0..4 {
+                let (hi_i, hi_j) = (corner & 1 == 1, corner & 2 == 2);
+                let pick = |(lo, hi): (DVec3, DVec3), k: usize, high: bool| {
+                    if high { hi[k] } else { lo[k] }
+                };
+                let past = |x: f64, y: f64, high: bool| if high { x > y } else { x < y };
+                let (ai, aj) = (pick(a, i, hi_i), pick(a, j, hi_j));
+                let (bi, bj) = (pick(b, i, hi_i), pick(b, j, hi_j));
+                let bridge = (past(ai, bi, hi_i) && past(bj, aj, hi_j))
+                    || (past(bi, ai, hi_i) && past(aj, bj, hi_j));
+                if !bridge {
                     continue;
                 }
-                // Outward normal of a counter-clockwise hull's edge.
-                let len = ex.hypot(ey);
-                let (nx, ny) = (ey / len, -ex / len);
+                // Normal across the edge from a's corner to b's, pointing away from the boxes
+                // (towards the corner's side).
+                let (ex, ey) = (bi - ai, bj - aj);
+                let (mut nx, mut ny) = (-ey, ex);
+                let (si, sj) = (if hi_i { 1.0 } else { -1.0 }, if hi_j { 1.0 } else { -1.0 });
+                if nx * si + ny * sj < 0.0 {
+                    (nx, ny) = (-nx, -ny);
+                }
+                let len = (nx * nx + ny * ny).sqrt();
+                if len <= 0.0 {
+                    continue;
+                }
+                let (nx, ny) = (nx / len, ny / len);
                 let mut n = DVec3::ZERO;
                 n[i] = nx;
                 n[j] = ny;
-                // The plane through the edge, moved out to the farthest of the points so that
-                // rounding never leaves a corner outside.
-                let d = points
-                    .iter()
-                    .map(|p| nx * p[0] + ny * p[1])
-                    .fold(nx * p[0] + ny * p[1], f64::max);
+                // Through the farthest corner of either projection, so that rounding never
+                // leaves a corner outside.
+                let mut d = f64::NEG_INFINITY;
+                for (lo, hi) in [a, b] {
+                    for k in 0..4 {
+                        let x = if k & 1 == 1 { hi[i] } else { lo[i] };
+                        let y = if k & 2 == 2 { hi[j] } else { lo[j] };
+                        d = d.max(nx * x + ny * y);
+                    }
+                }
                 shaft.push(n, d);
             }
         }
@@ -126,33 +145,6 @@ impl Shaft {
     }
 }
 
-/// The convex hull of `points` (sorted in place), counter-clockwise, without collinear
-/// points, into `out`; returns its vertex count (Andrew's monotone chain).
-fn convex_hull(points: &mut [[f64; 2]; 8], out: &mut [[f64; 2]; 16]) -> usize {
-    points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
-        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-    };
-    let mut k = 0;
-    for &p in points.iter() {
-        while k >= 2 && cross(out[k - 2], out[k - 1], p) <= 0.0 {
-            k -= 1;
-        }
-        out[k] = p;
-        k += 1;
-    }
-    let lower = k + 1;
-    for &p in points.iter().rev().skip(1) {
-        while k >= lower && cross(out[k - 2], out[k - 1], p) <= 0.0 {
-            k -= 1;
-        }
-        out[k] = p;
-        k += 1;
-    }
-    // The last point repeats the first.
-    k.saturating_sub(1)
-}
-
 /// A node of the blockers' tree: a box, and either two children or a run of triangles.
 struct BlockerNode {
     lo: DVec3,
@@ -168,6 +160,8 @@ struct BlockerNode {
 pub struct Shafts {
     nodes: Vec<BlockerNode>,
     triangles: Vec<[DVec3; 3]>,
+    /// Each triangle's plane (unit normal, offset); a zero normal for a triangle without area.
+    planes: Vec<(DVec3, f64)>,
     /// Per hierarchy node: the box of its elements, each grown along its normal by the lift.
     lo: Vec<DVec3>,
     hi: Vec<DVec3>,
@@ -178,13 +172,24 @@ impl Shafts {
     /// `points` are the corners of the scene's polygons, whose convex hulls hold every
     /// element: a blocker with all of them on one side of its plane (a wall of a room) cannot
     /// separate two points of the scene, and is left out.
-    pub fn new(tree: &Tree, mesh: &Mesh, blockers: &[[DVec3; 3]], points: &[DVec3]) -> Shafts {
+    ///
+    /// `None` when more than [`MAX_BLOCKERS`] blockers are left: then a test would cost more
+    /// than the rays it saves.
+    pub fn new(
+        tree: &Tree,
+        mesh: &Mesh,
+        blockers: &[[DVec3; 3]],
+        points: &[DVec3],
+    ) -> Option<Shafts> {
         let side_tolerance = 1e-9 * mesh.scale;
         let mut triangles: Vec<[DVec3; 3]> = blockers
             .iter()
             .filter(|t| splits_the_scene(t, points, side_tolerance))
             .copied()
             .collect();
+        if triangles.len() > MAX_BLOCKERS {
+            return None;
+        }
         let mut nodes = Vec::with_capacity(2 * triangles.len() / LEAF_TRIANGLES + 1);
         if !triangles.is_empty() {
             build(&mut nodes, &mut triangles, 0);
@@ -205,14 +210,15 @@ impl Shafts {
                 hi[id] = hi[a].max(hi[b]);
             }
         }
-        Shafts {
+        Some(Shafts {
             nodes,
+            planes: triangles.iter().map(plane_of).collect(),
             triangles,
             lo,
             hi,
             // Far below any feature of a scene, far above the rounding of the planes.
             tolerance: 1e-12 * mesh.scale,
-        }
+        })
     }
 
     /// True when no blocker can cross a segment between hierarchy nodes p and q.
@@ -230,18 +236,29 @@ impl Shafts {
         }
         let mut stack = [0u32; 64];
         let mut top = 1;
+        let mut visits = 0;
         while top > 0 {
+            visits += 1;
+            if visits > MAX_VISITS {
+                // Blockers along the shaft's boundary (the mesh triangles of a surface that
+                // is not quite flat) would take longer to rule out than the rays take.
+                return false;
+            }
             top -= 1;
             let node = &self.nodes[stack[top] as usize];
             if shaft.excludes_box(node.lo, node.hi, self.tolerance) {
                 continue;
             }
             if node.leaf {
-                let tris = &self.triangles[node.a as usize..node.b as usize];
-                if !tris.iter().all(|t| {
-                    shaft.excludes_triangle(t, self.tolerance)
-                        || plane_separates(t, corners, self.tolerance)
-                }) {
+                let range = node.a as usize..node.b as usize;
+                if !self.triangles[range.clone()]
+                    .iter()
+                    .zip(&self.planes[range])
+                    .all(|(t, plane)| {
+                        shaft.excludes_triangle(t, self.tolerance)
+                            || plane_separates(*plane, corners, self.tolerance)
+                    })
+                {
                     return false;
                 }
             } else if top + 2 <= stack.len() {
@@ -293,19 +310,22 @@ fn corners(a: (DVec3, DVec3), b: (DVec3, DVec3)) -> [DVec3; 16] {
     out
 }
 
+/// The plane of a triangle: unit normal and offset (a zero normal when it has no area).
+fn plane_of(t: &[DVec3; 3]) -> (DVec3, f64) {
+    let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
+    (n, n.dot(t[0]))
+}
+
 /// True when `corners` (of the two boxes; their convex hull holds every segment between the
-/// boxes) all lie on one side of the triangle's plane, to within `tolerance`.
-fn plane_separates(t: &[DVec3; 3], corners: &[DVec3], tolerance: f64) -> bool {
+/// boxes) all lie on one side of the plane, to within `tolerance`; always for a triangle
+/// without area, which blocks nothing.
+fn plane_separates((n, d): (DVec3, f64), corners: &[DVec3], tolerance: f64) -> bool {
     if corners.is_empty() {
         return false;
     }
-    let n = (t[1] - t[0]).cross(t[2] - t[0]);
-    let len = n.length();
-    if len <= 0.0 {
+    if n == DVec3::ZERO {
         return true;
     }
-    let n = n / len;
-    let d = n.dot(t[0]);
     let (mut below, mut above) = (false, false);
     for c in corners {
         let s = n.dot(*c) - d;
@@ -399,20 +419,8 @@ mod tests {
     }
 
     #[test]
-    fn the_hull_of_two_squares_has_bridges() {
-        // Two unit squares on a diagonal: the hull is a hexagon with two bridge edges.
-        let mut points = [
-            [0.0, 0.0],
-            [1.0, 0.0],
-            [0.0, 1.0],
-            [1.0, 1.0],
-            [2.0, 2.0],
-            [3.0, 2.0],
-            [2.0, 3.0],
-            [3.0, 3.0],
-        ];
-        let mut hull = [[0.0; 2]; 16];
-        assert_eq!(convex_hull(&mut points, &mut hull), 6);
+    fn boxes_on_a_diagonal_get_two_bridges() {
+        // Two unit squares on a diagonal: their hull is a hexagon with two bridge edges.
         let shaft = Shaft::new(
             (DVec3::ZERO, DVec3::new(1.0, 1.0, 1.0)),
             (DVec3::new(2.0, 2.0, 0.0), DVec3::new(3.0, 3.0, 1.0)),
@@ -448,6 +456,7 @@ mod tests {
         let mut sorted = triangles.clone();
         build(&mut nodes, &mut sorted, 0);
         let shafts = Shafts {
+            planes: sorted.iter().map(plane_of).collect(),
             nodes,
             triangles: sorted,
             lo: Vec::new(),
