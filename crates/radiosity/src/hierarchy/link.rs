@@ -18,10 +18,11 @@
 //!
 //! Children do not inherit a parent's "fully visible" from its rays (Hanrahan et al. do):
 //! with 6 rays per coarse link that missed the blocks of the Cornell box often enough that
-//! the floor under them came out lit, +10 % on the floor's mean (measured). Instead every
-//! pair first asks the conservative shaft test (`shaft`): where no blocker can cross the
-//! shaft between the two pieces, the pair is fully visible for certain and casts no rays.
-//! The rays would all have arrived there, so the links are the same as with rays.
+//! the floor under them came out lit, +10 % on the floor's mean (measured). Instead, where
+//! the scene has few blockers besides its walls, every pair first asks the conservative shaft
+//! test (`shaft`): where no blocker can cross the shaft between the two pieces, the pair is
+//! fully visible for certain and casts no rays. The rays would all have arrived there, so the
+//! links are the same as with rays (tests/hierarchical.rs checks that).
 
 use super::sh;
 use super::shaft::Shafts;
