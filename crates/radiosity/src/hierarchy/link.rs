@@ -24,13 +24,13 @@
 //! fully visible for certain and casts no rays. The rays would all have arrived there, so the
 //! links are the same as with rays (tests/hierarchical.rs checks that).
 
+use super::points::PointTable;
 use super::sh;
 use super::shaft::Shafts;
 use super::tree::{Node, NodeKind, Tree};
 use crate::accel::Visibility;
 use crate::formfactor::{ContourScratch, clear_between, contour_pair};
 use crate::mesh::Mesh;
-use crate::mesh::sample::uniform_point;
 use crate::rng::{Pcg32, splitmix64};
 use glam::DVec3;
 
@@ -102,6 +102,8 @@ pub struct Linker<'a> {
     pub seed: u64,
     /// The shaft test, when the visibility can list its blockers.
     pub shafts: Option<Shafts>,
+    /// Ray end points.
+    pub points: PointTable,
 }
 
 /// What the oracle weighs links against.
@@ -317,8 +319,12 @@ impl Linker<'_> {
             let uq = ((s as f64 + offset_q) * 0.618_033_988_749_895).fract();
             let ep = self.tree.element_at(p, up);
             let eq = self.tree.element_at(q, uq);
-            let (x, nx) = uniform_point(self.mesh, ep, rng.next_f64(), rng.next_f64());
-            let (y, ny) = uniform_point(self.mesh, eq, rng.next_f64(), rng.next_f64());
+            let (x, nx) = self
+                .points
+                .sample(self.mesh, ep, rng.next_f64(), rng.next_f64());
+            let (y, ny) = self
+                .points
+                .sample(self.mesh, eq, rng.next_f64(), rng.next_f64());
             let d = y - x;
             if nx.dot(d) <= 0.0 || ny.dot(d) >= 0.0 {
                 continue;

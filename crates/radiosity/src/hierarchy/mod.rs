@@ -17,6 +17,7 @@
 
 mod iterate;
 mod link;
+mod points;
 mod sh;
 mod shaft;
 mod tree;
@@ -215,6 +216,7 @@ pub fn solve_hierarchical(
                 .collect();
             shaft::Shafts::new(&tree, mesh, blockers, &points)
         }),
+        points: points::PointTable::new(mesh),
     };
     let mut state = iterate::State::new(&tree, &emission, &reflectance);
     let emitted: f64 = mesh
