@@ -275,15 +275,15 @@ fn the_default_link_error_stays_within_its_measured_bound() {
     assert!(links < n * n / 8, "{links} links for {n} elements");
 }
 
+fn scene_of_box(rho: f64, emission: f64) -> Scene {
+    scene(&shapes::closed_box([1.0, 1.0, 1.0], rho, emission))
+}
+
 /// A closed box with a speck in it: 400 small two-sided triangles, crumpled together in a
 /// 4 cm cube, all of the box's material. The white furnace still holds exactly there (every
 /// point's hemisphere sees B = E / (1 − ρ)), so it checks the terminal clusters: the speck
 /// is smaller than one element, so it is never split into pairs of triangles, and what its
 /// triangles exchange among themselves must come back through its self-link.
-fn scene_of_box(rho: f64, emission: f64) -> Scene {
-    scene(&shapes::closed_box([1.0, 1.0, 1.0], rho, emission))
-}
-
 #[test]
 fn a_speck_smaller_than_an_element_stays_one_cluster_and_keeps_the_furnace() {
     let (rho, emission) = (0.5, 1.0);
@@ -358,10 +358,90 @@ fn a_speck_smaller_than_an_element_stays_one_cluster_and_keeps_the_furnace() {
         let err = (b[0] - exact).abs() / exact;
         assert!(err < 5e-3, "wall element {i}: B = {} ({err:.2e})", b[0]);
     }
-    // With self-links but the bounded point estimate between touching speck clusters, its
-    // mean came out 12 % low (measured); measured exchange links bring it to +1.2 %, within
-    // the 3 % standard error of one 256-ray fraction.
+    // With median splits for the cluster tree the speck fell into many touching terminal
+    // clusters, linked by point estimates, and its mean came out 12 % low (measured); as
+    // one cluster of the SAH tree, what remains is the 3 % standard error (at most) of one
+    // 256-ray self fraction and the noise of the cluster links' visibility rays.
     let speck_mean = speck_power / speck_area_meshed;
     let err = (speck_mean - exact).abs() / exact;
+    println!("speck mean B = {speck_mean} ({err:.4})");
     assert!(err < 0.03, "speck mean B = {speck_mean} ({err:.3})");
+}
+
+/// The occluders without their list of blockers: the solver cannot cull shafts and casts
+/// rays for every link.
+struct RaysOnly(Occluders);
+
+impl radiosity::accel::Visibility for RaysOnly {
+    fn segment_clear(&self, from: glam::DVec3, to: glam::DVec3) -> bool {
+        self.0.segment_clear(from, to)
+    }
+}
+
+/// The Cornell box with its red wall made flat (its top back corner moved 3.2 mm, so that
+/// the four corners lie in one plane): every wall is then one polygon, and only the blocks are
+/// left as blockers for the shaft test.
+fn flat_cornell_box() -> Scene {
+    let mut desc: serde_json::Value =
+        serde_json::from_str(include_str!("../../../scenes/cornell.json")).unwrap();
+    let surfaces = desc["surfaces"].as_array_mut().unwrap();
+    let red = surfaces
+        .iter_mut()
+        .find(|s| s["name"] == "left_wall_red")
+        .unwrap();
+    // p2 = p1 + p3 − p0.
+    let p = |k: usize, c: usize| red["polygon"][k][c].as_f64().unwrap();
+    let corner: Vec<f64> = (0..3).map(|c| p(1, c) + p(3, c) - p(0, c)).collect();
+    red["polygon"][2] = serde_json::json!(corner);
+    radiosity::io::scene_file::parse_scene(&desc.to_string(), "flat-cornell", "test").unwrap()
+}
+
+#[test]
+fn shaft_culling_saves_rays_and_changes_nothing() {
+    // Where the shaft test proves a pair clear, its rays would all have arrived, so the links
+    // are the ones the rays give and the solution is identical. (One case could differ: a pair
+    // none of whose sample point pairs face each other counts as half seen with rays and as
+    // seen with the shaft; it did not happen here.)
+    let scene = flat_cornell_box();
+    let mesh = Mesh::build(
+        &scene,
+        &MeshOptions {
+            target_elements: 2000,
+            max_element_area: None,
+        },
+    )
+    .unwrap();
+    let solve = |rays: &dyn radiosity::accel::Visibility| {
+        solve_hierarchical(
+            &scene,
+            &mesh,
+            rays,
+            &HierarchicalOptions::default(),
+            &SolveOptions::default(),
+            0,
+            Monitor::none(),
+        )
+        .unwrap()
+    };
+    let culled = solve(&Occluders::new(&scene, &mesh));
+    let rays_only = solve(&RaysOnly(Occluders::new(&scene, &mesh)));
+    println!(
+        "rays {} with shafts, {} without; links {} and {}",
+        culled.hierarchy.rays,
+        rays_only.hierarchy.rays,
+        culled.hierarchy.links,
+        rays_only.hierarchy.links
+    );
+    // Measured: 26 % fewer; a regression guard well below that.
+    assert!(
+        (culled.hierarchy.rays as f64) < 0.85 * rays_only.hierarchy.rays as f64,
+        "{} rays with shafts, {} without",
+        culled.hierarchy.rays,
+        rays_only.hierarchy.rays
+    );
+    assert_eq!(culled.hierarchy.links, rays_only.hierarchy.links);
+    assert!(
+        culled.radiosity == rays_only.radiosity,
+        "radiosities differ"
+    );
 }

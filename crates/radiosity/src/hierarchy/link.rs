@@ -18,13 +18,17 @@
 //!   weighed against the receiver's own irradiance; above the threshold the larger piece is
 //!   split. Links whose rays all agreed (all arrived, or none) count as less uncertain.
 //!
-//! Children do not inherit a parent's "fully visible" without casting their own rays
-//! (Hanrahan et al. do): with 6 rays per coarse link that missed the blocks of the Cornell
-//! box often enough that the floor under them came out lit, +10 % on the floor's mean
-//! (measured). Inheriting needs a conservative test first (shaft culling against the
-//! occluder BVH) that can tell full visibility for certain.
+//! Children do not inherit a parent's "fully visible" from its rays (Hanrahan et al. do):
+//! with 6 rays per coarse link that missed the blocks of the Cornell box often enough that
+//! the floor under them came out lit, +10 % on the floor's mean (measured). Instead, where
+//! the scene has few blockers besides its walls, every pair first asks the conservative shaft
+//! test (`shaft`): where no blocker can cross the shaft between the two pieces, the pair is
+//! fully visible for certain and casts no rays. The rays would all have arrived there, so the
+//! links are the same as with rays (tests/hierarchical.rs checks that).
 
+use super::points::PointTable;
 use super::sh;
+use super::shaft::Shafts;
 use super::tree::{Node, NodeKind, Tree};
 use crate::accel::Visibility;
 use crate::accel::brute_force::intersect_triangle;
@@ -93,6 +97,15 @@ const AROUND_RAYS: usize = 256;
 /// 209 elements each on average, 88 G tests at 256 rays.
 const SELF_AROUND_TESTS: usize = 64_000_000;
 
+thread_local! {
+    /// Contour scratch for the two directions of a leaf pair, reused across the pairs a
+    /// thread links (each pair resets them, so the result does not depend on the thread).
+    static SCRATCH: std::cell::RefCell<[ContourScratch; 2]> = std::cell::RefCell::new([
+        ContourScratch::empty(),
+        ContourScratch::empty(),
+    ]);
+}
+
 /// What refinement reads.
 pub struct Linker<'a> {
     pub mesh: &'a Mesh,
@@ -105,6 +118,10 @@ pub struct Linker<'a> {
     pub leaf_rays: usize,
     pub emitter_rays: usize,
     pub seed: u64,
+    /// The shaft test, when the visibility can list its blockers.
+    pub shafts: Option<Shafts>,
+    /// Ray end points.
+    pub points: PointTable,
 }
 
 /// What the oracle weighs links against.
@@ -290,6 +307,11 @@ impl Linker<'_> {
         geometric + visibility
     }
 
+    /// True when the shaft test proves every segment between nodes p and q clear.
+    fn certainly_clear(&self, p: u32, q: u32) -> bool {
+        self.shafts.as_ref().is_some_and(|s| s.clear(p, q))
+    }
+
     fn rng(&self, p: u32, q: u32) -> Pcg32 {
         Pcg32::new(
             self.seed,
@@ -300,6 +322,9 @@ impl Linker<'_> {
     /// Fraction of `link_rays` rays between area-uniform points of p and q (facing pairs
     /// only) that arrive, and whether all did.
     fn node_visibility(&self, p_id: u32, q_id: u32, rays: &mut u64) -> (f64, bool) {
+        if self.certainly_clear(p_id, q_id) {
+            return (1.0, true);
+        }
         let (p, q) = (self.node(p_id), self.node(q_id));
         let mut rng = self.rng(p_id, q_id);
         let k = self.link_rays.max(1);
@@ -312,8 +337,12 @@ impl Linker<'_> {
             let uq = ((s as f64 + offset_q) * 0.618_033_988_749_895).fract();
             let ep = self.tree.element_at(p, up);
             let eq = self.tree.element_at(q, uq);
-            let (x, nx) = uniform_point(self.mesh, ep, rng.next_f64(), rng.next_f64());
-            let (y, ny) = uniform_point(self.mesh, eq, rng.next_f64(), rng.next_f64());
+            let (x, nx) = self
+                .points
+                .sample(self.mesh, ep, rng.next_f64(), rng.next_f64());
+            let (y, ny) = self
+                .points
+                .sample(self.mesh, eq, rng.next_f64(), rng.next_f64());
             let d = y - x;
             if nx.dot(d) <= 0.0 || ny.dot(d) >= 0.0 {
                 continue;
@@ -406,14 +435,36 @@ impl Linker<'_> {
     /// and like the dense matrix with reciprocity: the contour value from the sender's side,
     /// A_j F_ji / A_i, is averaged in with the dense estimator's size⁻⁴ weights (the error of
     /// each estimate grows as the square of the size of the element it integrates over).
-    fn leaf_factor(&self, p: &Node, q: &Node, rays: &mut u64) -> f64 {
+    fn leaf_factor(&self, p_id: u32, q_id: u32, rays: &mut u64) -> f64 {
+        let (p, q) = (self.node(p_id), self.node(q_id));
         let (i, j) = (
             p.element(self.tree).0 as usize,
             q.element(self.tree).0 as usize,
         );
         let pair_seed = splitmix64(((i as u64) << 32) | j as u64);
-        let mut scratch = ContourScratch::new(self.mesh, i, self.seed ^ pair_seed);
-        let m = if self.emits[i] || self.emits[j] {
+        SCRATCH.with_borrow_mut(|[scratch, back]| {
+            scratch.reset(i, self.seed ^ pair_seed);
+            back.reset(j, self.seed ^ pair_seed);
+            self.symmetric_factor(p_id, q_id, i, j, scratch, back, rays)
+        })
+    }
+
+    /// [`Linker::leaf_factor`] for elements i (of node p) and j (of node q), with scratch made
+    /// for each.
+    #[allow(clippy::too_many_arguments)]
+    fn symmetric_factor(
+        &self,
+        p_id: u32,
+        q_id: u32,
+        i: usize,
+        j: usize,
+        scratch: &mut ContourScratch,
+        back: &mut ContourScratch,
+        rays: &mut u64,
+    ) -> f64 {
+        let m = if self.certainly_clear(p_id, q_id) {
+            0
+        } else if self.emits[i] || self.emits[j] {
             self.emitter_rays
         } else {
             self.leaf_rays
@@ -425,22 +476,13 @@ impl Linker<'_> {
             j,
             &self.polygons[j],
             |_| m,
-            &mut scratch,
+            scratch,
         );
         *rays += scratch.rays_cast;
         if seen <= 0.0 {
             return 0.0;
         }
-        let mut back = ContourScratch::new(self.mesh, j, self.seed ^ pair_seed);
-        let (reverse, _) = contour_pair(
-            self.mesh,
-            self.rays,
-            j,
-            i,
-            &self.polygons[i],
-            |_| 0,
-            &mut back,
-        );
+        let (reverse, _) = contour_pair(self.mesh, self.rays, j, i, &self.polygons[i], |_| 0, back);
         let (ei, ej) = (&self.mesh.elements[i], &self.mesh.elements[j]);
         let wj = (ei.diameter / ej.diameter).powi(4).min(1e300);
         let symmetric = (unoccluded + wj * reverse * ej.area / ei.area) / (1.0 + wj);
@@ -469,7 +511,7 @@ impl Linker<'_> {
             return;
         }
         if np.is_leaf() && nq.is_leaf() {
-            let f = self.leaf_factor(np, nq, &mut out.rays);
+            let f = self.leaf_factor(p, q, &mut out.rays);
             if f > 0.0 {
                 out.links.push((
                     p,
