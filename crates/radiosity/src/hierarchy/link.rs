@@ -533,6 +533,10 @@ impl Linker<'_> {
         if estimate.f <= 0.0 {
             return;
         }
+        if splittable && self.split_whatever_rays_say(np, nq, q, estimate.f, budget, p) {
+            self.split(p, q, budget, out);
+            return;
+        }
         let (v, full) = self.node_visibility(p, q, &mut out.rays);
         let weight = self.uncertainty(np, nq, full || v == 0.0);
         // A hidden link is judged by what it would carry if it were not: if that is a lot, the
@@ -559,6 +563,30 @@ impl Linker<'_> {
             return;
         }
         self.split(p, q, budget, out);
+    }
+
+    /// True when the pair's error exceeds what its receiver allows whatever its visibility
+    /// rays would find, so that casting them is wasted: the error below, at the smallest it
+    /// can come out, is the agreed case (all rays arrive, or none: seen 1) or a partial one
+    /// with the fewest rays arriving (1 of `link_rays`, or the 0.5 given when no sample pair
+    /// faces). The same products in the same order as in `refine`, and IEEE multiplication
+    /// is monotone, so the links are exactly those that casting the rays first would give.
+    fn split_whatever_rays_say(
+        &self,
+        np: &Node,
+        nq: &Node,
+        q: u32,
+        f: f64,
+        budget: &Budget,
+        p: u32,
+    ) -> bool {
+        let fewest_seen = (1.0 / self.link_rays.max(1) as f64).min(0.5);
+        let agreed = budget.uncertain_radiosity(q, self.uncertainty(np, nq, true)) * f * np.area;
+        let partial = budget.uncertain_radiosity(q, self.uncertainty(np, nq, false))
+            * f
+            * fewest_seen
+            * np.area;
+        agreed.min(partial) > budget.allowed(p, np)
     }
 
     /// Refines the pair by splitting the larger of the two pieces that can be split (at
