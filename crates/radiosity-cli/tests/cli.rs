@@ -11,9 +11,12 @@ use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use tempfile::TempDir;
 
+mod common;
+
+use common::{describe, entries, run_in, stderr_of, stdout_of};
 /// A coarse mesh, without progress output.
 const FAST_MESH: [&str; 3] = ["--elements", "60", "--quiet"];
 
@@ -23,33 +26,6 @@ const FAST_IMAGE: [&str; 6] = ["--width", "16", "--height", "16", "--samples", "
 // ---------------------------------------------------------------------------------------------
 // Helpers
 // ---------------------------------------------------------------------------------------------
-
-/// Runs `radiosity ARGS` with `dir` as the working directory.
-fn run_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_radiosity"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("start the radiosity binary")
-}
-
-fn stderr_of(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn stdout_of(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-/// A readable dump of a finished command, for assertion messages.
-fn describe(output: &Output) -> String {
-    format!(
-        "status {:?}\n--- stdout ---\n{}\n--- stderr ---\n{}",
-        output.status.code(),
-        stdout_of(output),
-        stderr_of(output)
-    )
-}
 
 fn assert_success(output: &Output) {
     assert_eq!(output.status.code(), Some(0), "{}", describe(output));
@@ -61,21 +37,6 @@ fn tempdir() -> TempDir {
 
 fn text(path: &Path) -> &str {
     path.to_str().expect("temporary paths are UTF-8")
-}
-
-/// The names in `dir`, sorted (hidden files included, so temporary files show up).
-fn entries(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = fs::read_dir(dir)
-        .expect("list the directory")
-        .map(|e| {
-            e.expect("read a directory entry")
-                .file_name()
-                .to_string_lossy()
-                .into_owned()
-        })
-        .collect();
-    names.sort();
-    names
 }
 
 fn read_json(path: &Path) -> Value {

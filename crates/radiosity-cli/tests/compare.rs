@@ -11,6 +11,9 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+
+use common::describe;
 /// A fresh directory, removed when dropped (also when the test fails).
 struct Scratch(PathBuf);
 
@@ -68,15 +71,6 @@ fn compare_cmd(a: &Path, b: &Path, extra: &[&str]) -> Output {
         .args(extra)
         .output()
         .expect("start the radiosity binary")
-}
-
-fn describe(output: &Output) -> String {
-    format!(
-        "status {:?}\n--- stdout ---\n{}\n--- stderr ---\n{}",
-        output.status.code(),
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    )
 }
 
 /// Runs `radiosity compare A B --json EXTRA...`, expects success, returns the JSON.

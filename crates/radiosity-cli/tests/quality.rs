@@ -1,21 +1,9 @@
 //! `radiosity render --quality`: presets, and explicit options overriding their parts.
 #![allow(clippy::unwrap_used)] // tests may panic on failure
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn run_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_radiosity"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("start the radiosity binary")
-}
-
-fn stderr_of(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
+use common::{run_in, stderr_of};
 /// The element count in the render's summary line ("…: 1045 elements; …").
 fn elements_in(summary: &str) -> usize {
     let before = summary.split(" elements").next().unwrap();

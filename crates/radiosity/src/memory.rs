@@ -1,5 +1,26 @@
 //! How much memory the machine can give us, for guards before large allocations.
 
+use crate::error::{Error, Result};
+
+/// Refuses `what` (needing `needed` bytes) when it exceeds half of the memory available
+/// (`None`: unknown, allowed): the rest of the pipeline and the rest of the machine need room.
+pub fn refuse_beyond_half(
+    what: impl FnOnce() -> String,
+    needed: u64,
+    available: Option<u64>,
+    fix: &str,
+) -> Result<()> {
+    match available {
+        Some(available) if needed > available / 2 => Err(Error::OutOfMemory {
+            what: what(),
+            needed_bytes: needed,
+            available_bytes: available / 2,
+            fix: fix.into(),
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Bytes of memory available to new allocations (Linux `MemAvailable`), if known.
 pub fn available_bytes() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;

@@ -57,29 +57,7 @@ fn a_refined_furnace_still_has_the_exact_solution_everywhere() {
 }
 
 /// A 1 m cube without a bottom face standing on a 4 m floor, lit by a panel above it.
-const BOX_ON_FLOOR: &str = r#"{
-  "units": "m",
-  "materials": {
-    "white": { "reflectance": [0.7, 0.7, 0.7] },
-    "lamp": { "reflectance": [0, 0, 0], "emission": [10, 10, 10] }
-  },
-  "surfaces": [
-    { "name": "floor", "material": "white",
-      "polygon": [[-2, 0, -2], [-2, 0, 2], [2, 0, 2], [2, 0, -2]] },
-    { "name": "lamp", "material": "lamp",
-      "polygon": [[-1, 3, -1], [1, 3, -1], [1, 3, 1], [-1, 3, 1]] },
-    { "name": "top", "material": "white",
-      "polygon": [[-0.3, 1, -0.4], [-0.3, 1, 0.6], [0.7, 1, 0.6], [0.7, 1, -0.4]] },
-    { "name": "side_a", "material": "white",
-      "polygon": [[-0.3, 0, -0.4], [0.7, 0, -0.4], [0.7, 1, -0.4], [-0.3, 1, -0.4]] },
-    { "name": "side_b", "material": "white",
-      "polygon": [[0.7, 0, -0.4], [0.7, 0, 0.6], [0.7, 1, 0.6], [0.7, 1, -0.4]] },
-    { "name": "side_c", "material": "white",
-      "polygon": [[0.7, 0, 0.6], [-0.3, 0, 0.6], [-0.3, 1, 0.6], [0.7, 1, 0.6]] },
-    { "name": "side_d", "material": "white",
-      "polygon": [[-0.3, 0, 0.6], [-0.3, 0, -0.4], [-0.3, 1, -0.4], [-0.3, 1, 0.6]] }
-  ]
-}"#;
+const BOX_ON_FLOOR: &str = include_str!("data/box_on_floor.json");
 
 #[test]
 fn shadow_rounds_split_at_the_contact_and_the_shadow_and_leave_the_lit_top_alone() {

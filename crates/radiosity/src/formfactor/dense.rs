@@ -159,20 +159,13 @@ fn guard_memory(n: usize) -> Result<()> {
 
 /// [`guard_memory`] with the available memory given (`None`: unknown, allow).
 pub fn check_dense_fits(n: usize, available: Option<u64>) -> Result<()> {
-    let needed = dense_matrix_bytes(n);
-    if let Some(available) = available
-        && needed > available / 2
-    {
-        return Err(Error::OutOfMemory {
-            what: format!("the dense form-factor matrix for {n} elements"),
-            needed_bytes: needed,
-            available_bytes: available / 2,
-            fix: "use --solver hierarchical (or --solver auto, the default), which needs no \
-                  dense matrix, or ask for fewer elements (--elements)"
-                .into(),
-        });
-    }
-    Ok(())
+    crate::memory::refuse_beyond_half(
+        || format!("the dense form-factor matrix for {n} elements"),
+        dense_matrix_bytes(n),
+        available,
+        "use --solver hierarchical (or --solver auto, the default), which needs no dense \
+         matrix, or ask for fewer elements (--elements)",
+    )
 }
 
 /// What every row computation reads.

@@ -174,7 +174,7 @@ impl State {
                         // The same irradiance whatever an element's normal (see
                         // `Linker::self_factor`): the constant function f·B.
                         for c in 0..3 {
-                            h[c][0] += f * bq[c] / sh::basis(DVec3::Z)[0];
+                            h[c][0] += f * bq[c] / sh::Y00;
                         }
                         continue;
                     }

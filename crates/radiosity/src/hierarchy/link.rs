@@ -533,7 +533,7 @@ impl Linker<'_> {
         if estimate.f <= 0.0 {
             return;
         }
-        if splittable && self.split_whatever_rays_say(np, nq, q, estimate.f, budget, p) {
+        if splittable && self.split_whatever_rays_say(p, q, estimate.f, budget) {
             self.split(p, q, budget, out);
             return;
         }
@@ -571,15 +571,8 @@ impl Linker<'_> {
     /// with the fewest rays arriving (1 of `link_rays`, or the 0.5 given when no sample pair
     /// faces). The same products in the same order as in `refine`, and IEEE multiplication
     /// is monotone, so the links are exactly those that casting the rays first would give.
-    fn split_whatever_rays_say(
-        &self,
-        np: &Node,
-        nq: &Node,
-        q: u32,
-        f: f64,
-        budget: &Budget,
-        p: u32,
-    ) -> bool {
+    fn split_whatever_rays_say(&self, p: u32, q: u32, f: f64, budget: &Budget) -> bool {
+        let (np, nq) = (self.node(p), self.node(q));
         let fewest_seen = (1.0 / self.link_rays.max(1) as f64).min(0.5);
         let agreed = budget.uncertain_radiosity(q, self.uncertainty(np, nq, true)) * f * np.area;
         let partial = budget.uncertain_radiosity(q, self.uncertainty(np, nq, false))

@@ -45,18 +45,12 @@ pub const BYTES_PER_ELEMENT: u64 = 4096;
 /// Refuses a hierarchical solve of `elements` leaves that would not fit in half of the
 /// memory available (`None`: unknown, allowed).
 pub fn check_fits(elements: usize, available: Option<u64>) -> Result<()> {
-    let needed = (elements as u64).saturating_mul(BYTES_PER_ELEMENT);
-    if let Some(available) = available
-        && needed > available / 2
-    {
-        return Err(Error::OutOfMemory {
-            what: format!("the mesh and hierarchy of {elements} elements"),
-            needed_bytes: needed,
-            available_bytes: available / 2,
-            fix: "ask for fewer elements (--elements), or run on a machine with more memory".into(),
-        });
-    }
-    Ok(())
+    crate::memory::refuse_beyond_half(
+        || format!("the mesh and hierarchy of {elements} elements"),
+        (elements as u64).saturating_mul(BYTES_PER_ELEMENT),
+        available,
+        "ask for fewer elements (--elements), or run on a machine with more memory",
+    )
 }
 
 /// Settings of the hierarchical solver.
@@ -215,11 +209,7 @@ pub fn solve_hierarchical(
     let start = Instant::now();
     let tree = Tree::build(mesh);
     let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
-    let emission: Vec<[f64; 3]> = mesh
-        .elements
-        .iter()
-        .map(|e| scene.material_of(e.surface).emission)
-        .collect();
+    let emission = crate::mesh::reflectance::element_emissions(scene, mesh);
     let linker = Linker {
         mesh,
         tree: &tree,

@@ -19,11 +19,14 @@ use glam::DVec3;
 /// Coefficients of a function on the sphere in the real harmonic basis, l ≤ 2.
 pub type Sh9 = [f64; 9];
 
+/// The constant basis function Y₀₀ = 1/√(4π): a constant function c has coefficient c/Y₀₀.
+pub const Y00: f64 = 0.282_094_791_773_878_1;
+
 /// The nine basis functions at unit vector `d`.
 pub fn basis(d: DVec3) -> Sh9 {
     let (x, y, z) = (d.x, d.y, d.z);
     [
-        0.282_094_791_773_878_1,
+        Y00,
         0.488_602_511_902_919_9 * y,
         0.488_602_511_902_919_9 * z,
         0.488_602_511_902_919_9 * x,

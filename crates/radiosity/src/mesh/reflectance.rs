@@ -10,6 +10,14 @@ use glam::DVec3;
 /// Texture samples per element (a 4 × 4 stratified grid).
 const SAMPLES_SIDE: usize = 4;
 
+/// E of every element, per channel (W/m²): its surface material's emission.
+pub fn element_emissions(scene: &Scene, mesh: &Mesh) -> Vec<[f64; 3]> {
+    mesh.elements
+        .iter()
+        .map(|e| scene.material_of(e.surface).emission)
+        .collect()
+}
+
 /// ρ of every element, per channel.
 pub fn element_reflectances(scene: &Scene, mesh: &Mesh) -> Vec<[f64; 3]> {
     (0..mesh.len())

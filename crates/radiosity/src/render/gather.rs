@@ -201,11 +201,7 @@ impl GatherScene {
             }
         }
         let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
-        let emission: Vec<[f64; 3]> = mesh
-            .elements
-            .iter()
-            .map(|e| scene.material_of(e.surface).emission)
-            .collect();
+        let emission = crate::mesh::reflectance::element_emissions(scene, mesh);
         let reflected: Vec<[f64; 3]> = element_radiosity
             .iter()
             .zip(&emission)

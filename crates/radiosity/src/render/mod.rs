@@ -257,20 +257,29 @@ where
                 if indirect > 0 {
                     gather::pixel_strata(&mut rng, n, indirect, &mut hemisphere);
                 }
-                let mut sum = [0.0; 3];
-                let mut emitter_hits = 0;
-                for (k, &(u, v)) in strata.iter().enumerate() {
-                    let d = generator.direction(x as f64 + u, y as f64 + v);
-                    let l = light.get(k * shadow..(k + 1) * shadow).unwrap_or(&[]);
-                    let h = hemisphere
-                        .get(k * indirect..(k + 1) * indirect)
-                        .unwrap_or(&[]);
-                    let sample = radiance(d, l, h);
-                    emitter_hits += usize::from(sample.emitter);
-                    for (s, r) in sum.iter_mut().zip(sample.radiance) {
-                        *s += r;
+                // Adds the radiance of the samples at `points` (with their gather strata)
+                // to `sum`; returns how many of them saw an emitter.
+                let add_samples = |points: &[(f64, f64)],
+                                   light: &[(f64, f64)],
+                                   hemisphere: &[(f64, f64)],
+                                   sum: &mut [f64; 3]| {
+                    let mut emitter_hits = 0;
+                    for (k, &(u, v)) in points.iter().enumerate() {
+                        let d = generator.direction(x as f64 + u, y as f64 + v);
+                        let l = light.get(k * shadow..(k + 1) * shadow).unwrap_or(&[]);
+                        let h = hemisphere
+                            .get(k * indirect..(k + 1) * indirect)
+                            .unwrap_or(&[]);
+                        let sample = radiance(d, l, h);
+                        emitter_hits += usize::from(sample.emitter);
+                        for (s, r) in sum.iter_mut().zip(sample.radiance) {
+                            *s += r;
+                        }
                     }
-                }
+                    emitter_hits
+                };
+                let mut sum = [0.0; 3];
+                let emitter_hits = add_samples(&strata, &light, &hemisphere, &mut sum);
                 let mut count = n;
                 // A pixel on the edge of a light: the light is so much brighter than the rest
                 // that the coverage error of a few samples dominates the whole image's error,
@@ -284,17 +293,7 @@ where
                     if indirect > 0 {
                         gather::pixel_strata(&mut rng, EDGE_SAMPLES, indirect, &mut hemisphere);
                     }
-                    for (k, &(u, v)) in edge.iter().enumerate() {
-                        let d = generator.direction(x as f64 + u, y as f64 + v);
-                        let l = light.get(k * shadow..(k + 1) * shadow).unwrap_or(&[]);
-                        let h = hemisphere
-                            .get(k * indirect..(k + 1) * indirect)
-                            .unwrap_or(&[]);
-                        let sample = radiance(d, l, h);
-                        for (s, r) in sum.iter_mut().zip(sample.radiance) {
-                            *s += r;
-                        }
-                    }
+                    add_samples(&edge, &light, &hemisphere, &mut sum);
                     count += edge.len();
                 }
                 let scale = 1.0 / count as f64;

@@ -151,11 +151,7 @@ impl<'a> System<'a> {
     /// The system of a meshed scene.
     pub fn new(scene: &Scene, mesh: &Mesh, form_factors: &'a FormFactors) -> System<'a> {
         let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
-        let emission = mesh
-            .elements
-            .iter()
-            .map(|e| scene.material_of(e.surface).emission)
-            .collect();
+        let emission = crate::mesh::reflectance::element_emissions(scene, mesh);
         System {
             form_factors,
             areas: mesh.elements.iter().map(|e| e.area).collect(),
