@@ -402,13 +402,14 @@ fn render_shaded(
         return render(shaded, camera, options, monitor);
     }
     options.validate()?;
-    let gather = crate::render::GatherScene::new(
+    let mut gather = crate::render::GatherScene::new(
         scene,
         &prepared.mesh,
         shaded.element_radiosity,
         &prepared.occluders,
         options.seed,
     );
+    gather.resolve_contacts(shaded, &prepared.occluders, contact_node_budget(options));
     crate::render::render_gathered(
         shaded,
         &gather,
@@ -417,6 +418,17 @@ fn render_shaded(
         options,
         monitor,
     )
+}
+
+/// The most nodes the contact field of a render may have: one per 16 image samples, so
+/// that its rays (36 per node) stay a fraction of the image's own. (The Cornell box at the
+/// default preset needs 3 218 nodes of the 65 536 that its 256² × 16 samples allow.)
+fn contact_node_budget(options: &RenderOptions) -> usize {
+    options
+        .width
+        .saturating_mul(options.height)
+        .saturating_mul(options.samples_per_pixel)
+        / 16
 }
 
 impl Prepared {

@@ -19,12 +19,16 @@
 //!     the solved reflected light less the direct part computed the same way as at pixels,
 //!     then spread to vertices by METHOD.md's rules (no rays per pixel: smooth and cheap); or
 //!   - gathered: cosine-weighted rays over the hemisphere, each taking the reflected
-//!     radiosity B − E (interpolated) of the element it hits, E being counted once, directly.
-//!     With cosine-weighted directions the estimator of ∫ (B − E)/π cos θ dω is the plain mean.
+//!     radiosity of the point it hits, ρ · (H_direct + H_indirect) there (E being counted
+//!     once, directly), with H_direct from one shadow ray and H_indirect interpolated, or,
+//!     near contact lines, read from the contact field (`render/contact_field.rs`), which
+//!     holds the light that bounces to and fro across a contact. With cosine-weighted
+//!     directions the estimator of ∫ L cos θ dω is the plain mean.
 //!
 //! Randomness comes from the render's per-row generators, so images are bit-identical for a
 //! seed on any thread count.
 
+use super::contact_field::ContactField;
 use super::contact_lines::ContactLines;
 use super::{Sample, Shaded};
 use crate::accel::Visibility;
@@ -50,7 +54,9 @@ pub struct FinalGather {
     /// Hemisphere rays per image sample near contact lines (where a block stands on the
     /// floor) when `indirect_rays` is 0: there the indirect light changes faster than the
     /// elements can follow (contact darkening), so it is gathered, blending into the
-    /// interpolated value over a band a few elements wide. 0 turns this off.
+    /// interpolated value over a band a few elements wide; the rays' hits there read the
+    /// contact field, solved over every bounce before the render. 0 turns this off (the
+    /// field is still read instead of the interpolated solution).
     pub contact_rays: u32,
 }
 
@@ -107,7 +113,7 @@ impl Emitter {
     /// The point of the emitter for (u1, u2) ∈ [0, 1)², with its normal; u1 picks the
     /// triangle by area and is reused within it, so stratified inputs stay stratified.
     fn point(&self, u1: f64, u2: f64) -> (DVec3, DVec3) {
-        let total = self.cumulative_area.last().copied().unwrap_or(0.0);
+        let total = self.area();
         let target = u1 * total;
         let k = self
             .cumulative_area
@@ -129,6 +135,41 @@ impl Emitter {
     }
 }
 
+/// Tries at most this many points of an emitter for one stratum before giving up on it.
+const EMITTER_TRIES: u32 = 16;
+
+impl Emitter {
+    /// A point of the emitter that `p` (unit normal `n`) sees the front of, for the stratum
+    /// (u1, u2), with its normal and form-factor kernel cos θ_p cos θ_q / r⁴ · r² (> 0).
+    /// Where the emitter straddles `p`'s tangent plane, points behind it are redrawn (shifted
+    /// along a Kronecker sequence): the estimate is a visible fraction of the part in view,
+    /// and dropping the stratum would lose the emitter's light whenever the sample fell
+    /// behind, as it did for every point at a block's base with one shadow ray per hit.
+    fn area(&self) -> f64 {
+        self.cumulative_area.last().copied().unwrap_or(0.0)
+    }
+
+    fn point_in_view(&self, p: DVec3, n: DVec3, u1: f64, u2: f64) -> Option<(DVec3, DVec3, f64)> {
+        for k in 0..EMITTER_TRIES {
+            let shift = f64::from(k);
+            let (q, nq) = self.point(
+                (u1 + shift * 0.754_877_666_246_692_7).fract(),
+                (u2 + shift * 0.569_840_290_998_053_2).fract(),
+            );
+            let d = q - p;
+            let r2 = d.length_squared();
+            if r2 <= 0.0 {
+                continue;
+            }
+            let w = (n.dot(d).max(0.0) * (-nq.dot(d)).max(0.0)) / (r2 * r2);
+            if w > 0.0 {
+                return Some((q, nq, w));
+            }
+        }
+        None
+    }
+}
+
 /// What the gather needs of the scene and its solution, computed once per render.
 pub struct GatherScene {
     emitters: Vec<Emitter>,
@@ -143,6 +184,21 @@ pub struct GatherScene {
     /// Half-width (m) of the band around contact lines where indirect light is gathered.
     contact_band: f64,
     contact_lines: ContactLines,
+    /// Indirect irradiance near contact lines over every bounce, finer than the elements
+    /// (empty until [`GatherScene::resolve_contacts`]).
+    pub(super) contact_field: ContactField,
+    seed: u64,
+    /// How far shadow rays' ends are lifted off their surfaces (m).
+    lift: f64,
+}
+
+/// A reflecting surface point seen along a gather ray, with what it reflects of the light.
+pub(super) struct ReflectingHit {
+    pub element: ElementId,
+    pub position: DVec3,
+    pub reflectance: [f64; 3],
+    /// Direct irradiance (W/m²) there, one shadow ray per emitter.
+    pub direct: [f64; 3],
 }
 
 /// A point seen along a ray.
@@ -219,6 +275,9 @@ impl GatherScene {
             indirect_vertex: Vec::new(),
             contact_band,
             contact_lines: ContactLines::new(&mesh.contact_lines, contact_band, mesh.scale),
+            contact_field: ContactField::empty(),
+            seed,
+            lift: crate::accel::SEGMENT_EPSILON * mesh.scale,
         };
         let indirect: Vec<[f64; 3]> = (0..mesh.len())
             .into_par_iter()
@@ -289,35 +348,74 @@ impl GatherScene {
             if form_factor <= 0.0 {
                 continue;
             }
-            // Visible fraction, weighted by the form-factor kernel so that a fully visible
-            // emitter gives exactly 1 whatever the samples.
-            let mut seen = 0.0;
-            let mut total = 0.0;
-            for &(u1, u2) in strata {
-                let (q, nq) = emitter.point(u1, u2);
-                let d = q - p;
-                let r2 = d.length_squared();
-                if r2 <= 0.0 {
-                    continue;
-                }
-                let w = (n.dot(d).max(0.0) * (-nq.dot(d)).max(0.0)) / (r2 * r2);
-                if w <= 0.0 {
-                    continue;
-                }
-                total += w;
-                if occluders.segment_clear(p, q) {
-                    seen += w;
-                }
-            }
-            if total <= 0.0 {
-                continue;
-            }
-            let visible = form_factor * seen / total;
+            let visible = if let [(u1, u2)] = strata {
+                form_factor - self.hidden_form_factor(emitter, p, n, *u1, *u2, occluders)
+            } else {
+                form_factor * self.visible_fraction(emitter, p, n, strata, occluders)
+            };
             for (h, e) in h.iter_mut().zip(emitter.emission) {
                 *h += e * visible;
             }
         }
+        // No clamping: the one-ray estimate is negative about as often as it overshoots, and
+        // clamping each would brighten every umbra.
         h
+    }
+
+    /// The form-factor kernel's visible fraction of `emitter` from `p` (unit normal `n`)
+    /// with a shadow ray at each stratum: exactly 1 when the emitter is wholly in view
+    /// whatever the samples, and smooth in penumbrae, but biased by O(1/strata) (a ratio of
+    /// estimates), so only for several strata.
+    fn visible_fraction(
+        &self,
+        emitter: &Emitter,
+        p: DVec3,
+        n: DVec3,
+        strata: &[(f64, f64)],
+        occluders: &dyn Visibility,
+    ) -> f64 {
+        let mut seen = 0.0;
+        let mut total = 0.0;
+        for &(u1, u2) in strata {
+            let Some((q, nq, w)) = emitter.point_in_view(p, n, u1, u2) else {
+                continue;
+            };
+            total += w;
+            // Both ends lifted off their planes: a shadow ray from near a contact grazes
+            // the emitter's own plane, which f32 traversal could find in its way.
+            if occluders.segment_clear(p + n * self.lift, q + nq * self.lift) {
+                seen += w;
+            }
+        }
+        if total > 0.0 { seen / total } else { 0.0 }
+    }
+
+    /// An unbiased one-ray estimate of the form factor to the part of `emitter` that `p` does
+    /// not see: A · cos θ_p cos θ_q / (π r²) at an area-uniform point q if it is hidden, else
+    /// 0. Subtracted from the exact form factor it is exact where the emitter is wholly in
+    /// view. The gather's rays take one shadow ray per hit, where the ratio of
+    /// `visible_fraction` would lose 4 % of the light in a closed furnace with a block
+    /// standing in it (`render/contact_field.rs`'s furnace test).
+    fn hidden_form_factor(
+        &self,
+        emitter: &Emitter,
+        p: DVec3,
+        n: DVec3,
+        u1: f64,
+        u2: f64,
+        occluders: &dyn Visibility,
+    ) -> f64 {
+        let (q, nq) = emitter.point(u1, u2);
+        let d = q - p;
+        let r2 = d.length_squared();
+        if r2 <= 0.0 {
+            return 0.0;
+        }
+        let kernel = (n.dot(d).max(0.0) * (-nq.dot(d)).max(0.0)) / (r2 * r2);
+        if kernel <= 0.0 || occluders.segment_clear(p + n * self.lift, q + nq * self.lift) {
+            return 0.0;
+        }
+        emitter.area() * kernel / PI
     }
 }
 
@@ -406,9 +504,7 @@ impl GatherScene {
         let direct = self.direct(p, n, surface, light, occluders);
         let interpolated = || match shading {
             Shading::Flat => self.indirect[i],
-            Shading::Smooth => {
-                super::interpolate_field(shaded.mesh, &self.indirect_vertex, element, p)
-            }
+            Shading::Smooth => self.indirect_at(shaded.mesh, element, p),
         };
         let weight = if everywhere {
             1.0
@@ -447,42 +543,100 @@ impl GatherScene {
         light: &[(f64, f64)],
         hemisphere: &[(f64, f64)],
     ) -> [f64; 3] {
+        let mut sum = [0.0; 3];
+        for (k, &(u1, u2)) in hemisphere.iter().enumerate() {
+            let stratum = if light.is_empty() {
+                (0.5, 0.5)
+            } else {
+                light[k % light.len()]
+            };
+            let Some(hit) = self.reflecting_hit(shaded, occluders, p, n, u1, u2, stratum) else {
+                continue;
+            };
+            let indirect = self.indirect_at(shaded.mesh, hit.element, hit.position);
+            for c in 0..3 {
+                sum[c] += hit.reflectance[c] * (hit.direct[c] + indirect[c]);
+            }
+        }
+        // Irradiance is never negative; a mean of one-ray direct estimates can be, barely.
+        sum.map(|s| (s / hemisphere.len() as f64).max(0.0))
+    }
+
+    /// The reflecting point seen from `p` (unit normal `n`) in the cosine-weighted direction
+    /// of (u1, u2), with its direct light from one shadow ray per emitter at `stratum`; `None`
+    /// if the ray leaves the scene or meets a black surface.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn reflecting_hit(
+        &self,
+        shaded: &Shaded<'_>,
+        occluders: &dyn Visibility,
+        p: DVec3,
+        n: DVec3,
+        u1: f64,
+        u2: f64,
+        stratum: (f64, f64),
+    ) -> Option<ReflectingHit> {
         // Start just off the surface, on the side seen: the ray caster has no minimum
         // distance, and the point lies on the surface only to f32 precision.
         let start = p + n * (crate::accel::SEGMENT_EPSILON * shaded.mesh.scale);
-        let mut sum = [0.0; 3];
-        for (k, &(u1, u2)) in hemisphere.iter().enumerate() {
-            let d = cosine_direction(n, u1, u2);
-            let Some(hit) = surface_point(shaded, start, d) else {
-                continue;
-            };
-            let j = hit.element.0 as usize;
-            let rho = self.reflectance[j];
-            if rho.iter().all(|&r| r <= 0.0) {
-                continue;
-            }
-            let strata = if light.is_empty() {
-                &[(0.5, 0.5)][..]
-            } else {
-                std::slice::from_ref(&light[k % light.len()])
-            };
-            let surface = shaded.mesh.element(hit.element).surface.0;
-            let direct = self.direct(hit.position, hit.normal, surface, strata, occluders);
-            let indirect = super::interpolate_field(
-                shaded.mesh,
-                &self.indirect_vertex,
-                hit.element,
-                hit.position,
-            );
-            for c in 0..3 {
-                sum[c] += rho[c] * (direct[c] + indirect[c]);
-            }
+        let hit = surface_point(shaded, start, cosine_direction(n, u1, u2))?;
+        let reflectance = self.reflectance[hit.element.0 as usize];
+        if reflectance.iter().all(|&r| r <= 0.0) {
+            return None;
         }
-        sum.map(|s| s / hemisphere.len() as f64)
+        let surface = shaded.mesh.element(hit.element).surface.0;
+        let direct = self.direct(hit.position, hit.normal, surface, &[stratum], occluders);
+        Some(ReflectingHit {
+            element: hit.element,
+            position: hit.position,
+            reflectance,
+            direct,
+        })
+    }
+
+    /// The solution's indirect irradiance at `p` on element `id`, interpolated.
+    pub(super) fn interpolated_indirect(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> [f64; 3] {
+        super::interpolate_field(mesh, &self.indirect_vertex, id, p)
+    }
+
+    /// The best indirect irradiance known at `p` on element `id` without rays: the contact
+    /// field's within the contact band (blending into the solution's over the band's outer
+    /// half), the solution's elsewhere.
+    pub(super) fn indirect_at(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> [f64; 3] {
+        let interpolated = self.interpolated_indirect(mesh, id, p);
+        if self.contact_field.len() == 0 {
+            return interpolated;
+        }
+        let weight = self.contact_weight(p);
+        if weight <= 0.0 {
+            return interpolated;
+        }
+        match self.contact_field.value_at(mesh, id, p) {
+            Some(field) => [0, 1, 2].map(|c| weight * field[c] + (1.0 - weight) * interpolated[c]),
+            None => interpolated,
+        }
+    }
+
+    /// Solves the indirect light near contact lines over every bounce (see
+    /// `render/contact_field.rs`) with at most `max_nodes` nodes, for the gather to read
+    /// instead of the solution's there. Without it the gather takes one bounce near contacts.
+    pub fn resolve_contacts(
+        &mut self,
+        shaded: &Shaded<'_>,
+        occluders: &dyn Visibility,
+        max_nodes: usize,
+    ) {
+        self.contact_field = ContactField::solve(self, shaded, occluders, max_nodes, self.seed);
+    }
+
+    /// Nodes of the contact field (0 before [`GatherScene::resolve_contacts`], or when the
+    /// band needed more nodes than allowed).
+    pub fn contact_nodes(&self) -> usize {
+        self.contact_field.len()
     }
 
     /// 1 within half the contact band of a contact line, falling linearly to 0 at its edge.
-    fn contact_weight(&self, p: DVec3) -> f64 {
+    pub(super) fn contact_weight(&self, p: DVec3) -> f64 {
         let Some(distance) = self.contact_lines.distance_within_reach(p) else {
             return 0.0;
         };

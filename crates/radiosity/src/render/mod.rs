@@ -2,6 +2,7 @@
 //! radiance L = B/π (Lambertian), anti-aliased by stratified supersampling with a box filter.
 
 mod camera;
+mod contact_field;
 mod contact_lines;
 pub mod gather;
 pub mod interpolate;

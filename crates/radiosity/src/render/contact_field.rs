@@ -1,0 +1,510 @@
+//! Indirect irradiance near contact lines, resolved finer than the elements and over every
+//! bounce.
+//!
+//! Where a block stands on the floor in its own shadow, all the light of the corner is
+//! indirect, and much of it comes from the other side of the corner, itself darkened by the
+//! first: contact darkening is a many-bounce effect between the two surfaces. The image
+//! sample's contact gather takes one bounce; its rays that land near the contact need the
+//! indirect light there, and the coarse solution's interpolated value is too bright by as
+//! much as the darkening (on the Cornell box at 1 000 elements, along the short block's
+//! front base, 4 × 4-pixel tiles 29 % too bright with one bounce gathered, 11 % with two,
+//! 7 % with three).
+//!
+//! So each element within the contact band gets a small lattice of nodes (`k` per edge), and
+//! the indirect irradiance H at the nodes is the solution of the band's own equation
+//!
+//!   H(x) = (1/R) Σ_rays ρ(q) · (H_direct(q) + H(q)),
+//!
+//! with R fixed cosine-weighted rays per node, H(q) read from the lattice where q lies in
+//! the band (blended by the band's weight) and from the solution elsewhere. The rays are cast
+//! once; the equation is linear in the node values, and Jacobi iterations converge as fast as
+//! the light's reflectance lets them, a fraction of the cost of another bounce each.
+
+use super::Shaded;
+use super::gather::GatherScene;
+use super::interpolate::{barycentric, bilinear_weights, inverse_bilinear};
+use crate::accel::Visibility;
+use crate::mesh::{ElementId, Mesh};
+use crate::rng::{Pcg32, stratified_2d};
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Rays per node (a 6 × 6 stratification): its value is read by many hits of the image's
+/// gather, so its own noise averages out (144 rays measured no better on the Cornell box), and
+/// the field costs a few percent of the render.
+const RAYS_PER_NODE: usize = 36;
+
+/// Node lattice sizes tried, finest first, until the nodes fit the budget.
+const LATTICE_SIZES: [usize; 3] = [4, 3, 2];
+
+/// Jacobi iterations at most, and the relative change at which they stop: each iteration is
+/// one more bounce within the band, and a bounce there loses at least 1 − ρ of the light.
+const MAX_ITERATIONS: usize = 24;
+const CONVERGED: f64 = 1e-4;
+
+/// Nodes are set this fraction of the way in from the element's boundary, so that none lies
+/// exactly on a contact line, where half its rays would graze the other surface.
+const INSET: f64 = 1e-3;
+
+/// The lattice of nodes over the elements near contact lines, with their solved indirect
+/// irradiance (W/m²).
+pub(super) struct ContactField {
+    /// Nodes per lattice edge.
+    k: usize,
+    /// Index of each element's first node, or `NONE` for elements outside the band.
+    first_node: Vec<u32>,
+    values: Vec<[f64; 3]>,
+}
+
+const NONE: u32 = u32::MAX;
+
+/// What one node's rays found, as a linear function of the node values:
+/// `constant + Σ coefficient · values[node]`.
+#[derive(Default)]
+struct NodeEquation {
+    constant: [f64; 3],
+    terms: Vec<(u32, [f32; 3])>,
+}
+
+impl ContactField {
+    /// A field without nodes: every lookup falls back to the solution.
+    pub(super) fn empty() -> ContactField {
+        ContactField {
+            k: 0,
+            first_node: Vec::new(),
+            values: Vec::new(),
+        }
+    }
+
+    /// Number of nodes.
+    pub(super) fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Builds and solves the field over the elements of `shaded.mesh` within the contact
+    /// band of `gather`, with at most `max_nodes` nodes (a coarser lattice, or none, when the
+    /// band needs more).
+    pub(super) fn solve(
+        gather: &GatherScene,
+        shaded: &Shaded<'_>,
+        occluders: &dyn Visibility,
+        max_nodes: usize,
+        seed: u64,
+    ) -> ContactField {
+        let mesh = shaded.mesh;
+        let finest = LATTICE_SIZES[0];
+        let in_band: Vec<bool> = (0..mesh.len())
+            .into_par_iter()
+            .map(|i| {
+                let id = ElementId(i as u32);
+                (0..nodes_per_element(mesh, id, finest))
+                    .any(|n| gather.contact_weight(node_position(mesh, id, finest, n)) > 0.0)
+            })
+            .collect();
+        let Some(k) = LATTICE_SIZES.into_iter().find(|&k| {
+            let nodes: usize = (0..mesh.len())
+                .filter(|&i| in_band[i])
+                .map(|i| nodes_per_element(mesh, ElementId(i as u32), k))
+                .sum();
+            nodes <= max_nodes
+        }) else {
+            return ContactField::empty();
+        };
+        let mut first_node = vec![NONE; mesh.len()];
+        let mut owners: Vec<(ElementId, usize)> = Vec::new();
+        for i in 0..mesh.len() {
+            if in_band[i] {
+                let id = ElementId(i as u32);
+                first_node[i] = owners.len() as u32;
+                owners.extend((0..nodes_per_element(mesh, id, k)).map(|n| (id, n)));
+            }
+        }
+        let mut field = ContactField {
+            k,
+            first_node,
+            values: owners
+                .par_iter()
+                .map(|&(id, n)| {
+                    gather.interpolated_indirect(mesh, id, node_position(mesh, id, k, n))
+                })
+                .collect(),
+        };
+        let equations: Vec<NodeEquation> = owners
+            .par_iter()
+            .enumerate()
+            .map(|(node, &(id, n))| {
+                field.node_equation(gather, shaded, occluders, id, n, node, seed)
+            })
+            .collect();
+        field.iterate(&equations);
+        field
+    }
+
+    /// Casts a node's rays and writes down what they see.
+    #[allow(clippy::too_many_arguments)]
+    fn node_equation(
+        &self,
+        gather: &GatherScene,
+        shaded: &Shaded<'_>,
+        occluders: &dyn Visibility,
+        id: ElementId,
+        n: usize,
+        node: usize,
+        seed: u64,
+    ) -> NodeEquation {
+        let mesh = shaded.mesh;
+        let p = node_position(mesh, id, self.k, n);
+        let normal = mesh.element(id).normal;
+        // Its own stream, so that the field does not depend on the thread count.
+        let mut rng = Pcg32::new(seed ^ 0x0063_6f6e_7461_6374, node as u64);
+        let mut directions = Vec::with_capacity(RAYS_PER_NODE);
+        stratified_2d(&mut rng, RAYS_PER_NODE, &mut directions);
+        let mut light = Vec::with_capacity(RAYS_PER_NODE);
+        stratified_2d(&mut rng, RAYS_PER_NODE, &mut light);
+        let mut equation = NodeEquation::default();
+        let scale = 1.0 / directions.len() as f64;
+        for (&(u1, u2), stratum) in directions.iter().zip(&light) {
+            let Some(hit) = gather.reflecting_hit(shaded, occluders, p, normal, u1, u2, *stratum)
+            else {
+                continue;
+            };
+            let weight = gather.contact_weight(hit.position);
+            let lattice = if weight > 0.0 {
+                self.lookup(mesh, hit.element, hit.position)
+            } else {
+                None
+            };
+            let rho = hit.reflectance;
+            let outside = if lattice.is_some() { 1.0 - weight } else { 1.0 };
+            let interpolated = if outside > 0.0 {
+                gather.interpolated_indirect(mesh, hit.element, hit.position)
+            } else {
+                [0.0; 3]
+            };
+            for c in 0..3 {
+                equation.constant[c] +=
+                    scale * rho[c] * (hit.direct[c] + outside * interpolated[c]);
+            }
+            if let Some((nodes, weights)) = lattice {
+                for (m, w) in nodes.into_iter().zip(weights) {
+                    if w != 0.0 {
+                        let coefficient = rho.map(|r| (scale * weight * w * r) as f32);
+                        equation.terms.push((m, coefficient));
+                    }
+                }
+            }
+        }
+        equation.merge_terms();
+        equation
+    }
+
+    /// Jacobi iterations of the node equations from the solution's values.
+    fn iterate(&mut self, equations: &[NodeEquation]) {
+        for _ in 0..MAX_ITERATIONS {
+            let values = &self.values;
+            let next: Vec<[f64; 3]> = equations.par_iter().map(|e| e.evaluate(values)).collect();
+            let (change, size) = next
+                .iter()
+                .zip(values)
+                .fold((0.0_f64, 0.0_f64), |acc, (a, b)| {
+                    let d: f64 = (0..3).map(|c| (a[c] - b[c]).abs()).sum();
+                    let s: f64 = a.iter().sum();
+                    (acc.0 + d, acc.1 + s)
+                });
+            self.values = next;
+            if change <= CONVERGED * size {
+                break;
+            }
+        }
+    }
+
+    /// The field's indirect irradiance at `p` on element `id`, if that element has nodes.
+    pub(super) fn value_at(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> Option<[f64; 3]> {
+        let (nodes, weights) = self.lookup(mesh, id, p)?;
+        let mut out = [0.0; 3];
+        for (m, w) in nodes.into_iter().zip(weights) {
+            let v = self.values[m as usize];
+            for c in 0..3 {
+                out[c] += w * v[c];
+            }
+        }
+        Some(out)
+    }
+
+    /// The nodes around `p` on element `id` and their interpolation weights (unused slots
+    /// have weight 0), if the element has nodes.
+    fn lookup(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> Option<([u32; 4], [f64; 4])> {
+        let first = *self.first_node.get(id.0 as usize)?;
+        if first == NONE {
+            return None;
+        }
+        let e = mesh.element(id);
+        let corners = e.corners();
+        let position = |c: usize| mesh.vertices[corners[c].0 as usize];
+        let k = self.k;
+        let cells = (k - 1) as f64;
+        let cell = |x: f64, limit: usize| ((x * cells).floor().max(0.0) as usize).min(limit);
+        if e.is_quad() {
+            let q = [position(0), position(1), position(2), position(3)];
+            let (s, t) = inverse_bilinear(p, &q, e.normal);
+            let (i, j) = (cell(s, k - 2), cell(t, k - 2));
+            let (fs, ft) = (s * cells - i as f64, t * cells - j as f64);
+            let w = bilinear_weights(fs.clamp(0.0, 1.0), ft.clamp(0.0, 1.0));
+            let at = |i: usize, j: usize| first + (j * k + i) as u32;
+            Some(([at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)], w))
+        } else {
+            let w = barycentric(p, position(0), position(1), position(2));
+            let (u, v) = (w[1] * cells, w[2] * cells);
+            let i = cell(w[1], k - 2);
+            let j = cell(w[2], k - 2 - i);
+            let (fu, fv) = ((u - i as f64).max(0.0), (v - j as f64).max(0.0));
+            let at = |i: usize, j: usize| first + triangle_node(k, i, j) as u32;
+            if fu + fv > 1.0 && i + j + 2 < k {
+                // The cell's upper triangle.
+                Some((
+                    [at(i + 1, j + 1), at(i, j + 1), at(i + 1, j), 0],
+                    [fu + fv - 1.0, 1.0 - fu, 1.0 - fv, 0.0],
+                ))
+            } else {
+                let total = (fu + fv).max(1.0);
+                let (fu, fv) = (fu / total, fv / total);
+                Some((
+                    [at(i, j), at(i + 1, j), at(i, j + 1), 0],
+                    [1.0 - fu - fv, fu, fv, 0.0],
+                ))
+            }
+        }
+    }
+}
+
+/// Nodes of a lattice with `k` per edge over element `id`.
+fn nodes_per_element(mesh: &Mesh, id: ElementId, k: usize) -> usize {
+    if mesh.element(id).is_quad() {
+        k * k
+    } else {
+        k * (k + 1) / 2
+    }
+}
+
+/// Index of node (i, j), i + j < k, of a triangle's lattice: row j holds k − j nodes.
+fn triangle_node(k: usize, i: usize, j: usize) -> usize {
+    j * k - j * j.saturating_sub(1) / 2 + i
+}
+
+/// Position of node `n` of the lattice with `k` per edge over element `id`.
+fn node_position(mesh: &Mesh, id: ElementId, k: usize, n: usize) -> DVec3 {
+    let e = mesh.element(id);
+    let corners = e.corners();
+    let position = |c: usize| mesh.vertices[corners[c].0 as usize];
+    let cells = (k - 1) as f64;
+    let p = if e.is_quad() {
+        let (i, j) = (n % k, n / k);
+        let w = bilinear_weights(i as f64 / cells, j as f64 / cells);
+        (0..4).map(|c| position(c) * w[c]).sum()
+    } else {
+        let mut j = 0;
+        while triangle_node(k, 0, j + 1) <= n && j + 1 < k {
+            j += 1;
+        }
+        let i = n - triangle_node(k, 0, j);
+        let (a, b, c) = (position(0), position(1), position(2));
+        a + (b - a) * (i as f64 / cells) + (c - a) * (j as f64 / cells)
+    };
+    e.centroid + (p - e.centroid) * (1.0 - INSET)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn triangle_nodes_are_numbered_row_by_row() {
+        let k = 4;
+        let mut expected = 0;
+        for j in 0..k {
+            for i in 0..k - j {
+                assert_eq!(triangle_node(k, i, j), expected);
+                expected += 1;
+            }
+        }
+        assert_eq!(expected, k * (k + 1) / 2);
+    }
+}
+
+impl NodeEquation {
+    /// Many rays land near the same nodes: one term per node keeps the iterations short.
+    fn merge_terms(&mut self) {
+        self.terms.sort_unstable_by_key(|&(m, _)| m);
+        self.terms.dedup_by(|later, kept| {
+            if later.0 == kept.0 {
+                for c in 0..3 {
+                    kept.1[c] += later.1[c];
+                }
+                true
+            } else {
+                false
+            }
+        });
+    }
+
+    fn evaluate(&self, values: &[[f64; 3]]) -> [f64; 3] {
+        let mut v = self.constant;
+        for &(m, coefficient) in &self.terms {
+            let h = values[m as usize];
+            for c in 0..3 {
+                v[c] += f64::from(coefficient[c]) * h[c];
+            }
+        }
+        v
+    }
+}
+
+#[cfg(test)]
+mod furnace {
+    use super::*;
+    use crate::prelude::*;
+
+    /// A closed 1 m furnace with a 0.3 m block on its floor, every surface emitting 1 W/m² and
+    /// reflecting half. Whatever the geometry, B = E/(1 − ρ) = 2 W/m² everywhere in view, so
+    /// the indirect irradiance is ρ·B = 1 W/m² at every node that sees the room, right into
+    /// the contact.
+    #[test]
+    fn the_field_of_a_furnace_is_its_closed_form_right_into_the_contact() {
+        let walls = [
+            (
+                "floor",
+                [[0., 0., 1.], [1., 0., 1.], [1., 0., 0.], [0., 0., 0.]],
+            ),
+            (
+                "ceiling",
+                [[1., 1., 0.], [1., 1., 1.], [0., 1., 1.], [0., 1., 0.]],
+            ),
+            (
+                "left",
+                [[0., 1., 0.], [0., 1., 1.], [0., 0., 1.], [0., 0., 0.]],
+            ),
+            (
+                "right",
+                [[1., 0., 1.], [1., 1., 1.], [1., 1., 0.], [1., 0., 0.]],
+            ),
+            (
+                "back",
+                [[0., 1., 1.], [1., 1., 1.], [1., 0., 1.], [0., 0., 1.]],
+            ),
+            (
+                "front",
+                [[1., 0., 0.], [1., 1., 0.], [0., 1., 0.], [0., 0., 0.]],
+            ),
+            (
+                "top",
+                [
+                    [0.35, 0.3, 0.65],
+                    [0.65, 0.3, 0.65],
+                    [0.65, 0.3, 0.35],
+                    [0.35, 0.3, 0.35],
+                ],
+            ),
+            (
+                "near",
+                [
+                    [0.35, 0., 0.35],
+                    [0.35, 0.3, 0.35],
+                    [0.65, 0.3, 0.35],
+                    [0.65, 0., 0.35],
+                ],
+            ),
+            (
+                "far",
+                [
+                    [0.65, 0., 0.65],
+                    [0.65, 0.3, 0.65],
+                    [0.35, 0.3, 0.65],
+                    [0.35, 0., 0.65],
+                ],
+            ),
+            (
+                "low",
+                [
+                    [0.35, 0., 0.65],
+                    [0.35, 0.3, 0.65],
+                    [0.35, 0.3, 0.35],
+                    [0.35, 0., 0.35],
+                ],
+            ),
+            (
+                "high",
+                [
+                    [0.65, 0.3, 0.35],
+                    [0.65, 0.3, 0.65],
+                    [0.65, 0., 0.65],
+                    [0.65, 0., 0.35],
+                ],
+            ),
+        ];
+        let surfaces: Vec<String> = walls
+            .iter()
+            .map(|(name, p)| {
+                format!(r#"{{"name": "{name}", "material": "grey", "polygon": {p:?}}}"#)
+            })
+            .collect();
+        let json = format!(
+            r#"{{"units": "m", "materials": {{"grey": {{"reflectance": 0.5, "emission": 1.0}}}},
+                "surfaces": [{}]}}"#,
+            surfaces.join(",")
+        );
+        let scene = crate::io::scene_file::parse_scene(&json, "furnace", "furnace.json").unwrap();
+        let options = PipelineOptions {
+            mesh: MeshOptions {
+                target_elements: 600,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
+        let shaded = Shaded {
+            mesh: &solved.prepared.mesh,
+            element_radiosity: &solved.solution.radiosity,
+            vertex_radiosity: &solved.vertex_radiosity,
+            rays: &solved.prepared.rays,
+        };
+        let occluders = &solved.prepared.occluders;
+        let mut gather =
+            GatherScene::new(&scene, shaded.mesh, shaded.element_radiosity, occluders, 0);
+        gather.resolve_contacts(&shaded, occluders, 1_000_000);
+        let field = &gather.contact_field;
+        let mesh = shaded.mesh;
+        let floor = scene
+            .surfaces
+            .iter()
+            .position(|s| s.name == "floor")
+            .unwrap() as u32;
+        let (mut sum, mut count, mut worst) = (0.0, 0, 0.0_f64);
+        for i in 0..mesh.len() {
+            let first = field.first_node[i];
+            let e = mesh.element(ElementId(i as u32));
+            let c = e.centroid;
+            let beneath =
+                e.surface.0 == floor && (0.35..0.65).contains(&c.x) && (0.35..0.65).contains(&c.z);
+            if first == NONE || beneath {
+                continue;
+            }
+            for n in 0..nodes_per_element(mesh, ElementId(i as u32), field.k) {
+                let h = field.values[first as usize + n];
+                assert!(h[0] == h[1] && h[1] == h[2]);
+                sum += h[0];
+                count += 1;
+                worst = worst.max((h[0] - 1.0).abs());
+            }
+        }
+        assert!(count > 500, "only {count} nodes in the band");
+        let mean = sum / count as f64;
+        // No bias: the mean of ~1 000 nodes, each within a few percent (below), is known to
+        // about 0.1 %. Measured 1.003; with the ratio estimate of one shadow ray per hit,
+        // 0.963, and with shadow rays that grazed the floor's plane from the block's base,
+        // nodes along the contact 15 % low.
+        assert!((mean - 1.0).abs() <= 0.01, "mean node value {mean}");
+        // Each node's own noise: 36 rays in a uniform furnace vary only through the
+        // one-ray estimate of the direct light's occlusion by the block. Measured 5.8 %.
+        assert!(worst <= 0.10, "a node is {:.1} % off", 100.0 * worst);
+    }
+}
