@@ -138,11 +138,11 @@ fn project(camera: &Camera, p: DVec3) -> Option<(f64, f64)> {
 }
 
 #[test]
-#[ignore = "fails: in the default preset (uniform elements) the floor and face base along the \
-            short block's front are 12-29 % brighter than the reference (15 tiles), two tiles \
-            at the tall block's base 12 %; the high preset, with adaptive subdivision, meets \
-            it (next test). See BENCHMARKS.md"]
 fn no_light_leaks_along_the_block_bases() {
+    // Uniform elements, with the contact field carrying the light that bounces across the
+    // contacts: measured worst tile 7.9 % (one bounce gathered, without the field: 28.8 %).
+    // The darkest tiles here are lit only indirectly and the gather's noise there is about
+    // 4 % per tile: other render seeds give 4.9-10.7 % (BENCHMARKS.md).
     no_leaks(default_render());
 }
 
