@@ -39,8 +39,8 @@ impl Quality {
     /// base elements become 2 830 on the Cornell box, and the image along the blocks'
     /// bases keeps within 10 % of the reference. The other presets do none: on the Cornell box
     /// every setting measured either took the default preset past its 2 s or, with a coarser
-    /// base mesh to pay for it, its large surfaces past 1 % of the Monte Carlo gather
-    /// (BENCHMARKS.md).
+    /// base mesh to pay for it, its large surfaces past 1 % of the Monte Carlo gather the tests
+    /// used then (BENCHMARKS.md).
     pub fn refine(self) -> RefineOptions {
         match self {
             Quality::Draft | Quality::Default => RefineOptions::default(),
