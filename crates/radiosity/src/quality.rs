@@ -34,21 +34,22 @@ impl Quality {
     }
 
     /// Adaptive subdivision of the preset. `high`: two rounds of splitting at contact lines
-    /// and sharp shadow edges, then one where the solved luminance of neighbours differs by
-    /// more than 30 % (and a second solve), down to 1/16 of the base element area; its 1 000
-    /// base elements become 2 830 on the Cornell box, and the image along the blocks'
-    /// bases keeps within 10 % of the reference. The other presets do none: on the Cornell box
-    /// every setting measured either took the default preset past its 2 s or, with a coarser
-    /// base mesh to pay for it, its large surfaces past 1 % of the Monte Carlo gather the tests
-    /// used then (BENCHMARKS.md).
+    /// and sharp shadow edges, then two where the solved luminance of neighbours differs by
+    /// more than 30 % (each followed by a solve), down to 1/64 of the base element area; its
+    /// 1 000 base elements become 4 159 on the Cornell box, and every surface's solved
+    /// radiosity comes within 0.7 % of a path tracer (with one gradient round to 1/16 of the
+    /// area, 2 830 elements, the short block's dark front face was 1.7 % too bright). The
+    /// other presets do none: on the Cornell box every setting measured either took the
+    /// default preset past its 2 s or, with a coarser base mesh to pay for it, its large
+    /// surfaces past 1 % of the Monte Carlo gather the tests used then (BENCHMARKS.md).
     pub fn refine(self) -> RefineOptions {
         match self {
             Quality::Draft | Quality::Default => RefineOptions::default(),
             Quality::High => RefineOptions {
                 shadow_rounds: 2,
-                gradient_rounds: 1,
+                gradient_rounds: 2,
                 gradient_threshold: 0.3,
-                max_depth: 2,
+                max_depth: 3,
             },
         }
     }

@@ -258,7 +258,7 @@ fn the_ambient_term_vanishes_once_converged() {
     let (scene, prepared) = cornell();
     let system = system(&scene, &prepared);
     let initial = Progressive::new(&system).ambient();
-    for (tolerance, bound) in [(1e-4, 2e-3), (1e-6, 2e-5)] {
+    for tolerance in [1e-4, 1e-6] {
         let (solution, state) =
             solve_progressive_steps(&system, &options(tolerance), None, None, Monitor::none())
                 .unwrap();
@@ -271,8 +271,10 @@ fn the_ambient_term_vanishes_once_converged() {
             solution.report.residual, state.shots, state.ambient
         );
         // The residual E − M·B = ρ F ΔB is made of the unshot radiosity: at a residual r the
-        // ambient is a small multiple of r relative to the mean radiosity (measured on red:
-        // 9.0e-4 at a residual of 3.9e-5, 2.0e-5 at 8.8e-7, about 23 times both).
+        // ambient is a fixed multiple of r relative to the mean radiosity, set by the box's
+        // interreflection (measured on red: 9.2e-4 at a residual of 3.95e-5, 2.06e-5 at
+        // 9.1e-7, 23 times both), so it must fall with the residual at that rate.
+        let bound = 30.0 * solution.report.residual;
         for c in 0..3 {
             assert!(
                 relative[c] <= bound,

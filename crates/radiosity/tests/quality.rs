@@ -770,11 +770,11 @@ fn solved_radiosity_of_the_large_surfaces_agrees_with_a_monte_carlo_gather() {
 }
 
 #[test]
-#[ignore = "fails: at the high preset the tall block's front face is 1.5 % below the path \
-            tracer (measured −1.48 ± 0.07 %) and the short block's back face 1.05 % below; \
-            every other surface within 0.92 %, the short block's dark front face +0.36 %. \
-            See BENCHMARKS.md"]
 fn solved_radiosity_of_every_surface_agrees_with_a_monte_carlo_gather() {
+    // Every surface, block sides included, at the high preset: within the issue's 1 %
+    // (measured at most 0.62 %, the short block's dark front face; before visibility rays
+    // were kept to the part of the light in front of the receiver, the faces whose planes
+    // cut the light were 1.0-1.5 % too dark).
     let comparisons = solve_against_path_tracer(&high_render().0);
     let (error, name) = worst(comparisons.iter());
     assert!(

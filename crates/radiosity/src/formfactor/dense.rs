@@ -371,26 +371,63 @@ pub(crate) fn contour_pair(
     }
     // Visibility: the fraction of rays that arrive. Each ray leaves from a quadrature point
     // chosen in proportion to its contour value (stratified over the rays, so with m rays
-    // the points are visited evenly by weight), towards a stratified point of j. That
-    // estimates Σ_q w_q F_q V_q / Σ_q w_q F_q without bias, and never starts a ray from a
-    // point that sees nothing of j.
+    // the points are visited evenly by weight), towards a stratified point of j in front of
+    // it. That estimates Σ_q w_q F_q V_q / Σ_q w_q F_q, and never starts a ray from a point
+    // that sees nothing of j.
     let m = rays_for(unoccluded);
     if m == 0 {
         return (unoccluded, unoccluded);
     }
     stratified_2d(&mut scratch.rng, m, &mut scratch.strata);
     let offset = scratch.rng.next_f64();
-    let mut seen = 0usize;
+    let (mut seen, mut tried) = (0usize, 0usize);
     for (k, &(u1, u2)) in scratch.strata.iter().enumerate() {
         let target = (k as f64 + offset) / m as f64 * unoccluded;
         let q = pick_by_weight(&scratch.point_values, target);
-        let (y, ny) = uniform_point(mesh, ElementId(j as u32), u1, u2);
+        let (x, nx) = (rule[q].position, rule[q].normal);
+        let Some((y, ny)) = point_in_front(mesh, ElementId(j as u32), x, nx, u1, u2) else {
+            continue;
+        };
         scratch.rays_cast += 1;
-        if clear_between(mesh, rays, rule[q].position, rule[q].normal, y, ny) {
+        tried += 1;
+        if clear_between(mesh, rays, x, nx, y, ny) {
             seen += 1;
         }
     }
-    (unoccluded, unoccluded * seen as f64 / m as f64)
+    if tried == 0 {
+        // The part of j in front is too small for 16 draws to find: too small to shade.
+        return (unoccluded, unoccluded);
+    }
+    (unoccluded, unoccluded * seen as f64 / tried as f64)
+}
+
+/// Redraws of a point of j for one stratum before giving up on it.
+const FRONT_TRIES: u32 = 16;
+
+/// An area-uniform point of element `j` for the stratum (u1, u2) that faces `x` (unit normal
+/// `nx`) and lies in front of it, redrawn along a Kronecker sequence where j straddles x's
+/// tangent plane. The contour value counts only that part of j, so its visibility must be
+/// sampled there: rays to the part behind x's plane never arrive, and counting them put the
+/// faces whose planes cut the Cornell box's light 1-1.5 % below a path tracer.
+fn point_in_front(
+    mesh: &Mesh,
+    j: ElementId,
+    x: DVec3,
+    nx: DVec3,
+    u1: f64,
+    u2: f64,
+) -> Option<(DVec3, DVec3)> {
+    (0..FRONT_TRIES).find_map(|k| {
+        let shift = f64::from(k);
+        let (y, ny) = uniform_point(
+            mesh,
+            j,
+            (u1 + shift * 0.754_877_666_246_692_7).fract(),
+            (u2 + shift * 0.569_840_290_998_053_2).fract(),
+        );
+        let d = y - x;
+        (nx.dot(d) > 0.0 && ny.dot(d) < 0.0).then_some((y, ny))
+    })
 }
 
 /// True when nothing blocks the segment between two surface points. Both ends are lifted
