@@ -15,8 +15,8 @@ const TINY: [&str; 4] = ["--width", "8", "--height", "8"];
 #[test]
 fn explicit_options_override_the_preset() {
     let dir = tempfile::tempdir().unwrap();
-    // `high` asks for 1 000 base elements (2 830 after its adaptive subdivision on the Cornell box);
-    // --elements wins.
+    // `high` asks for 1 000 base elements (4 159 after its adaptive subdivision on the Cornell
+    // box); --elements wins.
     let mut args = vec![
         "render",
         "--quality",
@@ -31,9 +31,9 @@ fn explicit_options_override_the_preset() {
     let out = run_in(dir.path(), &args);
     assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
     let n = elements_in(&stderr_of(&out));
-    // Adaptive subdivision adds to the 100 asked for (contact lines, shadow edges), so the
-    // bound is the preset's own base.
-    assert!(n < 1000, "{n} elements for a target of 100");
+    // Adaptive subdivision adds to the 100 asked for (contact lines, shadow edges, gradients:
+    // measured 1 227), so the bound is half the preset's own 4 159.
+    assert!(n < 2000, "{n} elements for a target of 100");
     assert!(dir.path().join("out.pfm").exists());
 }
 
