@@ -14,7 +14,8 @@ pub enum Quality {
     Draft,
     /// A coarse solve with a final gather of direct light (shadow rays per pixel sample), the
     /// solved indirect irradiance interpolated, and indirect light gathered near contact
-    /// lines.
+    /// lines from the contact field (every bounce across the contact, finer than the
+    /// elements).
     #[default]
     Default,
     /// The default's gather on an adaptively refined solve, with twice the shadow rays and
