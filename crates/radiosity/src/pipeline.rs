@@ -409,7 +409,9 @@ fn render_shaded(
         &prepared.occluders,
         options.seed,
     );
-    gather.resolve_contacts(shaded, &prepared.occluders, contact_node_budget(options));
+    if reads_contact_field(options) {
+        gather.resolve_contacts(shaded, &prepared.occluders, contact_node_budget(options));
+    }
     crate::render::render_gathered(
         shaded,
         &gather,
@@ -420,16 +422,31 @@ fn render_shaded(
     )
 }
 
-/// The most nodes the contact field of a render may have: one per 16 image samples, so
-/// that its rays (36 per node) stay a fraction of the image's own. (The Cornell box at the
-/// default preset needs 3 218 nodes of the 65 536 that its 256² × 16 samples allow.)
-fn contact_node_budget(options: &RenderOptions) -> usize {
+/// Whether the gather of `options` reads the contact field: its rays' hits do, and with
+/// smooth shading the pixels' own interpolated indirect light.
+fn reads_contact_field(options: &RenderOptions) -> bool {
     options
+        .final_gather
+        .is_some_and(|g| g.hemisphere_rays() > 0)
+        || options.shading == crate::shade::Shading::Smooth
+}
+
+/// The most nodes the contact field of a render may have: one per 16 image samples, so
+/// that its rays (36 per node) stay a fraction of the image's own, and at most
+/// `MAX_CONTACT_NODES`. (The Cornell box at the default preset needs 3 218 nodes of the
+/// 65 536 that its 256² × 16 samples allow.)
+fn contact_node_budget(options: &RenderOptions) -> usize {
+    let per_samples = options
         .width
         .saturating_mul(options.height)
         .saturating_mul(options.samples_per_pixel)
-        / 16
+        / 16;
+    per_samples.min(MAX_CONTACT_NODES)
 }
+
+/// Nodes hold their equations (up to 144 terms of 16 bytes) while the field is solved: a
+/// quarter of a million nodes stays within a few hundred megabytes.
+const MAX_CONTACT_NODES: usize = 1 << 18;
 
 impl Prepared {
     /// Renders any radiosity per element over this mesh (an intermediate state of a solve,

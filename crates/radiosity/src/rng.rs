@@ -54,6 +54,20 @@ pub fn splitmix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The `k`-th redraw of the point (u1, u2) ∈ [0, 1)² for rejection sampling: (u1, u2) itself
+/// for k = 0, else a point hashed from it and k, uniform and independent of it for every
+/// purpose of sampling. Accepting the first redraw that lands in a region S gives points
+/// uniform over S (a fixed shift along a sequence would not: the points behind S would pile
+/// up on its far side), deterministically, and leaves points already in S where they were.
+pub fn redraw(u1: f64, u2: f64, k: u32) -> (f64, f64) {
+    if k == 0 {
+        return (u1, u2);
+    }
+    let h = splitmix64(u1.to_bits() ^ splitmix64(u2.to_bits() ^ u64::from(k)));
+    let unit = |bits: u64| (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    (unit(h), unit(splitmix64(h)))
+}
+
 /// `n` stratified numbers in [0, 1)² on a √n × √n grid (n rounded up to a square), jittered.
 pub fn stratified_2d(rng: &mut Pcg32, n: usize, out: &mut Vec<(f64, f64)>) {
     out.clear();
@@ -77,6 +91,35 @@ pub fn stratified_2d(rng: &mut Pcg32, n: usize, out: &mut Vec<(f64, f64)>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn redraws_accepted_in_a_region_are_uniform_over_it() {
+        // Strata of the unit square, each redrawn until its point lands in S = [0, ½) × [0, 1):
+        // the accepted points must be uniform over S (mean u1 = ¼), the strata already in S
+        // kept as they were.
+        let mut rng = Pcg32::new(3, 4);
+        let mut strata = Vec::new();
+        stratified_2d(&mut rng, 40_000, &mut strata);
+        let mut sum = 0.0;
+        for &(u1, u2) in &strata {
+            let (v1, v2) = (0..64)
+                .map(|k| redraw(u1, u2, k))
+                .find(|p| p.0 < 0.5)
+                .unwrap();
+            if u1 < 0.5 {
+                assert_eq!((v1, v2), (u1, u2));
+            }
+            assert!((0.0..1.0).contains(&v1) && (0.0..1.0).contains(&v2));
+            sum += v1;
+        }
+        let mean = sum / strata.len() as f64;
+        // Half the points are fresh uniform draws on [0, ½): the mean's standard error is
+        // about 0.001. (A fixed shift along the R2 sequence, the first version, gives 0.31.)
+        assert!(
+            (mean - 0.25).abs() < 0.005,
+            "mean u1 of accepted points {mean}"
+        );
+    }
 
     #[test]
     fn streams_differ_and_repeat() {

@@ -142,9 +142,9 @@ fn project(camera: &Camera, p: DVec3) -> Option<(f64, f64)> {
 #[test]
 fn no_light_leaks_along_the_block_bases() {
     // Uniform elements, with the contact field carrying the light that bounces across the
-    // contacts: measured worst tile 7.9 % (one bounce gathered, without the field: 28.8 %).
+    // contacts: measured worst tile 6.8 % (one bounce gathered, without the field: 28.8 %).
     // The darkest tiles here are lit only indirectly and the gather's noise there is about
-    // 4 % per tile: other render seeds give 4.9-10.7 % (BENCHMARKS.md).
+    // 4 % per tile: other render seeds give 5.3-10.0 % (BENCHMARKS.md).
     no_leaks(default_render());
 }
 

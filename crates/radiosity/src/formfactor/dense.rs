@@ -405,8 +405,8 @@ pub(crate) fn contour_pair(
 const FRONT_TRIES: u32 = 16;
 
 /// An area-uniform point of element `j` for the stratum (u1, u2) that faces `x` (unit normal
-/// `nx`) and lies in front of it, redrawn along a Kronecker sequence where j straddles x's
-/// tangent plane. The contour value counts only that part of j, so its visibility must be
+/// `nx`) and lies in front of it, redrawn (`rng::redraw`: uniform over the part in front)
+/// where j straddles x's tangent plane. The contour value counts only that part of j, so its visibility must be
 /// sampled there: rays to the part behind x's plane never arrive, and counting them put the
 /// faces whose planes cut the Cornell box's light 1-1.5 % below a path tracer.
 fn point_in_front(
@@ -418,13 +418,8 @@ fn point_in_front(
     u2: f64,
 ) -> Option<(DVec3, DVec3)> {
     (0..FRONT_TRIES).find_map(|k| {
-        let shift = f64::from(k);
-        let (y, ny) = uniform_point(
-            mesh,
-            j,
-            (u1 + shift * 0.754_877_666_246_692_7).fract(),
-            (u2 + shift * 0.569_840_290_998_053_2).fract(),
-        );
+        let (v1, v2) = crate::rng::redraw(u1, u2, k);
+        let (y, ny) = uniform_point(mesh, j, v1, v2);
         let d = y - x;
         (nx.dot(d) > 0.0 && ny.dot(d) < 0.0).then_some((y, ny))
     })

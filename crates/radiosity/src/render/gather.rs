@@ -17,7 +17,8 @@
 //! - H_indirect, either
 //!   - interpolated from the solution: per element, H_ind = (B − E)/ρ − H_direct(element),
 //!     the solved reflected light less the direct part computed the same way as at pixels,
-//!     then spread to vertices by METHOD.md's rules (no rays per pixel: smooth and cheap); or
+//!     then spread to vertices by METHOD.md's rules (no rays per pixel: smooth and cheap),
+//!     and within the contact band read from the contact field instead (smooth shading); or
 //!   - gathered: cosine-weighted rays over the hemisphere, each taking the reflected
 //!     radiosity of the point it hits, ρ · (H_direct + H_indirect) there (E being counted
 //!     once, directly), with H_direct from one shadow ray and H_indirect interpolated, or,
@@ -25,8 +26,8 @@
 //!     holds the light that bounces to and fro across a contact. With cosine-weighted
 //!     directions the estimator of ∫ L cos θ dω is the plain mean.
 //!
-//! Randomness comes from the render's per-row generators, so images are bit-identical for a
-//! seed on any thread count.
+//! Randomness comes from the render's per-row generators and the contact field's per-node
+//! ones, so images are bit-identical for a seed on any thread count.
 
 use super::contact_field::ContactField;
 use super::contact_lines::ContactLines;
@@ -55,8 +56,8 @@ pub struct FinalGather {
     /// floor) when `indirect_rays` is 0: there the indirect light changes faster than the
     /// elements can follow (contact darkening), so it is gathered, blending into the
     /// interpolated value over a band a few elements wide; the rays' hits there read the
-    /// contact field, solved over every bounce before the render. 0 turns this off (the
-    /// field is still read instead of the interpolated solution).
+    /// contact field, solved over every bounce before the render. 0 turns this off (with
+    /// smooth shading the field is still read instead of the interpolated solution).
     pub contact_rays: u32,
 }
 
@@ -139,23 +140,21 @@ impl Emitter {
 const EMITTER_TRIES: u32 = 16;
 
 impl Emitter {
-    /// A point of the emitter that `p` (unit normal `n`) sees the front of, for the stratum
-    /// (u1, u2), with its normal and form-factor kernel cos θ_p cos θ_q / r⁴ · r² (> 0).
-    /// Where the emitter straddles `p`'s tangent plane, points behind it are redrawn (shifted
-    /// along a Kronecker sequence): the estimate is a visible fraction of the part in view,
-    /// and dropping the stratum would lose the emitter's light whenever the sample fell
-    /// behind, as it did for every point at a block's base with one shadow ray per hit.
     fn area(&self) -> f64 {
         self.cumulative_area.last().copied().unwrap_or(0.0)
     }
 
+    /// A point of the emitter that `p` (unit normal `n`) sees the front of, for the stratum
+    /// (u1, u2), with its normal and form-factor kernel cos θ_p cos θ_q / r² (> 0), with d
+    /// unnormalised: (n · d)(−n_q · d) / r⁴. Where the emitter straddles `p`'s tangent plane,
+    /// points behind it are redrawn (`rng::redraw`, so that accepted points are uniform over
+    /// the part in view): the visible fraction is that part's, and a stratum that fell
+    /// behind would otherwise weigh nothing, which with few strata drops the emitter's light
+    /// now and then.
     fn point_in_view(&self, p: DVec3, n: DVec3, u1: f64, u2: f64) -> Option<(DVec3, DVec3, f64)> {
         for k in 0..EMITTER_TRIES {
-            let shift = f64::from(k);
-            let (q, nq) = self.point(
-                (u1 + shift * 0.754_877_666_246_692_7).fract(),
-                (u2 + shift * 0.569_840_290_998_053_2).fract(),
-            );
+            let (v1, v2) = crate::rng::redraw(u1, u2, k);
+            let (q, nq) = self.point(v1, v2);
             let d = q - p;
             let r2 = d.length_squared();
             if r2 <= 0.0 {
@@ -357,8 +356,9 @@ impl GatherScene {
                 *h += e * visible;
             }
         }
-        // No clamping: the one-ray estimate is negative about as often as it overshoots, and
-        // clamping each would brighten every umbra.
+        // No clamping: the one-ray estimate is F where its point is seen and below F, often
+        // below 0, where it is hidden, and clamping each would brighten every umbra (the
+        // pixel's radiosity is clamped once, in `radiosity_at`).
         h
     }
 
@@ -525,7 +525,8 @@ impl GatherScene {
         for c in 0..3 {
             out[c] += rho[c] * (direct[c] + indirect[c]);
         }
-        out
+        // One-ray estimates of direct light can dip below 0 (see `direct`); light cannot.
+        out.map(|v| v.max(0.0))
     }
 }
 
