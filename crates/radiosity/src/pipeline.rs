@@ -410,7 +410,12 @@ fn render_shaded(
         options.seed,
     );
     if reads_contact_field(options) {
-        gather.resolve_contacts(shaded, &prepared.occluders, contact_node_budget(options));
+        gather.resolve_contacts(
+            shaded,
+            &prepared.occluders,
+            contact_node_budget(options),
+            monitor,
+        )?;
     }
     crate::render::render_gathered(
         shaded,

@@ -24,7 +24,9 @@ use super::Shaded;
 use super::gather::GatherScene;
 use super::interpolate::{barycentric, bilinear_weights, inverse_bilinear};
 use crate::accel::Visibility;
+use crate::error::Result;
 use crate::mesh::{ElementId, Mesh};
+use crate::progress::Monitor;
 use crate::rng::{Pcg32, stratified_2d};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -58,6 +60,9 @@ pub(super) struct ContactField {
 
 const NONE: u32 = u32::MAX;
 
+/// Nodes per unit of progress (and per cancellation check).
+const PROGRESS_CHUNK: usize = 256;
+
 /// What one node's rays found, as a linear function of the node values:
 /// `constant + Σ coefficient · values[node]`.
 #[derive(Default)]
@@ -83,14 +88,15 @@ impl ContactField {
 
     /// Builds and solves the field over the elements of `shaded.mesh` within the contact
     /// band of `gather`, with at most `max_nodes` nodes (a coarser lattice, or none, when the
-    /// band needs more).
+    /// band needs more). Reports the nodes' rays as the stage "contact field".
     pub(super) fn solve(
         gather: &GatherScene,
         shaded: &Shaded<'_>,
         occluders: &dyn Visibility,
         max_nodes: usize,
         seed: u64,
-    ) -> ContactField {
+        monitor: Monitor<'_>,
+    ) -> Result<ContactField> {
         let mesh = shaded.mesh;
         let finest = LATTICE_SIZES[0];
         let in_band: Vec<bool> = (0..mesh.len())
@@ -108,7 +114,7 @@ impl ContactField {
                 .sum();
             nodes <= max_nodes
         }) else {
-            return ContactField::empty();
+            return Ok(ContactField::empty());
         };
         let mut first_node = vec![NONE; mesh.len()];
         let mut owners: Vec<(ElementId, usize)> = Vec::new();
@@ -129,19 +135,32 @@ impl ContactField {
                 })
                 .collect(),
         };
-        let equations: Vec<NodeEquation> = owners
-            .par_iter()
+        monitor.progress.start("contact field", owners.len() as u64);
+        let chunks: Vec<Vec<NodeEquation>> = owners
+            .par_chunks(PROGRESS_CHUNK)
             .enumerate()
-            .map(|(node, &(id, n))| {
-                field.node_equation(gather, shaded, occluders, id, n, node, seed)
+            .map(|(chunk, nodes)| -> Result<Vec<NodeEquation>> {
+                monitor.check("contact field")?;
+                let first = chunk * PROGRESS_CHUNK;
+                let equations = nodes
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &(id, n))| {
+                        field.node_equation(gather, shaded, occluders, id, n, first + k, seed)
+                    })
+                    .collect();
+                monitor.progress.advance(nodes.len() as u64);
+                Ok(equations)
             })
-            .collect();
+            .collect::<Result<_>>()?;
+        monitor.progress.finish();
+        let equations: Vec<NodeEquation> = chunks.into_iter().flatten().collect();
         field.iterate(&equations);
         // The one-ray direct estimates at the hits can leave a node below 0; light cannot be.
         for v in &mut field.values {
             *v = v.map(|h| h.max(0.0));
         }
-        field
+        Ok(field)
     }
 
     /// Casts a node's rays and writes down what they see.
@@ -376,11 +395,8 @@ mod furnace {
     use crate::prelude::*;
 
     /// A closed 1 m furnace with a 0.3 m block on its floor, every surface emitting 1 W/m² and
-    /// reflecting half. Whatever the geometry, B = E/(1 − ρ) = 2 W/m² everywhere in view, so
-    /// the indirect irradiance is ρ·B = 1 W/m² at every node that sees the room, right into
-    /// the contact.
-    #[test]
-    fn the_field_of_a_furnace_is_its_closed_form_right_into_the_contact() {
+    /// reflecting half, solved at 600 elements.
+    fn furnace_with_a_block() -> (Scene, Solved) {
         let walls = [
             (
                 "floor",
@@ -472,6 +488,15 @@ mod furnace {
             ..Default::default()
         };
         let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
+        (scene, solved)
+    }
+
+    /// Whatever the geometry, B = E/(1 − ρ) = 2 W/m² everywhere in the furnace's view, so the
+    /// indirect irradiance is ρ·B = 1 W/m² at every node that sees the room, right into the
+    /// contact.
+    #[test]
+    fn the_field_of_a_furnace_is_its_closed_form_right_into_the_contact() {
+        let (scene, solved) = furnace_with_a_block();
         let shaded = Shaded {
             mesh: &solved.prepared.mesh,
             element_radiosity: &solved.solution.radiosity,
@@ -481,7 +506,9 @@ mod furnace {
         let occluders = &solved.prepared.occluders;
         let mut gather =
             GatherScene::new(&scene, shaded.mesh, shaded.element_radiosity, occluders, 0);
-        gather.resolve_contacts(&shaded, occluders, 1_000_000);
+        gather
+            .resolve_contacts(&shaded, occluders, 1_000_000, Monitor::none())
+            .unwrap();
         let field = &gather.contact_field;
         let mesh = shaded.mesh;
         let floor = scene
@@ -517,5 +544,57 @@ mod furnace {
         // Each node's own noise: 36 rays in a uniform furnace vary only through the
         // one-ray estimate of the direct light's occlusion by the block. Measured 5.8 %.
         assert!(worst <= 0.10, "a node is {:.1} % off", 100.0 * worst);
+    }
+
+    #[test]
+    fn the_field_reports_its_nodes_and_stops_when_cancelled() {
+        struct Recorder(std::sync::Mutex<Vec<(&'static str, u64)>>);
+        impl crate::progress::Progress for Recorder {
+            fn start(&self, stage: &'static str, total: u64) {
+                self.0.lock().unwrap().push((stage, total));
+            }
+            fn advance(&self, _units: u64) {}
+            fn finish(&self) {}
+        }
+        let (scene, solved) = furnace_with_a_block();
+        let shaded = Shaded {
+            mesh: &solved.prepared.mesh,
+            element_radiosity: &solved.solution.radiosity,
+            vertex_radiosity: &solved.vertex_radiosity,
+            rays: &solved.prepared.rays,
+        };
+        let occluders = &solved.prepared.occluders;
+        let mut gather =
+            GatherScene::new(&scene, shaded.mesh, shaded.element_radiosity, occluders, 0);
+        let recorder = Recorder(std::sync::Mutex::new(Vec::new()));
+        let monitor = Monitor {
+            progress: &recorder,
+            cancel: None,
+        };
+        gather
+            .resolve_contacts(&shaded, occluders, 1_000_000, monitor)
+            .unwrap();
+        let nodes = gather.contact_nodes() as u64;
+        assert!(nodes > 0);
+        assert_eq!(*recorder.0.lock().unwrap(), vec![("contact field", nodes)]);
+
+        let token = crate::progress::CancelToken::new();
+        token.cancel();
+        let monitor = Monitor {
+            progress: &crate::progress::NoProgress,
+            cancel: Some(&token),
+        };
+        let err = gather
+            .resolve_contacts(&shaded, occluders, 1_000_000, monitor)
+            .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                crate::Error::Cancelled {
+                    stage: "contact field"
+                }
+            ),
+            "{err}"
+        );
     }
 }

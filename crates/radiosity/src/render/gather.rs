@@ -36,6 +36,7 @@ use crate::accel::Visibility;
 use crate::error::{Error, Result};
 use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature, triangle_point};
 use crate::mesh::{ElementId, Mesh};
+use crate::progress::Monitor;
 use crate::rng::Pcg32;
 use crate::scene::Scene;
 use crate::shade::{Shading, vertex_radiosity};
@@ -626,8 +627,11 @@ impl GatherScene {
         shaded: &Shaded<'_>,
         occluders: &dyn Visibility,
         max_nodes: usize,
-    ) {
-        self.contact_field = ContactField::solve(self, shaded, occluders, max_nodes, self.seed);
+        monitor: Monitor<'_>,
+    ) -> Result<()> {
+        self.contact_field =
+            ContactField::solve(self, shaded, occluders, max_nodes, self.seed, monitor)?;
+        Ok(())
     }
 
     /// Nodes of the contact field (0 before [`GatherScene::resolve_contacts`], or when the
