@@ -7,32 +7,27 @@
 use radiosity::compare::{colour_map, legend_width};
 use radiosity::io::image_file::{Image, read_image, tone_map_srgb8, write_image};
 use serde_json::Value;
-use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
 
 use common::describe;
+
 /// A fresh directory, removed when dropped (also when the test fails).
-struct Scratch(PathBuf);
+struct Scratch(tempfile::TempDir);
 
 impl Scratch {
     fn new(name: &str) -> Scratch {
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_nanos())
-            .unwrap_or(0);
-        let dir = std::env::temp_dir().join(format!(
-            "radiosity-compare-test-{name}-{}-{nanos}",
-            std::process::id()
-        ));
-        fs::create_dir_all(&dir).expect("create the test directory");
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("radiosity-compare-test-{name}-"))
+            .tempdir()
+            .expect("create the test directory");
         Scratch(dir)
     }
 
     fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
+        self.0.path().join(name)
     }
 
     /// Writes `image` under `name` and returns its path.
@@ -42,24 +37,9 @@ impl Scratch {
         path
     }
 
+    /// The names in the directory, sorted, hidden ones included (temporary files show up).
     fn entries(&self) -> Vec<String> {
-        let mut names: Vec<String> = fs::read_dir(&self.0)
-            .expect("list the test directory")
-            .map(|e| {
-                e.expect("read an entry")
-                    .file_name()
-                    .to_string_lossy()
-                    .into_owned()
-            })
-            .collect();
-        names.sort();
-        names
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
+        common::entries(self.0.path())
     }
 }
 

@@ -29,45 +29,24 @@ const LIGHT_RADIANCE: [f32; 3] = [17.0, 12.0, 4.0];
 // ---------------------------------------------------------------------------------------------
 
 /// A fresh directory, removed when dropped (also when the test fails).
-struct Scratch(PathBuf);
+struct Scratch(tempfile::TempDir);
 
 impl Scratch {
     fn new(name: &str) -> Scratch {
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_nanos())
-            .unwrap_or(0);
-        let dir = std::env::temp_dir().join(format!(
-            "radiosity-export-test-{name}-{}-{nanos}",
-            std::process::id()
-        ));
-        fs::create_dir_all(&dir).expect("create the test directory");
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("radiosity-export-test-{name}-"))
+            .tempdir()
+            .expect("create the test directory");
         Scratch(dir)
     }
 
     fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
+        self.0.path().join(name)
     }
 
     /// The names in the directory, sorted, hidden ones included (temporary files show up).
     fn entries(&self) -> Vec<String> {
-        let mut names: Vec<String> = fs::read_dir(&self.0)
-            .expect("list the test directory")
-            .map(|e| {
-                e.expect("read an entry")
-                    .file_name()
-                    .to_string_lossy()
-                    .into_owned()
-            })
-            .collect();
-        names.sort();
-        names
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
+        common::entries(self.0.path())
     }
 }
 
@@ -77,7 +56,7 @@ fn export(dir: &Scratch, scene: &str, output: &str, extra: &[&str]) -> Output {
         .args(["export", scene, "-o", output, "--elements"])
         .arg(ELEMENTS.to_string())
         .args(extra)
-        .current_dir(&dir.0)
+        .current_dir(dir.0.path())
         .output()
         .expect("start the radiosity binary")
 }

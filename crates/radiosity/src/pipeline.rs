@@ -336,7 +336,7 @@ impl Solved {
     }
 
     /// What the renderer reads of the solution.
-    fn shaded(&self) -> Shaded<'_> {
+    pub(crate) fn shaded(&self) -> Shaded<'_> {
         shaded(
             &self.prepared,
             self.shown_radiosity(),

@@ -68,6 +68,11 @@ pub fn redraw(u1: f64, u2: f64, k: u32) -> (f64, f64) {
     (unit(h), unit(splitmix64(h)))
 }
 
+/// The first `tries` redraws of (u1, u2), (u1, u2) itself first: see [`redraw`].
+pub fn redraws(u1: f64, u2: f64, tries: u32) -> impl Iterator<Item = (f64, f64)> {
+    (0..tries).map(move |k| redraw(u1, u2, k))
+}
+
 /// `n` stratified numbers in [0, 1)² on a √n × √n grid (n rounded up to a square), jittered.
 pub fn stratified_2d(rng: &mut Pcg32, n: usize, out: &mut Vec<(f64, f64)>) {
     out.clear();

@@ -64,6 +64,21 @@ pub trait Visibility: Sync {
     }
 }
 
+/// Whether nothing blocks the segment between surface points `x` and `y` (unit normals `nx`,
+/// `ny` on their live sides), both ends lifted `lift` metres off their surfaces first: a
+/// segment that grazes either surface's plane could otherwise find that plane in its way
+/// at f32 precision, and it never starts inside its own surface's flat BVH boxes.
+pub(crate) fn segment_clear_lifted(
+    rays: &dyn Visibility,
+    lift: f64,
+    x: DVec3,
+    nx: DVec3,
+    y: DVec3,
+    ny: DVec3,
+) -> bool {
+    rays.segment_clear(x + nx * lift, y + ny * lift)
+}
+
 /// Closest hits on the mesh, what rendering needs.
 pub trait RayQuery: Visibility {
     /// The nearest mesh triangle hit by the ray from `origin` along unit `direction`.

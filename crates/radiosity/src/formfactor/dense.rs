@@ -417,8 +417,7 @@ fn point_in_front(
     u1: f64,
     u2: f64,
 ) -> Option<(DVec3, DVec3)> {
-    (0..FRONT_TRIES).find_map(|k| {
-        let (v1, v2) = crate::rng::redraw(u1, u2, k);
+    crate::rng::redraws(u1, u2, FRONT_TRIES).find_map(|(v1, v2)| {
         let (y, ny) = uniform_point(mesh, j, v1, v2);
         let d = y - x;
         (nx.dot(d) > 0.0 && ny.dot(d) < 0.0).then_some((y, ny))
@@ -436,8 +435,7 @@ pub(crate) fn clear_between(
     y: DVec3,
     ny: DVec3,
 ) -> bool {
-    let lift = SEGMENT_EPSILON * mesh.scale;
-    rays.segment_clear(x + nx * lift, y + ny * lift)
+    crate::accel::segment_clear_lifted(rays, SEGMENT_EPSILON * mesh.scale, x, nx, y, ny)
 }
 
 /// Per-row state of the contour estimator: element i's quadrature rules (each made when a

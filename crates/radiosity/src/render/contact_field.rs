@@ -394,92 +394,12 @@ mod furnace {
     use super::*;
     use crate::prelude::*;
 
-    /// A closed 1 m furnace with a 0.3 m block on its floor, every surface emitting 1 W/m² and
-    /// reflecting half, solved at 600 elements.
+    /// A closed 1 m furnace with a 0.3 m block on its floor (`tests/data/furnace_with_block.json`),
+    /// every surface emitting 1 W/m² and reflecting half, solved at 600 elements.
     fn furnace_with_a_block() -> (Scene, Solved) {
-        let walls = [
-            (
-                "floor",
-                [[0., 0., 1.], [1., 0., 1.], [1., 0., 0.], [0., 0., 0.]],
-            ),
-            (
-                "ceiling",
-                [[1., 1., 0.], [1., 1., 1.], [0., 1., 1.], [0., 1., 0.]],
-            ),
-            (
-                "left",
-                [[0., 1., 0.], [0., 1., 1.], [0., 0., 1.], [0., 0., 0.]],
-            ),
-            (
-                "right",
-                [[1., 0., 1.], [1., 1., 1.], [1., 1., 0.], [1., 0., 0.]],
-            ),
-            (
-                "back",
-                [[0., 1., 1.], [1., 1., 1.], [1., 0., 1.], [0., 0., 1.]],
-            ),
-            (
-                "front",
-                [[1., 0., 0.], [1., 1., 0.], [0., 1., 0.], [0., 0., 0.]],
-            ),
-            (
-                "top",
-                [
-                    [0.35, 0.3, 0.65],
-                    [0.65, 0.3, 0.65],
-                    [0.65, 0.3, 0.35],
-                    [0.35, 0.3, 0.35],
-                ],
-            ),
-            (
-                "near",
-                [
-                    [0.35, 0., 0.35],
-                    [0.35, 0.3, 0.35],
-                    [0.65, 0.3, 0.35],
-                    [0.65, 0., 0.35],
-                ],
-            ),
-            (
-                "far",
-                [
-                    [0.65, 0., 0.65],
-                    [0.65, 0.3, 0.65],
-                    [0.35, 0.3, 0.65],
-                    [0.35, 0., 0.65],
-                ],
-            ),
-            (
-                "low",
-                [
-                    [0.35, 0., 0.65],
-                    [0.35, 0.3, 0.65],
-                    [0.35, 0.3, 0.35],
-                    [0.35, 0., 0.35],
-                ],
-            ),
-            (
-                "high",
-                [
-                    [0.65, 0.3, 0.35],
-                    [0.65, 0.3, 0.65],
-                    [0.65, 0., 0.65],
-                    [0.65, 0., 0.35],
-                ],
-            ),
-        ];
-        let surfaces: Vec<String> = walls
-            .iter()
-            .map(|(name, p)| {
-                format!(r#"{{"name": "{name}", "material": "grey", "polygon": {p:?}}}"#)
-            })
-            .collect();
-        let json = format!(
-            r#"{{"units": "m", "materials": {{"grey": {{"reflectance": 0.5, "emission": 1.0}}}},
-                "surfaces": [{}]}}"#,
-            surfaces.join(",")
-        );
-        let scene = crate::io::scene_file::parse_scene(&json, "furnace", "furnace.json").unwrap();
+        let json = include_str!("../../tests/data/furnace_with_block.json");
+        let scene =
+            crate::io::scene_file::parse_scene(json, "furnace", "furnace_with_block.json").unwrap();
         let options = PipelineOptions {
             mesh: MeshOptions {
                 target_elements: 600,
@@ -497,12 +417,7 @@ mod furnace {
     #[test]
     fn the_field_of_a_furnace_is_its_closed_form_right_into_the_contact() {
         let (scene, solved) = furnace_with_a_block();
-        let shaded = Shaded {
-            mesh: &solved.prepared.mesh,
-            element_radiosity: &solved.solution.radiosity,
-            vertex_radiosity: &solved.vertex_radiosity,
-            rays: &solved.prepared.rays,
-        };
+        let shaded = solved.shaded();
         let occluders = &solved.prepared.occluders;
         let mut gather =
             GatherScene::new(&scene, shaded.mesh, shaded.element_radiosity, occluders, 0);
@@ -557,12 +472,7 @@ mod furnace {
             fn finish(&self) {}
         }
         let (scene, solved) = furnace_with_a_block();
-        let shaded = Shaded {
-            mesh: &solved.prepared.mesh,
-            element_radiosity: &solved.solution.radiosity,
-            vertex_radiosity: &solved.vertex_radiosity,
-            rays: &solved.prepared.rays,
-        };
+        let shaded = solved.shaded();
         let occluders = &solved.prepared.occluders;
         let mut gather =
             GatherScene::new(&scene, shaded.mesh, shaded.element_radiosity, occluders, 0);

@@ -32,7 +32,7 @@
 use super::contact_field::ContactField;
 use super::contact_lines::ContactLines;
 use super::{Sample, Shaded};
-use crate::accel::Visibility;
+use crate::accel::{Visibility, segment_clear_lifted};
 use crate::error::{Error, Result};
 use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature, triangle_point};
 use crate::mesh::{ElementId, Mesh};
@@ -153,21 +153,24 @@ impl Emitter {
     /// behind would otherwise weigh nothing, which with few strata drops the emitter's light
     /// now and then.
     fn point_in_view(&self, p: DVec3, n: DVec3, u1: f64, u2: f64) -> Option<(DVec3, DVec3, f64)> {
-        for k in 0..EMITTER_TRIES {
-            let (v1, v2) = crate::rng::redraw(u1, u2, k);
+        crate::rng::redraws(u1, u2, EMITTER_TRIES).find_map(|(v1, v2)| {
             let (q, nq) = self.point(v1, v2);
-            let d = q - p;
-            let r2 = d.length_squared();
-            if r2 <= 0.0 {
-                continue;
-            }
-            let w = (n.dot(d).max(0.0) * (-nq.dot(d)).max(0.0)) / (r2 * r2);
-            if w > 0.0 {
-                return Some((q, nq, w));
-            }
-        }
-        None
+            let w = kernel(p, n, q, nq);
+            (w > 0.0).then_some((q, nq, w))
+        })
     }
+}
+
+/// The form-factor kernel cos θ_p cos θ_q / r² between `p` (unit normal `n`) and an emitter's
+/// point `q` (unit normal `nq`, facing `p`), 0 where either faces away or they coincide.
+fn kernel(p: DVec3, n: DVec3, q: DVec3, nq: DVec3) -> f64 {
+    let d = q - p;
+    let r2 = d.length_squared();
+    if r2 <= 0.0 {
+        return 0.0;
+    }
+    // d is not normalised: (n · d)(−n_q · d) / r⁴.
+    (n.dot(d).max(0.0) * (-nq.dot(d)).max(0.0)) / (r2 * r2)
 }
 
 /// What the gather needs of the scene and its solution, computed once per render.
@@ -382,9 +385,7 @@ impl GatherScene {
                 continue;
             };
             total += w;
-            // Both ends lifted off their planes: a shadow ray from near a contact grazes
-            // the emitter's own plane, which f32 traversal could find in its way.
-            if occluders.segment_clear(p + n * self.lift, q + nq * self.lift) {
+            if segment_clear_lifted(occluders, self.lift, p, n, q, nq) {
                 seen += w;
             }
         }
@@ -407,16 +408,11 @@ impl GatherScene {
         occluders: &dyn Visibility,
     ) -> f64 {
         let (q, nq) = emitter.point(u1, u2);
-        let d = q - p;
-        let r2 = d.length_squared();
-        if r2 <= 0.0 {
+        let k = kernel(p, n, q, nq);
+        if k <= 0.0 || segment_clear_lifted(occluders, self.lift, p, n, q, nq) {
             return 0.0;
         }
-        let kernel = (n.dot(d).max(0.0) * (-nq.dot(d)).max(0.0)) / (r2 * r2);
-        if kernel <= 0.0 || occluders.segment_clear(p + n * self.lift, q + nq * self.lift) {
-            return 0.0;
-        }
-        emitter.area() * kernel / PI
+        emitter.area() * k / PI
     }
 }
 
@@ -503,15 +499,13 @@ impl GatherScene {
         }
         let surface = shaded.mesh.element(element).surface.0;
         let direct = self.direct(p, n, surface, light, occluders);
+        // Looked up once: both the gather's blend and the contact field's use it.
+        let contact = self.contact_weight(p);
         let interpolated = || match shading {
             Shading::Flat => self.indirect[i],
-            Shading::Smooth => self.indirect_at(shaded.mesh, element, p),
+            Shading::Smooth => self.indirect_with_weight(shaded.mesh, element, p, contact),
         };
-        let weight = if everywhere {
-            1.0
-        } else {
-            self.contact_weight(p)
-        };
+        let weight = if everywhere { 1.0 } else { contact };
         let indirect = if hemisphere.is_empty() || weight <= 0.0 {
             interpolated()
         } else {
@@ -605,11 +599,17 @@ impl GatherScene {
     /// field's within the contact band (blending into the solution's over the band's outer
     /// half), the solution's elsewhere.
     pub(super) fn indirect_at(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> [f64; 3] {
+        let weight = if self.contact_field.len() == 0 {
+            0.0
+        } else {
+            self.contact_weight(p)
+        };
+        self.indirect_with_weight(mesh, id, p, weight)
+    }
+
+    /// [`GatherScene::indirect_at`] with the contact weight at `p` already known.
+    fn indirect_with_weight(&self, mesh: &Mesh, id: ElementId, p: DVec3, weight: f64) -> [f64; 3] {
         let interpolated = self.interpolated_indirect(mesh, id, p);
-        if self.contact_field.len() == 0 {
-            return interpolated;
-        }
-        let weight = self.contact_weight(p);
         if weight <= 0.0 {
             return interpolated;
         }
