@@ -42,6 +42,18 @@ pub fn point_to_polygon(x: DVec3, n: DVec3, polygon: &[DVec3]) -> f64 {
     (sum / (2.0 * std::f64::consts::PI)).max(0.0)
 }
 
+/// The form-factor kernel cos θ_p cos θ_q / r² between `p` (unit normal `n`) and a
+/// point `q` (unit normal `nq`), 0 where either faces away or they coincide.
+pub fn kernel(p: DVec3, n: DVec3, q: DVec3, nq: DVec3) -> f64 {
+    let d = q - p;
+    let r2 = d.length_squared();
+    if r2 <= 0.0 {
+        return 0.0;
+    }
+    // d is not normalised: (n · d)(−n_q · d) / r⁴.
+    (n.dot(d).max(0.0) * (-nq.dot(d)).max(0.0)) / (r2 * r2)
+}
+
 /// Clips `polygon` to the half-space n · (p − x) ≥ 0 (Sutherland–Hodgman against one plane).
 /// Writes the vertices relative to `x` into `out` and returns their count.
 fn clip_above_plane(

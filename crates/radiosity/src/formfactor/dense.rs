@@ -106,8 +106,10 @@ pub fn compute_form_factors(
     let polygons: Vec<([DVec3; 4], usize)> = (0..n)
         .map(|j| mesh.element_polygon(ElementId(j as u32)))
         .collect();
+    let mean_area = mesh.elements.iter().map(|e| e.area).sum::<f64>() / n.max(1) as f64;
     let context = RowContext {
         mesh,
+        mean_area: mean_area.max(f64::MIN_POSITIVE),
         rays,
         options,
         emits: &emits,
@@ -168,9 +170,18 @@ pub fn check_dense_fits(n: usize, available: Option<u64>) -> Result<()> {
     )
 }
 
+/// Kernel-evaluated candidate point pairs per visibility ray (see `contour_pair`).
+const CANDIDATES: usize = 8;
+
+/// The most a large element multiplies its pairs' visibility rays by (see
+/// `RowContext::rays_for`).
+const LARGE_ELEMENT_RAYS: f64 = 16.0;
+
 /// What every row computation reads.
 struct RowContext<'a> {
     mesh: &'a Mesh,
+    /// The mean element area, m².
+    mean_area: f64,
     rays: &'a dyn Visibility,
     options: &'a FormFactorOptions,
     emits: &'a [bool],
@@ -199,13 +210,19 @@ impl RowContext<'_> {
     /// eye sees. Other pairs get rays in proportion to their share of the row: the variance a
     /// pair adds to B_i is F_ij² V(1 − V)/m, so m ∝ F_ij spends rays where they reduce the
     /// error; a pair at twice the mean form factor of the row or more gets the full count.
+    /// Elements larger than the mean get that many times more, up to [`LARGE_ELEMENT_RAYS`]
+    /// times: the power a pair carries is A_i F_ij B_j, so its error weighs on the
+    /// solution's surfaces in proportion to A_i, and a large element's visibility varies
+    /// more over it (a source meshed into two large elements and a hundred slivers, with a
+    /// blocker close above, varied ±10 % from seed to seed at the plain count).
     fn rays_for(&self, i: usize, j: usize, f: f64) -> usize {
+        let size = (self.mesh.elements[i].area / self.mean_area).clamp(1.0, LARGE_ELEMENT_RAYS);
         if self.emits[i] || self.emits[j] {
-            return self.options.emitter_rays_per_pair.max(1) as usize;
+            return (f64::from(self.options.emitter_rays_per_pair.max(1)) * size).ceil() as usize;
         }
         let full = self.options.rays_per_pair.max(1) as f64;
         let mean_factor = 1.0 / self.polygons.len().max(1) as f64;
-        (full * f / (2.0 * mean_factor)).ceil().clamp(1.0, full) as usize
+        ((full * f / (2.0 * mean_factor)).ceil().clamp(1.0, full) * size).ceil() as usize
     }
 
     /// True when element j lies wholly on or behind element i's plane, or i behind j's:
@@ -315,26 +332,10 @@ impl RowContext<'_> {
     }
 }
 
-/// The index whose cumulative weight first reaches `target` (weights ≥ 0, target within
-/// their sum); the last positive weight when rounding leaves the target past the end.
-fn pick_by_weight(weights: &[f64], target: f64) -> usize {
-    let mut cumulative = 0.0;
-    let mut last_positive = 0;
-    for (q, &w) in weights.iter().enumerate() {
-        if w > 0.0 {
-            cumulative += w;
-            last_positive = q;
-            if cumulative >= target {
-                return q;
-            }
-        }
-    }
-    last_positive
-}
-
 /// F_ij by the contour formula from quadrature points of i (in `scratch`, made for i) to the
-/// polygon of j, unoccluded and times the fraction of `rays_for(unoccluded F_ij)` visibility
-/// rays that arrive (0 rays: counted as visible). Shared by the dense matrix and the
+/// polygon of j: (unoccluded, with visibility), the unoccluded value times the
+/// kernel-weighted visible fraction from `rays_for(unoccluded F_ij)` rays (0 rays: counted as
+/// visible). Shared by the dense matrix and the
 /// hierarchy's element-to-element links.
 pub(crate) fn contour_pair(
     mesh: &Mesh,
@@ -354,7 +355,6 @@ pub(crate) fn contour_pair(
     );
     scratch.build_rule(mesh, level);
     let rule = &scratch.rules[level as usize];
-    scratch.point_values.clear();
     let mut unoccluded = 0.0;
     for q in rule {
         // x must see j's front: behind its plane the contour would count its back.
@@ -363,65 +363,72 @@ pub(crate) fn contour_pair(
         } else {
             0.0
         };
-        scratch.point_values.push(value);
         unoccluded += value;
     }
     if unoccluded <= 0.0 {
         return (0.0, 0.0);
     }
-    // Visibility: the fraction of rays that arrive. Each ray leaves from a quadrature point
-    // chosen in proportion to its contour value (stratified over the rays, so with m rays
-    // the points are visited evenly by weight), towards a stratified point of j in front of
-    // it. That estimates Σ_q w_q F_q V_q / Σ_q w_q F_q, and never starts a ray from a point
-    // that sees nothing of j.
+    // Visibility: the kernel-weighted fraction of the exchange that is not blocked,
+    // V = ∫_i ∫_j k V dA dA / ∫_i ∫_j k dA dA with k = cos θ_x cos θ_y / r² (zero behind
+    // either plane). `CANDIDATES` × m stratified pairs of area-uniform points x of i and y
+    // of j are drawn and their kernels evaluated (cheap: no ray); m of them are then picked
+    // in proportion to k (systematic resampling) and only those cast a ray, so the share that
+    // arrives estimates Σ k V / Σ k over all the candidates. It is exact wherever j is wholly
+    // seen or wholly hidden, lies in [0, 1], and its bias (that of a ratio of sums over the
+    // candidates) falls as 1/(CANDIDATES · m).
+    //
+    // Measured on coaxial disks and squares with blockers (tests/occluded_view_factors.rs):
+    // the share of arriving rays to area-uniform points weighs every point of j alike where
+    // the light is weighted by k (a blocker before the middle of a large receiver, where k
+    // peaks, was found only about half: +6 % on the occluded factor); rays from the contour's
+    // few quadrature points sample visibility, which is not smooth over i, at a handful of
+    // places; the kernel-weighted ratio over the m rays alone kept +1 to +2 % behind a
+    // blocker larger than the source (most pairs get one or two rays, and one ray weighs
+    // by area again); and the unbiased U − A_j/(π m) Σ k (1 − V) is not exact where j is
+    // wholly hidden (light reached the floor beneath a box) and needs clamping at 0, which
+    // biased it by +3 to +4 %.
     let m = rays_for(unoccluded);
     if m == 0 {
         return (unoccluded, unoccluded);
     }
-    stratified_2d(&mut scratch.rng, m, &mut scratch.strata);
+    let candidates = m * CANDIDATES;
+    stratified_2d(&mut scratch.rng, candidates, &mut scratch.strata);
+    stratified_2d(&mut scratch.rng, candidates, &mut scratch.strata_i);
+    // Pair the strata of i with a random permutation of those of j.
+    for k in (1..scratch.strata.len()).rev() {
+        let r = scratch.rng.below(k as u32 + 1) as usize;
+        scratch.strata.swap(k, r);
+    }
+    scratch.candidates.clear();
+    let mut total_kernel = 0.0;
+    for (&(a1, a2), &(b1, b2)) in scratch.strata_i.iter().zip(&scratch.strata) {
+        let (x, nx) = uniform_point(mesh, ElementId(i as u32), a1, a2);
+        let (y, ny) = uniform_point(mesh, ElementId(j as u32), b1, b2);
+        let kernel = super::analytic::kernel(x, nx, y, ny);
+        if kernel > 0.0 {
+            total_kernel += kernel;
+            scratch.candidates.push((total_kernel, x, nx, y, ny));
+        }
+    }
+    if total_kernel <= 0.0 {
+        // No pair of points faced each other although the contour sees j: the part in
+        // front is too small for the candidates to find, and too small to shade.
+        return (unoccluded, unoccluded);
+    }
     let offset = scratch.rng.next_f64();
-    let (mut seen, mut tried) = (0usize, 0usize);
-    for (k, &(u1, u2)) in scratch.strata.iter().enumerate() {
-        let target = (k as f64 + offset) / m as f64 * unoccluded;
-        let q = pick_by_weight(&scratch.point_values, target);
-        let (x, nx) = (rule[q].position, rule[q].normal);
-        let Some((y, ny)) = point_in_front(mesh, ElementId(j as u32), x, nx, u1, u2) else {
-            continue;
-        };
+    let (mut seen, mut next) = (0usize, 0usize);
+    for s in 0..m {
+        let target = (s as f64 + offset) / m as f64 * total_kernel;
+        while next + 1 < scratch.candidates.len() && scratch.candidates[next].0 < target {
+            next += 1;
+        }
+        let (_, x, nx, y, ny) = scratch.candidates[next];
         scratch.rays_cast += 1;
-        tried += 1;
         if clear_between(mesh, rays, x, nx, y, ny) {
             seen += 1;
         }
     }
-    if tried == 0 {
-        // The part of j in front is too small for 16 draws to find: too small to shade.
-        return (unoccluded, unoccluded);
-    }
-    (unoccluded, unoccluded * seen as f64 / tried as f64)
-}
-
-/// Redraws of a point of j for one stratum before giving up on it.
-const FRONT_TRIES: u32 = 16;
-
-/// An area-uniform point of element `j` for the stratum (u1, u2) that faces `x` (unit normal
-/// `nx`) and lies in front of it, redrawn (`rng::redraw`: uniform over the part in front)
-/// where j straddles x's tangent plane. The contour value counts only that part of j, so its visibility must be
-/// sampled there: rays to the part behind x's plane never arrive, and counting them put the
-/// faces whose planes cut the Cornell box's light 1-1.5 % below a path tracer.
-fn point_in_front(
-    mesh: &Mesh,
-    j: ElementId,
-    x: DVec3,
-    nx: DVec3,
-    u1: f64,
-    u2: f64,
-) -> Option<(DVec3, DVec3)> {
-    crate::rng::redraws(u1, u2, FRONT_TRIES).find_map(|(v1, v2)| {
-        let (y, ny) = uniform_point(mesh, j, v1, v2);
-        let d = y - x;
-        (nx.dot(d) > 0.0 && ny.dot(d) < 0.0).then_some((y, ny))
-    })
+    (unoccluded, unoccluded * seen as f64 / m as f64)
 }
 
 /// True when nothing blocks the segment between two surface points. Both ends are lifted
@@ -446,7 +453,9 @@ pub(crate) struct ContourScratch {
     built: [bool; 3],
     rng: Pcg32,
     strata: Vec<(f64, f64)>,
-    point_values: Vec<f64>,
+    strata_i: Vec<(f64, f64)>,
+    /// Candidate pairs (cumulative kernel, x, n_x, y, n_y) for the visibility rays.
+    candidates: Vec<(f64, DVec3, DVec3, DVec3, DVec3)>,
     pub(crate) rays_cast: u64,
 }
 
@@ -458,7 +467,8 @@ impl ContourScratch {
             built: [false; 3],
             rng: Pcg32::new(seed, i as u64),
             strata: Vec::new(),
-            point_values: Vec::new(),
+            strata_i: Vec::new(),
+            candidates: Vec::new(),
             rays_cast: 0,
         }
     }
@@ -471,7 +481,8 @@ impl ContourScratch {
             built: [false; 3],
             rng: Pcg32::new(0, 0),
             strata: Vec::new(),
-            point_values: Vec::new(),
+            strata_i: Vec::new(),
+            candidates: Vec::new(),
             rays_cast: 0,
         }
     }

@@ -34,6 +34,7 @@ use super::contact_lines::ContactLines;
 use super::{Sample, Shaded};
 use crate::accel::{Visibility, segment_clear_lifted};
 use crate::error::{Error, Result};
+use crate::formfactor::analytic::kernel;
 use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature, triangle_point};
 use crate::mesh::{ElementId, Mesh};
 use crate::progress::Monitor;
@@ -159,18 +160,6 @@ impl Emitter {
             (w > 0.0).then_some((q, nq, w))
         })
     }
-}
-
-/// The form-factor kernel cos θ_p cos θ_q / r² between `p` (unit normal `n`) and an emitter's
-/// point `q` (unit normal `nq`, facing `p`), 0 where either faces away or they coincide.
-fn kernel(p: DVec3, n: DVec3, q: DVec3, nq: DVec3) -> f64 {
-    let d = q - p;
-    let r2 = d.length_squared();
-    if r2 <= 0.0 {
-        return 0.0;
-    }
-    // d is not normalised: (n · d)(−n_q · d) / r⁴.
-    (n.dot(d).max(0.0) * (-nq.dot(d)).max(0.0)) / (r2 * r2)
 }
 
 /// What the gather needs of the scene and its solution, computed once per render.
