@@ -36,6 +36,7 @@
 pub mod accel;
 pub mod adaptive;
 pub mod bench;
+pub mod check;
 pub mod compare;
 pub mod error;
 pub mod formfactor;
