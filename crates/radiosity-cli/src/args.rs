@@ -57,6 +57,9 @@ pub enum Command {
     Export(ExportArgs),
     /// Compare two images (EXR, PFM, HDR or PNG): relative errors, worst tiles, a difference image.
     Compare(CompareArgs),
+    /// Solve a scene, then path trace it independently: every surface's radiosity with a
+    /// standard error, against the solution.
+    Check(CheckArgs),
 }
 
 #[derive(Args, Debug)]
@@ -205,6 +208,36 @@ pub struct SolveArgs {
     /// Also write one CSV row per element: id, surface, area, centroid, normal, radiosity.
     #[arg(long)]
     pub elements_out: Option<PathBuf>,
+    /// Also path trace every surface independently (as `radiosity check`) and add the report
+    /// under the "check" key.
+    #[arg(long)]
+    pub check: bool,
+    /// Points per surface of --check [default: sized for a 0.5 % standard error].
+    #[arg(long, value_name = "N", requires = "check")]
+    pub check_samples: Option<usize>,
+    #[command(flatten)]
+    pub mesh: MeshArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// A scene file, or the name of a built-in scene.
+    pub scene: String,
+    /// Path-traced points per surface (rounded up to a multiple of 32, the batches)
+    /// [default: sized per surface by a pilot run for --target-error].
+    #[arg(long, value_name = "N", conflicts_with = "target_error")]
+    pub samples: Option<usize>,
+    /// Relative standard error each surface's sample is sized for (0.005: 0.5 %).
+    #[arg(long, value_name = "E", default_value_t = radiosity::check::CheckOptions::default().target_relative_error)]
+    pub target_error: f64,
+    /// Print the report as JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the report as JSON to this file.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
     #[command(flatten)]
     pub mesh: MeshArgs,
     #[command(flatten)]

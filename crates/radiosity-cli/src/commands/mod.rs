@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 mod bench;
+mod check;
 mod compare;
 mod export;
 mod options;
@@ -21,5 +22,6 @@ pub fn run(command: Command) -> Result<()> {
         Command::Bench(args) => bench::run(&args),
         Command::Export(args) => export::run(&args),
         Command::Compare(args) => compare::run(&args),
+        Command::Check(args) => check::run(&args),
     }
 }

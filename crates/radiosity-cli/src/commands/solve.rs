@@ -4,12 +4,22 @@ use super::options;
 use crate::args::SolveArgs;
 use crate::scene_arg;
 use anyhow::Result;
+use radiosity::check::CheckOptions;
 use radiosity::pipeline::Solved;
 use radiosity::scene::Scene;
 use radiosity::solve::surface_radiosity;
 use serde_json::json;
 
 pub fn run(args: &SolveArgs) -> Result<()> {
+    let check = args.check.then(|| CheckOptions {
+        samples: args.check_samples,
+        seed: args.mesh.seed,
+        ..CheckOptions::default()
+    });
+    if let Some(options) = &check {
+        // Refuse bad check options before the solve spends time.
+        options.validate()?;
+    }
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
     let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver)?;
     if let Some(path) = &args.elements_out {
@@ -20,7 +30,12 @@ pub fn run(args: &SolveArgs) -> Result<()> {
             csv.as_bytes(),
         )?;
     }
-    let document = solution_json(&scene, &solved);
+    let mut document = solution_json(&scene, &solved);
+    if let Some(options) = &check {
+        let report = super::check::run_check(&scene, &solved, options, args.mesh.quiet)?;
+        // A new key: the solution document's other keys are a contract and stay as they are.
+        document["check"] = serde_json::to_value(&report)?;
+    }
     let mut text = serde_json::to_string_pretty(&document)?;
     text.push('\n');
     match &args.output {
