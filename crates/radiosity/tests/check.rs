@@ -75,14 +75,7 @@ fn the_report_does_not_depend_on_the_thread_count_and_is_self_consistent() {
     three.summary.seconds = 0.0;
     assert_eq!(one, three);
     // Another seed draws other points.
-    let other = cornell_report(
-        2,
-        &solved,
-        &CheckOptions {
-            seed: 8,
-            ..options
-        },
-    );
+    let other = cornell_report(2, &solved, &CheckOptions { seed: 8, ..options });
     assert_ne!(one.surfaces[0].estimate, other.surfaces[0].estimate);
 
     assert_eq!(one.surfaces.len(), scene.surfaces.len());
@@ -103,7 +96,11 @@ fn the_report_does_not_depend_on_the_thread_count_and_is_self_consistent() {
                 "{}: z {z}, (solved − estimate)/se {expected}",
                 s.name
             );
-            assert!((rel - difference / s.estimate_sum).abs() <= 1e-12, "{}", s.name);
+            assert!(
+                (rel - difference / s.estimate_sum).abs() <= 1e-12,
+                "{}",
+                s.name
+            );
         }
         assert!((s.solved.iter().sum::<f64>() - s.solved_sum).abs() <= 1e-9 * s.solved_sum);
         beyond += usize::from(z.abs() > 3.0);
