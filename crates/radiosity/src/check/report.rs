@@ -118,8 +118,8 @@ impl CheckReport {
                     crate::mesh::Side::Front => front_area += e.area,
                     crate::mesh::Side::Back => back = true,
                 }
-                for c in 0..3 {
-                    sum[c] += e.area * solved.solution.radiosity[id.0 as usize][c];
+                for (sum, b) in sum.iter_mut().zip(solved.solution.radiosity[id.0 as usize]) {
+                    *sum += e.area * b;
                 }
             }
             let solved_rgb = if area > 0.0 {

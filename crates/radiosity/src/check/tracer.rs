@@ -107,8 +107,8 @@ impl<'a> PathTracer<'a> {
                 seen += self.visibility(rng, light, p, n, own, form_factor);
             }
             let visible = form_factor * seen / samples as f64;
-            for c in 0..3 {
-                h[c] += light.emission[c] * visible;
+            for (h, e) in h.iter_mut().zip(light.emission) {
+                *h += e * visible;
             }
         }
         h
