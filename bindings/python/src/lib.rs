@@ -5,6 +5,7 @@
 //! wherever a scene is wanted and wraps images for Jupyter; the exception classes are there
 //! too, and [`errors`] maps the core's error type onto them once.
 
+mod check;
 mod errors;
 mod image;
 mod mesh;
@@ -37,6 +38,7 @@ fn _radiosity(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(scene::builtin_scenes, module)?)?;
     module.add_function(wrap_pyfunction!(solve::view_factors, module)?)?;
     module.add_function(wrap_pyfunction!(solve::solve, module)?)?;
+    module.add_function(wrap_pyfunction!(check::check, module)?)?;
     module.add_function(wrap_pyfunction!(solve::solver_names, module)?)?;
     module.add_function(wrap_pyfunction!(image::write_image, module)?)?;
     module.add_function(wrap_pyfunction!(image::read_image, module)?)?;

@@ -166,9 +166,9 @@ impl PySolveReport {
 /// A solved scene: radiosity per element and per vertex, ready to render from any camera.
 #[pyclass(module = "radiosity._radiosity", name = "Solution", frozen)]
 pub struct PySolution {
-    scene: Arc<Scene>,
+    pub(crate) scene: Arc<Scene>,
     mesh: Py<PyMesh>,
-    solved: Solved,
+    pub(crate) solved: Solved,
 }
 
 /// Solves the radiosity equation B = E + ρ F B on the mesh.

@@ -12,11 +12,12 @@ Every stage of the engine's pipeline is a call of its own::
     sol.radiosity                             # (n_elements, 3) float64, W/m²
     img = sol.render(camera="default", width=256, height=256)  # (256, 256, 3) float32
     rad.save_image("cornell.png", img, exposure=0.0)
+    report = rad.check(sol, samples=4096)     # each surface path traced, ± a standard error
 
 Units: lengths in metres inside the engine (a scene file says its own unit), radiosity B and
 emission E in W/m², pixel values are radiance L = B/π in W/(m²·sr).
 
-The long calls (`view_factors`, `solve`, `Solution.render`) release the GIL, stop on Ctrl-C
+The long calls (`view_factors`, `solve`, `check`, `Solution.render`) release the GIL, stop on Ctrl-C
 with `KeyboardInterrupt`, and call `progress(stage, done, total)` if given: on the calling
 thread, when a stage starts, about 20 times a second while it runs, and when it ends; an
 exception raised by the callback cancels the work and is re-raised.
@@ -33,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _radiosity, scenes
+from ._check import CheckReport, CheckSummary, SurfaceCheck, WorstSurface
 from ._errors import (
     CancelledError,
     ConvergenceError,
@@ -45,6 +47,7 @@ from ._errors import (
 )
 from ._image import Image
 from ._radiosity import Mesh, Scene, Solution, SolveReport, __version__, solver_names
+from ._radiosity import check as _check
 from ._radiosity import read_image as _read_image
 from ._radiosity import solve as _solve
 from ._radiosity import view_factors as _view_factors
@@ -52,6 +55,8 @@ from ._radiosity import write_image as _write_image
 
 __all__ = [
     "CancelledError",
+    "CheckReport",
+    "CheckSummary",
     "ConvergenceError",
     "FileError",
     "Image",
@@ -66,7 +71,10 @@ __all__ = [
     "SceneLike",
     "Solution",
     "SolveReport",
+    "SurfaceCheck",
+    "WorstSurface",
     "__version__",
+    "check",
     "load",
     "read_image",
     "save_image",
@@ -233,6 +241,64 @@ def solve(
         shots=shots,
         progress=progress,
     )
+
+
+def check(
+    scene: SceneLike | Mesh | Solution,
+    *,
+    samples: int | None = None,
+    target_error: float = 0.005,
+    seed: int = 0,
+    elements: int = 2000,
+    max_element_area: float | None = None,
+    solver: str = "auto",
+    tolerance: float = 1e-4,
+    progress: Progress | None = None,
+) -> CheckReport:
+    """Error bars on every surface: an independent path-traced estimate against the solution.
+
+    The solution's residual says how well the discrete equations are solved, not how close
+    they are to the light of the scene. A path tracer (Kajiya 1986) of the same meshed
+    geometry and materials, which reads nothing of the solution, estimates each surface's
+    area-averaged radiosity with a standard error (32 independent batches); a z-score beyond
+    about 3 means the solve disagrees by more than the estimate's noise.
+
+    Args:
+        scene: a `Solution` to check; or a `Mesh` or scene (path, dict, `Scene`) to solve
+            first with `elements`, `max_element_area` (m²), `solver`, `tolerance` and `seed`
+            (ignored for a `Solution`).
+        samples: path-traced points per surface (at least 64, rounded up to a multiple of
+            32); None sizes each surface's sample by a pilot run for `target_error`.
+        target_error: the relative standard error each surface is sized for (0.005: 0.5 %).
+        seed: seed of the check's (and a solve's) random draws; the same seed gives the same
+            report on any number of threads.
+        progress: optional callback `progress(stage, done, total)`; the check's stage is
+            "check".
+
+    Returns:
+        A `CheckReport` dict, the JSON of `radiosity check --json`: per surface its area
+        (m²), ``solved`` and ``estimate`` (W/m², RGB), ``standard_error``, their channel sums,
+        ``relative_difference`` and ``z``; and a ``summary`` (area-weighted mean absolute
+        relative difference, the worst surfaces, the count beyond 3 standard errors, samples,
+        seconds).
+
+    Raises:
+        OptionError: `samples` below 64 or `target_error` outside (0, 1).
+        SceneError: no surface emits light.
+    """
+    if not isinstance(scene, Solution):
+        scene = solve(
+            scene,
+            solver=solver,
+            tolerance=tolerance,
+            elements=elements,
+            max_element_area=max_element_area,
+            seed=seed,
+            progress=progress,
+        )
+    text = _check(scene, samples=samples, target_error=target_error, seed=seed, progress=progress)
+    report: CheckReport = json.loads(text)
+    return report
 
 
 def save_image(path: str | os.PathLike[str], image: npt.ArrayLike, exposure: float = 0.0) -> None:

@@ -16,6 +16,7 @@ __all__ = [
     "__version__",
     "builtin_scene",
     "builtin_scenes",
+    "check",
     "encode_png",
     "load_scene",
     "parse_scene",
@@ -178,6 +179,16 @@ def builtin_scene(name: str) -> Scene | None:
 
 def builtin_scenes() -> list[tuple[str, str]]:
     """(name, description) of every built-in scene."""
+
+def check(
+    solution: Solution,
+    *,
+    samples: int | None = None,
+    target_error: float = 0.005,
+    seed: int = 0,
+    progress: _Progress | None = None,
+) -> str:
+    """The check report of the solution (see `radiosity.check`) as a JSON string."""
 
 def solver_names() -> list[str]:
     """The names `solve(solver=...)` accepts."""
