@@ -54,6 +54,7 @@ fn assert_consistent(report: &Value, samples_per_surface: Option<u64>) {
     assert_eq!(surfaces.len(), 19, "the Cornell box has 19 surfaces");
     let mut beyond = 0;
     let (mut weighted, mut area_sum) = (0.0, 0.0);
+    let (mut power_error, mut power) = (0.0, 0.0);
     for s in surfaces {
         for key in SURFACE_KEYS {
             assert!(s.get(key).is_some(), "no {key:?} in {s}");
@@ -100,6 +101,11 @@ fn assert_consistent(report: &Value, samples_per_surface: Option<u64>) {
             weighted += area * rel.abs();
             area_sum += area;
         }
+        // The light is the Cornell box's only emitter.
+        if s["name"] != "light" {
+            power_error += area * difference.abs();
+            power += area * estimate;
+        }
     }
     let summary = &report["summary"];
     assert_eq!(summary["surfaces"].as_u64(), Some(19));
@@ -112,6 +118,11 @@ fn assert_consistent(report: &Value, samples_per_surface: Option<u64>) {
         (mean - weighted / area_sum).abs() <= 1e-12,
         "{mean} vs {}",
         weighted / area_sum
+    );
+    let by_power = number(summary, "power_weighted_mean_abs_relative_difference");
+    assert!(
+        (by_power - power_error / power).abs() <= 1e-12,
+        "{by_power}"
     );
     let worst = summary["worst"].as_array().unwrap();
     assert!(!worst.is_empty() && worst.len() <= 5);

@@ -41,6 +41,7 @@ class CheckSummary(TypedDict):
 
     surfaces: int
     area_weighted_mean_abs_relative_difference: float
+    power_weighted_mean_abs_relative_difference: float
     worst: list[WorstSurface]
     beyond_3_standard_errors: int
     samples: int

@@ -95,6 +95,11 @@ pub fn table(report: &CheckReport) -> String {
         100.0 * summary.area_weighted_mean_abs_relative_difference,
         summary.surfaces
     );
+    let _ = writeln!(
+        out,
+        "power-weighted mean |rel. diff| (surfaces that emit nothing): {:.2} %",
+        100.0 * summary.power_weighted_mean_abs_relative_difference
+    );
     let worst: Vec<String> = summary
         .worst
         .iter()

@@ -2,7 +2,7 @@
 
 use super::{BATCHES, CheckOptions, Estimate, PILOT_POINTS};
 use crate::pipeline::Solved;
-use crate::scene::Scene;
+use crate::scene::{Scene, SurfaceId};
 
 /// How many of the worst surfaces the summary lists.
 pub const WORST_LISTED: usize = 5;
@@ -72,6 +72,11 @@ pub struct CheckSummary {
     /// Σ area·|relative difference| / Σ area over the surfaces with a positive estimate (the
     /// black and unlit ones, exactly 0 in both, would only dilute it).
     pub area_weighted_mean_abs_relative_difference: f64,
+    /// Σ area·|solved − estimate| / Σ area·estimate over the surfaces that emit nothing: the
+    /// relative error of the power they reflect, to which dark surfaces (whose relative
+    /// differences can be huge on tiny values, a leak of 1e-5 W/m² into a hidden face)
+    /// contribute only in proportion to their light.
+    pub power_weighted_mean_abs_relative_difference: f64,
     /// The surfaces with the largest |relative difference|, worst first.
     pub worst: Vec<WorstSurface>,
     /// Surfaces whose solution is more than 3 standard errors from the estimate (|z| > 3, or
@@ -156,6 +161,7 @@ impl CheckReport {
         let summary = CheckSummary {
             surfaces: surfaces.len(),
             area_weighted_mean_abs_relative_difference: weighted_error(&surfaces),
+            power_weighted_mean_abs_relative_difference: power_error(scene, &surfaces),
             worst: worst(&surfaces),
             beyond_3_standard_errors: surfaces
                 .iter()
@@ -220,6 +226,22 @@ fn weighted_error(surfaces: &[SurfaceCheck]) -> f64 {
         }
     }
     if area > 0.0 { weighted / area } else { 0.0 }
+}
+
+fn power_error(scene: &Scene, surfaces: &[SurfaceCheck]) -> f64 {
+    let (mut error, mut power) = (0.0, 0.0);
+    for (s, check) in surfaces.iter().enumerate() {
+        let emits = scene
+            .surfaces
+            .get(s)
+            .is_some_and(|_| scene.material_of(SurfaceId(s as u32)).is_emitter());
+        if emits || check.estimate_sum < 0.0 {
+            continue;
+        }
+        error += check.area * (check.solved_sum - check.estimate_sum).abs();
+        power += check.area * check.estimate_sum;
+    }
+    if power > 0.0 { error / power } else { 0.0 }
 }
 
 /// The [`WORST_LISTED`] surfaces of largest |relative difference| (an undefined one, a solve
