@@ -54,7 +54,7 @@ fn assert_consistent(report: &Value, samples_per_surface: Option<u64>) {
     assert_eq!(surfaces.len(), 19, "the Cornell box has 19 surfaces");
     let mut beyond = 0;
     let (mut weighted, mut area_sum) = (0.0, 0.0);
-    let (mut power_error, mut power) = (0.0, 0.0);
+    let (mut power_error, mut power_noise, mut power) = (0.0, 0.0, 0.0);
     for s in surfaces {
         for key in SURFACE_KEYS {
             assert!(s.get(key).is_some(), "no {key:?} in {s}");
@@ -104,6 +104,7 @@ fn assert_consistent(report: &Value, samples_per_surface: Option<u64>) {
         // The light is the Cornell box's only emitter.
         if s["name"] != "light" {
             power_error += area * difference.abs();
+            power_noise += area * se;
             power += area * estimate;
         }
     }

@@ -32,9 +32,12 @@ fn white_furnace_estimate_matches_the_closed_form() {
     let estimates = estimate(&scene, &solved, &options, Monitor::none()).unwrap();
     assert_eq!(estimates.len(), 6);
     let exact = 1.0 / (1.0 - 0.5);
+    let (mut worst_z, mut worst_relative) = (0.0_f64, 0.0_f64);
     for (s, e) in estimates.iter().enumerate() {
         for c in 0..3 {
             let (mean, se) = (e.mean[c], e.standard_error[c]);
+            worst_z = worst_z.max(((mean - exact) / se).abs());
+            worst_relative = worst_relative.max((mean / exact - 1.0).abs());
             assert!(se > 0.0, "surface {s} channel {c}: no spread, no error bar");
             assert!(
                 (mean - exact).abs() <= 3.0 * se,
@@ -49,6 +52,11 @@ fn white_furnace_estimate_matches_the_closed_form() {
         }
         assert!((e.sum - 3.0 * exact).abs() <= 3.0 * e.sum_standard_error);
     }
+    eprintln!(
+        "furnace: worst {:.2} standard errors, {:.3} %",
+        worst_z,
+        100.0 * worst_relative
+    );
 }
 
 fn cornell_report(threads: usize, solved: &Solved, options: &CheckOptions) -> CheckReport {

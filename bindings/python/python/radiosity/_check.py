@@ -42,6 +42,7 @@ class CheckSummary(TypedDict):
     surfaces: int
     area_weighted_mean_abs_relative_difference: float
     power_weighted_mean_abs_relative_difference: float
+    power_weighted_mean_relative_standard_error: float
     worst: list[WorstSurface]
     beyond_3_standard_errors: int
     samples: int

@@ -97,8 +97,14 @@ pub fn table(report: &CheckReport) -> String {
     );
     let _ = writeln!(
         out,
-        "power-weighted mean |rel. diff| (surfaces that emit nothing): {:.2} %",
-        100.0 * summary.power_weighted_mean_abs_relative_difference
+        "power-weighted mean |rel. diff| (surfaces that emit nothing): {:.2} % (an exact solve \
+         would show about {:.2} % from the estimate's noise: 0.8 × the power-weighted relative \
+         s.e., {:.2} %)",
+        100.0 * summary.power_weighted_mean_abs_relative_difference,
+        100.0
+            * (2.0 / std::f64::consts::PI).sqrt()
+            * summary.power_weighted_mean_relative_standard_error,
+        100.0 * summary.power_weighted_mean_relative_standard_error
     );
     let worst: Vec<String> = summary
         .worst

@@ -77,6 +77,11 @@ pub struct CheckSummary {
     /// differences can be huge on tiny values, a leak of 1e-5 W/m² into a hidden face)
     /// contribute only in proportion to their light.
     pub power_weighted_mean_abs_relative_difference: f64,
+    /// Σ area·standard error / Σ area·estimate over the same surfaces: the noise that the
+    /// mean above contains. A solve exact on every surface would still show about 0.8 of
+    /// this (the mean |x| of a normal variable is √(2/π) ≈ 0.8 of its standard deviation),
+    /// so only a mean well above that is the solve's error.
+    pub power_weighted_mean_relative_standard_error: f64,
     /// The surfaces with the largest |relative difference|, worst first.
     pub worst: Vec<WorstSurface>,
     /// Surfaces whose solution is more than 3 standard errors from the estimate (|z| > 3, or
@@ -161,7 +166,12 @@ impl CheckReport {
         let summary = CheckSummary {
             surfaces: surfaces.len(),
             area_weighted_mean_abs_relative_difference: weighted_error(&surfaces),
-            power_weighted_mean_abs_relative_difference: power_error(scene, &surfaces),
+            power_weighted_mean_abs_relative_difference: power_weighted(scene, &surfaces, |s| {
+                (s.solved_sum - s.estimate_sum).abs()
+            }),
+            power_weighted_mean_relative_standard_error: power_weighted(scene, &surfaces, |s| {
+                s.standard_error_sum
+            }),
             worst: worst(&surfaces),
             beyond_3_standard_errors: surfaces
                 .iter()
@@ -228,7 +238,12 @@ fn weighted_error(surfaces: &[SurfaceCheck]) -> f64 {
     if area > 0.0 { weighted / area } else { 0.0 }
 }
 
-fn power_error(scene: &Scene, surfaces: &[SurfaceCheck]) -> f64 {
+/// Σ area·`value` / Σ area·estimate over the surfaces that emit nothing.
+fn power_weighted(
+    scene: &Scene,
+    surfaces: &[SurfaceCheck],
+    value: impl Fn(&SurfaceCheck) -> f64,
+) -> f64 {
     let (mut error, mut power) = (0.0, 0.0);
     for (s, check) in surfaces.iter().enumerate() {
         let emits = scene
@@ -238,7 +253,7 @@ fn power_error(scene: &Scene, surfaces: &[SurfaceCheck]) -> f64 {
         if emits || check.estimate_sum < 0.0 {
             continue;
         }
-        error += check.area * (check.solved_sum - check.estimate_sum).abs();
+        error += check.area * value(check);
         power += check.area * check.estimate_sum;
     }
     if power > 0.0 { error / power } else { 0.0 }
