@@ -56,6 +56,16 @@ pub fn run_check(
     Ok(check(scene, solved, options, monitor)?)
 }
 
+/// A radiosity for the table: four decimals, or three significant figures below 0.001, so
+/// that the faint light of a nearly dark surface does not read as 0.
+fn value(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-3 {
+        format!("{x:.2e}")
+    } else {
+        format!("{x:.4}")
+    }
+}
+
 /// The report for people: one row per surface, then the summary lines.
 pub fn table(report: &CheckReport) -> String {
     let width = report
@@ -78,8 +88,14 @@ pub fn table(report: &CheckReport) -> String {
         let z = s.z.map_or_else(|| "n/a".into(), |z| format!("{z:+.1}"));
         let _ = writeln!(
             out,
-            "{:width$}  {:>9.4}  {:>11.4}  {:>13.4} ± {:<8.4}  {:>9}  {:>6}",
-            s.name, s.area, s.solved_sum, s.estimate_sum, s.standard_error_sum, relative, z
+            "{:width$}  {:>9.4}  {:>11}  {:>13} ± {:<8}  {:>9}  {:>6}",
+            s.name,
+            s.area,
+            value(s.solved_sum),
+            value(s.estimate_sum),
+            value(s.standard_error_sum),
+            relative,
+            z
         );
     }
     let summary = &report.summary;
