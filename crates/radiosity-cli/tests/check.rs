@@ -125,6 +125,8 @@ fn assert_consistent(report: &Value, samples_per_surface: Option<u64>) {
         (by_power - power_error / power).abs() <= 1e-12,
         "{by_power}"
     );
+    let noise = number(summary, "power_weighted_mean_relative_standard_error");
+    assert!((noise - power_noise / power).abs() <= 1e-12, "{noise}");
     let worst = summary["worst"].as_array().unwrap();
     assert!(!worst.is_empty() && worst.len() <= 5);
     let errors: Vec<f64> = worst

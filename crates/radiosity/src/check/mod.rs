@@ -9,9 +9,9 @@
 //! of its own; the difference in units of that error (a z-score) says whether the solve
 //! disagrees with the light by more than the estimate's noise.
 //!
-//! The tracer ([`tracer`]) reads only the geometry (the mesh's triangles, so it sees the
+//! The tracer (`tracer.rs`) reads only the geometry (the mesh's triangles, so it sees the
 //! surfaces the solve meshed), the materials and the ray caster: never the radiosities, form
-//! factors or links. Its standard error comes from [`tracer::BATCHES`] independent batches
+//! factors or links. Its standard error comes from [`BATCHES`] independent batches
 //! per surface (batch means). With [`CheckOptions::samples`] unset, a pilot run measures each
 //! surface's variance and sizes an independent final run for
 //! [`CheckOptions::target_relative_error`]; the pilot's draws are not reused, so the final
