@@ -49,3 +49,14 @@ def test_too_few_samples_raise_an_option_error_naming_the_fix() -> None:
     solution = rad.solve(rad.scenes.cornell_box(), elements=60)
     with pytest.raises(rad.OptionError, match="--samples 64"):
         rad.check(solution, samples=10)
+
+
+def test_progress_reports_the_check_stage() -> None:
+    solution = rad.solve(rad.scenes.cornell_box(), elements=60)
+    calls: list[tuple[str, int, int]] = []
+    rad.check(
+        solution, samples=64, progress=lambda stage, done, total: calls.append((stage, done, total))
+    )
+    check_calls = [c for c in calls if c[0] == "check"]
+    # One unit per batch: 19 surfaces × 32 batches, and the stage ends complete.
+    assert check_calls[-1] == ("check", 19 * 32, 19 * 32)
