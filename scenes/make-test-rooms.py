@@ -286,6 +286,30 @@ def doubled(scene, fixed):
     return out
 
 
+def lamp_pairs_room():
+    """The panel room with each panel replaced by two 15 cm panels 5 cm apart: each pair is
+    smaller than an element, so the hierarchy keeps it as one cluster."""
+    scene, _ = panel_room()
+    surfaces = [s for s in scene["surfaces"] if not s["name"].startswith("panel")]
+    k = 0
+    for i in range(8):
+        for j in range(4):
+            for dx in (-0.1, 0.1):
+                surfaces.append(panel(f"panel_{k}", 0.75 + 1.5 * i + dx, 1.0 + 2.0 * j, 2.98, 0.075))
+                k += 1
+    scene["surfaces"] = surfaces
+    # The same power as the 0.5 m panels.
+    scene["materials"]["panel"] = {"reflectance": 0.0, "emission": 60.0 * 0.25 / (2 * 0.15 * 0.15)}
+    return scene
+
+
+def shelf(name, x0, z0, x1, z1, y0, gap, thick=0.02):
+    """Two boards `gap` apart: light bounces between their facing sides."""
+    return box(f"{name}_low", "white", (x0, y0, z0), (x1, y0 + thick, z1)) + box(
+        f"{name}_high", "white", (x0, y0 + thick + gap, z0), (x1, y0 + 2 * thick + gap, z1)
+    )
+
+
 def write(path, scene):
     with open(path, "w") as f:
         json.dump(scene, f, indent=1)
@@ -303,3 +327,11 @@ if __name__ == "__main__":
         os.path.join(root, "crates", "radiosity", "tests", "data", "panel_room_doubled.json"),
         doubled(panels, fixed),
     )
+    write(os.path.join(root, "crates", "radiosity", "tests", "data", "lamp_pairs_room.json"), lamp_pairs_room())
+    # The doubled room with a shelf of two boards 3 cm apart, doubled too: between the boards
+    # every copy gathers from both copies of the other board, Σ_j F_ij ≈ 1.8, and with
+    # ρ = 0.75 each bounce between them gains power.
+    shelved = doubled(panels, fixed)
+    extra = doubled({"surfaces": shelf("shelf", 8.0, 1.0, 9.2, 1.5, 1.0, 0.03)}, 0)["surfaces"]
+    shelved["surfaces"] = shelved["surfaces"] + extra
+    write(os.path.join(root, "crates", "radiosity", "tests", "data", "doubled_shelf_room.json"), shelved)

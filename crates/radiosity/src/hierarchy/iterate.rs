@@ -9,7 +9,7 @@
 use super::LinkRows;
 use super::link::Visible;
 use super::sh::{self, Sh9};
-use super::tree::{Node, NodeKind, Tree};
+use super::tree::{MAX_FACETS, Node, NodeKind, Tree, same_normal};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -28,6 +28,8 @@ pub struct State {
     /// Slot of each cluster node in the harmonics buffers (u32::MAX for other nodes).
     cluster_slot: Vec<u32>,
     clusters: usize,
+    /// Per node, the factor every link from it is multiplied by (see `conserve`).
+    sender_scale: Vec<f64>,
     /// 1 / max |E| per channel: residuals are squared after this scaling (as the dense
     /// solvers' are).
     scale: [f64; 3],
@@ -38,6 +40,9 @@ pub struct State {
 struct Gathered {
     scalar: Vec<[f64; 3]>,
     harmonics: Vec<[Sh9; 3]>,
+    /// Per cluster slot, the irradiance of each of the cluster's facets (clusters of few
+    /// normals, see `tree::Facet`; their harmonics stay 0).
+    facets: Vec<[[f64; 3]; MAX_FACETS]>,
 }
 
 impl State {
@@ -63,12 +68,14 @@ impl State {
             reflectance: ordered(reflectance),
             cluster_slot,
             clusters,
+            sender_scale: vec![1.0; tree.nodes.len()],
             scale,
         };
         // B = E to start with: push-pull with nothing gathered.
         let nothing = Gathered {
             scalar: vec![[0.0; 3]; tree.nodes.len()],
             harmonics: vec![[[0.0; 9]; 3]; clusters],
+            facets: vec![[[0.0; 3]; MAX_FACETS]; clusters],
         };
         state.push_pull(tree, &nothing);
         state
@@ -116,6 +123,12 @@ impl State {
         g
     }
 
+    /// The scales of the links from each node, from `conserve::sender_scales`.
+    pub fn set_sender_scales(&mut self, scales: Vec<f64>) {
+        debug_assert_eq!(scales.len(), self.sender_scale.len());
+        self.sender_scale = scales;
+    }
+
     /// One gather and push-pull; returns the relative residual ‖B_new − B_old‖₂ / ‖E‖₂ of the
     /// hierarchical system at the old B (the largest over the channels that emit).
     pub fn sweep(&mut self, tree: &Tree, rows: &LinkRows) -> f64 {
@@ -146,8 +159,9 @@ impl State {
                     if link.visible == Visible::Hidden {
                         continue;
                     }
-                    let f = f64::from(link.factor);
-                    let bq = &b[link.sender as usize];
+                    let q = link.sender as usize;
+                    let f = f64::from(link.factor) * self.sender_scale[q];
+                    let bq = &b[q];
                     for c in 0..3 {
                         g[c] += f * bq[c];
                     }
@@ -158,29 +172,49 @@ impl State {
         let cluster_nodes: Vec<usize> = (0..tree.nodes.len())
             .filter(|&p| self.cluster_slot[p] != u32::MAX)
             .collect();
-        let harmonics: Vec<[Sh9; 3]> = cluster_nodes
+        let per_cluster: Vec<([Sh9; 3], [[f64; 3]; MAX_FACETS])> = cluster_nodes
             .par_iter()
             .with_min_len(64)
             .map(|&p| {
                 let mut h = [[0.0; 9]; 3];
+                let mut lit = [[0.0; 3]; MAX_FACETS];
+                let facets = tree.facets(p as u32);
                 let centre = tree.nodes[p].centroid;
                 for link in rows.row(p) {
                     if link.visible == Visible::Hidden {
                         continue;
                     }
-                    let f = f64::from(link.factor);
-                    let bq = &b[link.sender as usize];
+                    let q = link.sender as usize;
+                    let f = f64::from(link.factor) * self.sender_scale[q];
+                    let bq = &b[q];
                     if link.visible == Visible::Around {
                         // The same irradiance whatever an element's normal (see
                         // `Linker::self_factor`): the constant function f·B.
-                        for c in 0..3 {
-                            h[c][0] += f * bq[c] / sh::Y00;
+                        if facets.is_empty() {
+                            for c in 0..3 {
+                                h[c][0] += f * bq[c] / sh::Y00;
+                            }
+                        } else {
+                            for g in &mut lit[..facets.len()] {
+                                for c in 0..3 {
+                                    g[c] += f * bq[c];
+                                }
+                            }
                         }
                         continue;
                     }
-                    let sender = &tree.nodes[link.sender as usize];
+                    let sender = &tree.nodes[q];
                     let u = (sender.centroid - centre).normalize_or_zero();
                     if u == DVec3::ZERO {
+                        continue;
+                    }
+                    if !facets.is_empty() {
+                        for (g, facet) in lit.iter_mut().zip(facets) {
+                            let cos = facet.normal.dot(u).max(0.0);
+                            for c in 0..3 {
+                                g[c] += f * bq[c] * cos;
+                            }
+                        }
                         continue;
                     }
                     let y = sh::basis(u);
@@ -188,11 +222,17 @@ impl State {
                         sh::add_clamped_cosine_of(&mut h[c], &y, f * bq[c]);
                     }
                 }
-                h
+                (h, lit)
             })
             .collect();
+        let (harmonics, facets): (Vec<[Sh9; 3]>, Vec<[[f64; 3]; MAX_FACETS]>) =
+            per_cluster.into_iter().unzip();
         debug_assert_eq!(harmonics.len(), self.clusters);
-        Gathered { scalar, harmonics }
+        Gathered {
+            scalar,
+            harmonics,
+            facets,
+        }
     }
 
     fn push_pull(&mut self, tree: &Tree, gathered: &Gathered) {
@@ -231,7 +271,71 @@ impl State {
 #[derive(Clone, Copy)]
 enum Down {
     Scalar([f64; 3]),
-    Harmonics([Sh9; 3]),
+    /// Below clusters: harmonics of the irradiance as a function of the normal, plus the
+    /// exact irradiance of the normals that clusters of few facets gathered for.
+    Harmonics([Sh9; 3], FacetLight),
+}
+
+/// Irradiance per normal, handed down from clusters of few facets. The facets of a cluster
+/// include every normal below it, so the topmost such cluster's facets hold them all.
+#[derive(Clone, Copy)]
+struct FacetLight {
+    count: usize,
+    normal: [DVec3; MAX_FACETS],
+    light: [[f64; 3]; MAX_FACETS],
+}
+
+impl FacetLight {
+    const NONE: FacetLight = FacetLight {
+        count: 0,
+        normal: [DVec3::ZERO; MAX_FACETS],
+        light: [[0.0; 3]; MAX_FACETS],
+    };
+
+    fn add(&mut self, normal: DVec3, light: [f64; 3]) {
+        let k = match self.normal[..self.count]
+            .iter()
+            .position(|&n| same_normal(n, normal))
+        {
+            Some(k) => k,
+            None => {
+                debug_assert!(
+                    self.count < MAX_FACETS,
+                    "a cluster's facets hold its children's"
+                );
+                if self.count == MAX_FACETS {
+                    return;
+                }
+                self.normal[self.count] = normal;
+                self.count += 1;
+                self.count - 1
+            }
+        };
+        for c in 0..3 {
+            self.light[k][c] += light[c];
+        }
+    }
+
+    /// The irradiance these facets hand to a flat node of normal `n`.
+    fn at(&self, n: DVec3) -> [f64; 3] {
+        match self.normal[..self.count]
+            .iter()
+            .position(|&m| same_normal(m, n))
+        {
+            Some(k) => self.light[k],
+            None => [0.0; 3],
+        }
+    }
+}
+
+/// The irradiance that a cluster's `h` and `lit` hand to a flat node of normal `n`.
+fn flat_irradiance(h: &[Sh9; 3], lit: &FacetLight, n: DVec3) -> [f64; 3] {
+    let exact = lit.at(n);
+    [
+        sh::eval(&h[0], n) + exact[0],
+        sh::eval(&h[1], n) + exact[1],
+        sh::eval(&h[2], n) + exact[2],
+    ]
 }
 
 struct PushPull<'a> {
@@ -258,23 +362,25 @@ impl PushPull<'_> {
         let own = self.gathered.scalar[id as usize];
         let passed = match (node.kind, down) {
             (NodeKind::Cluster, down) => {
-                let mut h = match down {
-                    Down::Harmonics(h) => h,
-                    Down::Scalar(_) => [[0.0; 9]; 3],
+                let (mut h, mut lit) = match down {
+                    Down::Harmonics(h, lit) => (h, lit),
+                    Down::Scalar(_) => ([[0.0; 9]; 3], FacetLight::NONE),
                 };
                 let slot = self.cluster_slot[id as usize] as usize;
                 for (c, sum) in h.iter_mut().enumerate() {
                     sh::add(sum, &self.gathered.harmonics[slot][c]);
                 }
-                Down::Harmonics(h)
+                for (facet, light) in self.tree.facets(id).iter().zip(&self.gathered.facets[slot]) {
+                    lit.add(facet.normal, *light);
+                }
+                Down::Harmonics(h, lit)
             }
             (_, Down::Scalar(g)) => Down::Scalar([g[0] + own[0], g[1] + own[1], g[2] + own[2]]),
             // A cluster's irradiance reaches a flat child through the child's normal.
-            (_, Down::Harmonics(h)) => Down::Scalar([
-                sh::eval(&h[0], node.normal) + own[0],
-                sh::eval(&h[1], node.normal) + own[1],
-                sh::eval(&h[2], node.normal) + own[2],
-            ]),
+            (_, Down::Harmonics(h, lit)) => {
+                let g = flat_irradiance(&h, &lit, node.normal);
+                Down::Scalar([g[0] + own[0], g[1] + own[1], g[2] + own[2]])
+            }
         };
         if node.is_leaf() {
             let Down::Scalar(g) = passed else {
@@ -301,11 +407,9 @@ impl PushPull<'_> {
         let (left_b, right_b) = leaf_b.split_at_mut(split);
         let (left_g, right_g) = leaf_g.split_at_mut(split);
         let child_down = |child: &Node| match passed {
-            Down::Harmonics(h) if child.kind != NodeKind::Cluster => Down::Scalar([
-                sh::eval(&h[0], child.normal),
-                sh::eval(&h[1], child.normal),
-                sh::eval(&h[2], child.normal),
-            ]),
+            Down::Harmonics(h, lit) if child.kind != NodeKind::Cluster => {
+                Down::Scalar(flat_irradiance(&h, &lit, child.normal))
+            }
             other => other,
         };
         let (dl, dr) = (child_down(left_node), child_down(right_node));

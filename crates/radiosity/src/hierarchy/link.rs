@@ -13,8 +13,9 @@
 //! - pieces closer than their sizes are split, because a point estimate means nothing there,
 //!   unless neither can be split (a leaf, or a cluster no larger than an element: see
 //!   `Tree::splittable`), when they link with the bounded estimate whatever its error;
-//! - otherwise the estimate F and visibility V (rays between area-uniform points) give what
-//!   the link carries, and its uncertain part (see [`Budget`] and `Linker::uncertainty`) is
+//! - otherwise the estimate F and visibility V (rays between area-uniform points, each
+//!   weighted by the kernel cos θ_p cos θ_q / r², so that V is the visible fraction of the
+//!   transport and not of the point pairs) give what the link carries, and its uncertain part (see [`Budget`] and `Linker::uncertainty`) is
 //!   weighed against the receiver's own irradiance; above the threshold the larger piece is
 //!   split. Links whose rays all agreed (all arrived, or none) count as less uncertain.
 //!
@@ -27,7 +28,6 @@
 //! links are the same as with rays (tests/hierarchical.rs checks that).
 
 use super::points::PointTable;
-use super::sh;
 use super::shaft::Shafts;
 use super::tree::{Node, NodeKind, Tree};
 use crate::accel::Visibility;
@@ -213,13 +213,11 @@ impl Linker<'_> {
             return Estimate { f, factor: f, near };
         }
         let send = match q.kind {
-            NodeKind::Cluster => sh::eval(&self.tree.projected_area[q_id as usize], -u),
+            NodeKind::Cluster => self.tree.projected(q_id, -u),
             _ => q.area * q.normal.dot(-u).max(0.0),
         };
         let receive = match p.kind {
-            NodeKind::Cluster => {
-                sh::eval(&self.tree.projected_area[p_id as usize], u) / p.area.max(1e-300)
-            }
+            NodeKind::Cluster => self.tree.projected(p_id, u) / p.area.max(1e-300),
             _ => p.normal.dot(u).max(0.0),
         };
         // The on-axis disk form factor A/(πr² + A) keeps the estimate below 1 when close.
@@ -319,16 +317,22 @@ impl Linker<'_> {
         )
     }
 
-    /// Fraction of `link_rays` rays between area-uniform points of p and q (facing pairs
-    /// only) that arrive, and whether all did.
-    fn node_visibility(&self, p_id: u32, q_id: u32, rays: &mut u64) -> (f64, bool) {
+    /// Visibility of q from p by `link_rays` rays between area-uniform points of p and q
+    /// (facing pairs only): the kernel-weighted visible fraction (what the link's factor is
+    /// multiplied by), the fraction of the rays that arrived (what the oracle judges the
+    /// link's error by, as it did before the weighting), and whether all arrived.
+    fn node_visibility(&self, p_id: u32, q_id: u32, rays: &mut u64) -> (f64, f64, bool) {
         if self.certainly_clear(p_id, q_id) {
-            return (1.0, true);
+            return (1.0, 1.0, true);
         }
         let (p, q) = (self.node(p_id), self.node(q_id));
         let mut rng = self.rng(p_id, q_id);
         let k = self.link_rays.max(1);
         let (mut facing, mut clear) = (0usize, 0usize);
+        // Each pair weighted by the form factor's kernel cos θ_x cos θ_y / r²: the visible
+        // fraction of the transport, Σ k V / Σ k, not of the area pairs (which treats a
+        // pair that carries nothing like one that carries most of the light).
+        let (mut kernel, mut kernel_clear) = (0.0f64, 0.0f64);
         let offset_q = rng.next_f64();
         for s in 0..k {
             let up = (s as f64 + rng.next_f64()) / k as f64;
@@ -349,16 +353,25 @@ impl Linker<'_> {
             }
             facing += 1;
             *rays += 1;
+            let r2 = d.length_squared();
+            // d is not normalised: cos θ_x cos θ_y / r² = (n_x·d)(−n_y·d) / r⁴.
+            let k = nx.dot(d) * -ny.dot(d) / (r2 * r2);
+            kernel += k;
             if clear_between(self.mesh, self.rays, x, nx, y, ny) {
                 clear += 1;
+                kernel_clear += k;
             }
         }
-        if facing == 0 {
+        if facing == 0 || kernel <= 0.0 {
             // No sample pair faced each other although the estimate says light passes: call
             // it half seen, so that the oracle splits the pair if it matters.
-            return (0.5, false);
+            return (0.5, 0.5, false);
         }
-        (clear as f64 / facing as f64, clear == facing)
+        (
+            (kernel_clear / kernel).clamp(0.0, 1.0),
+            clear as f64 / facing as f64,
+            clear == facing,
+        )
     }
 
     /// Links a terminal cluster to itself with [`Visible::Around`], if any light returns.
@@ -537,11 +550,11 @@ impl Linker<'_> {
             self.split(p, q, budget, out);
             return;
         }
-        let (v, full) = self.node_visibility(p, q, &mut out.rays);
+        let (v, arrived, full) = self.node_visibility(p, q, &mut out.rays);
         let weight = self.uncertainty(np, nq, full || v == 0.0);
         // A hidden link is judged by what it would carry if it were not: if that is a lot, the
         // few rays may have missed a gap, and the children look again.
-        let seen = if v == 0.0 { 1.0 } else { v };
+        let seen = if v == 0.0 { 1.0 } else { arrived };
         let error = budget.uncertain_radiosity(q, weight) * estimate.f * seen * np.area;
         // Pieces at the resolution floor link whatever their error: nothing finer exists.
         if !splittable || error <= budget.allowed(p, np) {
@@ -632,8 +645,7 @@ impl Linker<'_> {
         }
         let f = if np.kind == NodeKind::Cluster {
             let u = (nq.centroid - np.centroid).normalize_or_zero();
-            f64::from(link.factor) * sh::eval(&self.tree.projected_area[p as usize], u)
-                / np.area.max(1e-300)
+            f64::from(link.factor) * self.tree.projected(p, u) / np.area.max(1e-300)
         } else {
             f64::from(link.factor)
         };

@@ -15,6 +15,7 @@
 //! Every random choice is seeded by the pair it belongs to and parallel work is joined in a
 //! fixed order, so the same seed gives bit-identical results on any number of threads.
 
+mod conserve;
 mod iterate;
 mod link;
 mod points;
@@ -138,6 +139,12 @@ pub struct HierarchyReport {
     /// one such cluster exchange among themselves is not computed.
     pub terminal_clusters: usize,
     pub terminal_area_fraction: f64,
+    /// The largest share of an element's power that the final links return to it as
+    /// reflected power, before the senders' scales (see `conserve`): above 1, the iteration
+    /// could gain power.
+    pub max_power_share: f64,
+    /// Senders whose links were scaled down so that no element gives away more than it has.
+    pub capped_senders: usize,
 }
 
 /// The hierarchical solution, per mesh element.
@@ -236,6 +243,7 @@ pub fn solve_hierarchical(
         points: points::PointTable::new(mesh),
     };
     let mut state = iterate::State::new(&tree, &emission, &reflectance);
+    let node_rho = conserve::node_reflectances(&tree, &reflectance);
     let emitted: f64 = mesh
         .elements
         .iter()
@@ -255,6 +263,7 @@ pub fn solve_hierarchical(
     let mut sweeps = 0usize;
     let mut refinement_passes = 0usize;
     let mut rows: Option<LinkRows> = None;
+    let mut cap = conserve::CapReport::default();
     monitor
         .progress
         .start("hierarchical solve", options.max_refinements as u64 + 1);
@@ -293,7 +302,11 @@ pub fn solve_hierarchical(
         }
         // The old rows go before the new ones are made.
         drop(rows.take());
-        rows = Some(LinkRows::new(tree.nodes.len(), parts));
+        let new_rows = LinkRows::new(tree.nodes.len(), parts);
+        let (scales, caps) = conserve::sender_scales(&tree, &new_rows, &node_rho);
+        state.set_sender_scales(scales);
+        cap = caps;
+        rows = Some(new_rows);
         link_seconds += t.elapsed().as_secs_f64();
 
         let t = Instant::now();
@@ -334,6 +347,7 @@ pub fn solve_hierarchical(
         rays_cast,
         link_seconds,
         iterate_seconds,
+        cap,
     );
     let (radiosity, irradiance) = state.per_element(&tree);
     let residual = history.last().copied().unwrap_or(0.0);
@@ -390,6 +404,7 @@ fn revisit(
     (links, refined, rays)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn report(
     tree: &Tree,
     rows: &LinkRows,
@@ -398,6 +413,7 @@ fn report(
     rays: u64,
     link_seconds: f64,
     iterate_seconds: f64,
+    cap: conserve::CapReport,
 ) -> HierarchyReport {
     use tree::NodeKind;
     let (mut leaf_links, mut cluster_links) = (0, 0);
@@ -414,6 +430,8 @@ fn report(
     }
     let (terminal_clusters, terminal_area_fraction) = tree.terminal_clusters();
     HierarchyReport {
+        max_power_share: cap.max_share,
+        capped_senders: cap.capped_senders,
         terminal_clusters,
         terminal_area_fraction,
         leaves: tree.leaf_order.len(),

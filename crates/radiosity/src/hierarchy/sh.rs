@@ -11,8 +11,12 @@
 //! efficient representation for irradiance environment maps") show that orders 0–2 hold all
 //! but a few per cent of it, with the convolution weights Â₀ = π, Â₁ = 2π/3, Â₂ = π/4. So
 //! max(0, a·d) ≈ Σ_lm Â_l Y_lm(a) Y_lm(d); the truncation overshoots by 6 % of the peak at
-//! a = d and leaves up to 9 % at the horizon, an error the refinement oracle bounds because
-//! only links that carry little power stay at cluster level.
+//! a = d, leaves up to 9 % at the horizon and 6.25 % at the antipode (behind a surface, where
+//! the truth is 0). Clusters of few orientations therefore keep their projected area and
+//! gathered light per normal instead (`tree::Facet`): the antipodal 6.25 % of a cluster of
+//! down-facing lamps lit the ceiling 2 cm above them. For clusters of many orientations
+//! the errors average out over the normals, and the refinement oracle bounds what is left
+//! because only links that carry little power stay at cluster level.
 
 use glam::DVec3;
 
@@ -70,6 +74,16 @@ pub fn eval(sh: &Sh9, d: DVec3) -> f64 {
     v.max(0.0)
 }
 
+/// Σ a_k b_k: the function held by `a` at the direction whose basis values are `b`, not
+/// clamped.
+pub fn dot(a: &Sh9, b: &Sh9) -> f64 {
+    let mut v = 0.0;
+    for k in 0..9 {
+        v += a[k] * b[k];
+    }
+    v
+}
+
 pub fn add(a: &mut Sh9, b: &Sh9) {
     for k in 0..9 {
         a[k] += b[k];
@@ -94,6 +108,19 @@ mod tests {
             let exact = axis.dot(d).max(0.0);
             assert!((eval(&sh, d) - exact).abs() < 0.095, "{d}");
         }
+    }
+
+    #[test]
+    fn the_truncation_leaks_behind_and_beside_a_single_normal() {
+        // What `tree::Facet` avoids: ĉ(t) = 0.09375 + 0.5 t + 0.46875 t² for t = axis·d.
+        let mut sh = [0.0; 9];
+        add_clamped_cosine(&mut sh, DVec3::Y, 1.0);
+        assert!((eval(&sh, -DVec3::Y) - 0.0625).abs() < 1e-9);
+        assert!((eval(&sh, DVec3::X) - 0.09375).abs() < 1e-9);
+        let t: f64 = -0.5 / (2.0 * 0.46875);
+        let d = DVec3::new((1.0 - t * t).sqrt(), t, 0.0);
+        let unclamped = dot(&sh, &basis(d));
+        assert!(unclamped < 0.0 && unclamped > -0.04, "{unclamped}");
     }
 
     #[test]

@@ -16,6 +16,30 @@ use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::builder::build_bvh2;
 
+/// The most distinct normals a cluster may hold for its projected area and the light it
+/// gathers to be kept exactly, per normal, instead of as harmonics (see [`Facet`]).
+pub const MAX_FACETS: usize = 8;
+
+/// The elements of a cluster that share one normal: a cluster of few orientations (a lamp
+/// fixture, a box, a room's walls) keeps its projected area Σ A max(0, n·d) and the light it
+/// gathers exactly per facet. The order-2 harmonics smear a single orientation: a cluster of
+/// two down-facing lamps 2 cm below a ceiling "sends" 6.25 % of its area straight up (the
+/// truncated clamped cosine at the antipode), onto the ceiling over it, and 9 % sideways at
+/// the horizon where the truth is 0.
+#[derive(Clone, Copy, Debug)]
+pub struct Facet {
+    pub normal: DVec3,
+    pub area: f64,
+}
+
+/// Normals closer than this (1 − cos) are one facet.
+const SAME_NORMAL: f64 = 1e-9;
+
+/// Whether two unit normals count as one facet's.
+pub fn same_normal(a: DVec3, b: DVec3) -> bool {
+    a.dot(b) > 1.0 - SAME_NORMAL
+}
+
 /// What a node stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NodeKind {
@@ -68,6 +92,10 @@ pub struct Tree {
     pub cumulative_area: Vec<f64>,
     /// Projected-area harmonics Σ_e A_e max(0, n_e·d) of each node (used for clusters).
     pub projected_area: Vec<Sh9>,
+    /// Each node's facets are `facets[start..start + len]` for `facet_span[node] = (start,
+    /// len)`; len 0 for a flat node and for a cluster of more than [`MAX_FACETS`] normals.
+    pub facet_span: Vec<(u32, u32)>,
+    pub facets: Vec<Facet>,
     pub root: u32,
     /// Clusters no larger than this (radius, m) are never split: see [`Tree::splittable`].
     pub terminal_radius: f64,
@@ -109,12 +137,16 @@ impl Tree {
             nodes: Vec::with_capacity(2 * mesh.len()),
             leaf_order: Vec::with_capacity(mesh.len()),
             projected_area: Vec::with_capacity(2 * mesh.len()),
+            facet_span: Vec::with_capacity(2 * mesh.len()),
+            facets: Vec::new(),
         };
         let root = builder.cluster_tree(sheets);
         let Builder {
             nodes,
             leaf_order,
             projected_area,
+            facet_span,
+            facets,
             ..
         } = builder;
         let mut cumulative_area = Vec::with_capacity(leaf_order.len() + 1);
@@ -129,6 +161,8 @@ impl Tree {
             leaf_order,
             cumulative_area,
             projected_area,
+            facet_span,
+            facets,
             root,
             terminal_radius: terminal_radius(mesh),
         }
@@ -176,6 +210,29 @@ impl Tree {
         &self.nodes[id as usize]
     }
 
+    /// A cluster's facets (empty for a flat node, or a cluster of many orientations).
+    pub fn facets(&self, id: u32) -> &[Facet] {
+        let (start, len) = self.facet_span[id as usize];
+        &self.facets[start as usize..(start + len) as usize]
+    }
+
+    /// The node's projected front area towards unit direction `d`, Σ_e A_e max(0, n_e·d):
+    /// exact for a flat node and a cluster of few facets, else from the harmonics.
+    pub fn projected(&self, id: u32, d: DVec3) -> f64 {
+        let node = self.node(id);
+        if node.kind != NodeKind::Cluster {
+            return node.area * node.normal.dot(d).max(0.0);
+        }
+        let facets = self.facets(id);
+        if facets.is_empty() {
+            return sh::eval(&self.projected_area[id as usize], d);
+        }
+        facets
+            .iter()
+            .map(|f| f.area * f.normal.dot(d).max(0.0))
+            .sum()
+    }
+
     /// The element under `node` at area fraction `u` ∈ [0, 1) of the node's area, so that a
     /// uniform u picks elements in proportion to their area.
     pub fn element_at(&self, node: &Node, u: f64) -> ElementId {
@@ -203,6 +260,8 @@ struct Builder<'a> {
     nodes: Vec<Node>,
     leaf_order: Vec<u32>,
     projected_area: Vec<Sh9>,
+    facet_span: Vec<(u32, u32)>,
+    facets: Vec<Facet>,
 }
 
 /// The axis along which points spread most.
@@ -346,6 +405,7 @@ impl Builder<'_> {
             normal: DVec3::ZERO,
         });
         self.projected_area.push([0.0; 9]);
+        self.facet_span.push((0, 0));
         self.nodes.len() as u32 - 1
     }
 
@@ -379,6 +439,38 @@ impl Builder<'_> {
         id
     }
 
+    /// A cluster's facets from its children's: a flat child is one facet, a cluster child
+    /// brings its own; more than [`MAX_FACETS`] normals, or a child of too many, leave none.
+    fn merge_facets(&mut self, id: u32, children: [u32; 2]) {
+        let mut merged: Vec<Facet> = Vec::with_capacity(MAX_FACETS);
+        for c in children {
+            let child = &self.nodes[c as usize];
+            let own;
+            let list: &[Facet] = if child.kind == NodeKind::Cluster {
+                let (start, len) = self.facet_span[c as usize];
+                if len == 0 {
+                    return;
+                }
+                &self.facets[start as usize..(start + len) as usize]
+            } else {
+                own = [Facet {
+                    normal: child.normal,
+                    area: child.area,
+                }];
+                &own
+            };
+            for f in list {
+                match merged.iter().position(|m| same_normal(m.normal, f.normal)) {
+                    Some(k) => merged[k].area += f.area,
+                    None if merged.len() < MAX_FACETS => merged.push(*f),
+                    None => return,
+                }
+            }
+        }
+        self.facet_span[id as usize] = (self.facets.len() as u32, merged.len() as u32);
+        self.facets.extend(merged);
+    }
+
     fn finish_inner(&mut self, id: u32, children: [u32; 2]) {
         let [a, b] = children.map(|c| self.nodes[c as usize].clone());
         let area = a.area + b.area;
@@ -391,6 +483,9 @@ impl Builder<'_> {
         } else {
             DVec3::ZERO
         };
+        if kind == NodeKind::Cluster {
+            self.merge_facets(id, children);
+        }
         let mut projected = self.projected_area[children[0] as usize];
         sh::add(&mut projected, &self.projected_area[children[1] as usize]);
         self.projected_area[id as usize] = projected;
