@@ -7,7 +7,10 @@ Per surface the radiosity is the sum of the three channels (front, plus back for
 surfaces, area-weighted). Prints the area-weighted mean of |relative error| over all surfaces,
 the worst surface holding at least 0.5 % of the scene's area, the total power ratio, the
 same per group (a name up to its first '_' followed by a digit: sphere_3_7 -> sphere), and the
-surfaces with the largest errors.
+surfaces with the largest errors. Relative errors are taken against the larger of the
+reference and a hundredth of the scene's mean radiosity (a face the reference leaves dark would
+otherwise dominate), and the worst surface is sought among lit ones (reference B at least a
+tenth of the mean).
 """
 
 import json
@@ -45,13 +48,13 @@ def summary(h, d, label):
         rel = (bh - bd) / max(bd, floor)
         err_sum += a * abs(rel)
         rows.append((abs(rel), rel, name, a / total))
-        if a >= 0.005 * total and abs(rel) > abs(worst[0]):
+        if a >= 0.005 * total and bd >= 10 * floor and abs(rel) > abs(worst[0]):
             worst = (rel, name)
     ph = sum(a * h[n][1] for n, (a, _) in d.items())
     pd = sum(a * b for a, b in d.values())
     print(
         f"{label}: area-weighted |error| {100 * err_sum / total:.2f} %, "
-        f"worst >=0.5 % surface {100 * worst[0]:+.2f} % ({worst[1]}), power {100 * (ph / pd - 1):+.2f} %"
+        f"worst lit >=0.5 % surface {100 * worst[0]:+.2f} % ({worst[1]}), power {100 * (ph / pd - 1):+.2f} %"
     )
     return sorted(rows, reverse=True)
 

@@ -445,3 +445,216 @@ fn shaft_culling_saves_rays_and_changes_nothing() {
         "radiosities differ"
     );
 }
+
+fn repo(path: &str) -> std::path::PathBuf {
+    std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).join(path)
+}
+
+fn load(path: &str) -> Scene {
+    radiosity::io::scene_file::load_scene(&repo(path)).unwrap()
+}
+
+/// How a hierarchical solve of a scene compares with dense Gauss-Seidel on the same leaves,
+/// per surface (the three channels summed, both sides of two-sided surfaces averaged).
+struct Agreement {
+    /// Σ_s A_s |rel_s| / Σ_s A_s, rel_s relative to the larger of the surface's dense B and a
+    /// hundredth of the scene's mean (a face hidden against another has B ≈ 0).
+    area_weighted: f64,
+    /// The largest |rel| of a lit surface (dense B at least a tenth of the scene's mean: the
+    /// relative error of a face left dark is noise) holding at least 0.5 % of the area.
+    worst_big: f64,
+    worst_name: String,
+    /// Σ A B of the hierarchy over that of the dense solve, less 1.
+    power: f64,
+    hierarchy: radiosity::hierarchy::HierarchyReport,
+}
+
+fn agreement(scene: &Scene, elements: usize) -> Agreement {
+    let link_error = HierarchicalOptions::default().link_error;
+    let dense = solve_scene(
+        scene,
+        &options(elements, SolverKind::GaussSeidel, link_error),
+        Monitor::none(),
+    )
+    .unwrap();
+    let hier = solve_scene(
+        scene,
+        &options(elements, SolverKind::Hierarchical, link_error),
+        Monitor::none(),
+    )
+    .unwrap();
+    assert_eq!(dense.prepared.mesh.len(), hier.prepared.mesh.len());
+    let mean = |s: &radiosity::solve::SurfaceRadiosity| {
+        let front: f64 = s.front.iter().sum();
+        match s.back {
+            Some(back) => 0.5 * (front + back.iter().sum::<f64>()),
+            None => front,
+        }
+    };
+    let d = surface_radiosity(&dense.prepared.mesh, &dense.solution.radiosity);
+    let h = surface_radiosity(&hier.prepared.mesh, &hier.solution.radiosity);
+    let total: f64 = d.iter().map(|s| s.area).sum();
+    let (pd, ph): (f64, f64) = d
+        .iter()
+        .zip(&h)
+        .map(|(a, b)| (a.area * mean(a), b.area * mean(b)))
+        .fold((0.0, 0.0), |(x, y), (a, b)| (x + a, y + b));
+    let floor = 0.01 * pd / total;
+    let (mut weighted, mut worst_big, mut worst_name) = (0.0, 0.0f64, String::new());
+    for (k, (a, b)) in d.iter().zip(&h).enumerate() {
+        let rel = (mean(b) - mean(a)) / mean(a).max(floor);
+        weighted += a.area * rel.abs();
+        let lit = mean(a) >= 10.0 * floor;
+        if lit && a.area >= 0.005 * total && rel.abs() > worst_big.abs() {
+            worst_big = rel;
+            worst_name = scene.surfaces[k].name.clone();
+        }
+    }
+    let agreement = Agreement {
+        area_weighted: weighted / total,
+        worst_big,
+        worst_name,
+        power: ph / pd - 1.0,
+        hierarchy: hier.hierarchy.unwrap(),
+    };
+    println!(
+        "{}: {} elements, area-weighted {:.4}, worst big surface {:+.4} ({}), power {:+.4}, {} links, max share {:.3}, {} capped",
+        scene.name,
+        hier.prepared.mesh.len(),
+        agreement.area_weighted,
+        agreement.worst_big,
+        agreement.worst_name,
+        agreement.power,
+        agreement.hierarchy.links,
+        agreement.hierarchy.max_power_share,
+        agreement.hierarchy.capped_senders,
+    );
+    agreement
+}
+
+/// Asserts measured bounds (regression guards, with the measured figures in the callers).
+fn assert_agrees(a: &Agreement, area_weighted: f64, worst_big: f64) {
+    assert!(
+        a.area_weighted < area_weighted,
+        "area-weighted {:.4}",
+        a.area_weighted
+    );
+    assert!(
+        a.worst_big.abs() < worst_big,
+        "{} off by {:+.4}",
+        a.worst_name,
+        a.worst_big
+    );
+}
+
+#[test]
+fn agrees_with_gauss_seidel_in_a_room_of_small_ceiling_panels() {
+    let a = agreement(&load("scenes/panel-room.json"), 2000);
+    // Measured at 2 046 elements: area-weighted 0.78 %, worst lit big surface −1.1 %
+    // (table_top_top), power −0.46 %; no sender scaled (largest share 0.78).
+    assert_agrees(&a, 0.012, 0.02);
+}
+
+#[test]
+fn lamp_pairs_smaller_than_an_element_do_not_light_the_ceiling_through_their_backs() {
+    // Each pair of 15 cm panels is one cluster. With its projected area as order-2 harmonics
+    // it sent 6.25 % of its area straight up, onto the ceiling 2 cm above: measured at 4 000
+    // elements, the ceiling +3.7 % and the total power +1.0 % against dense Gauss-Seidel;
+    // a cluster of few normals keeps them exactly (tree::Facet).
+    let a = agreement(
+        &load("crates/radiosity/tests/data/lamp_pairs_room.json"),
+        2000,
+    );
+    assert!(a.hierarchy.terminal_clusters >= 32, "{:?}", a.hierarchy);
+    // Now at 2 111 elements: area-weighted 0.28 %, worst −1.0 %, power +0.10 %.
+    assert_agrees(&a, 0.006, 0.02);
+    assert!(a.power.abs() < 0.004, "power {:+.4}", a.power);
+}
+
+#[test]
+fn agrees_with_gauss_seidel_around_tessellated_curved_objects() {
+    let a = agreement(&load("scenes/curved-room.json"), 1500);
+    // Measured at 2 284 elements (the objects' 700 polygons one or two elements each):
+    // area-weighted 1.58 %, worst −2.6 % (ceiling), power −0.80 %. At 12 000 elements 0.89 %
+    // and −1.3 % (BENCHMARKS.md).
+    assert_agrees(&a, 0.022, 0.035);
+}
+
+#[test]
+fn agrees_with_gauss_seidel_in_the_living_room() {
+    // A regression guard, not the target (1 % area-weighted, 3 % per big surface): measured
+    // at 4 420 elements 5.4 % area-weighted, worst lit big surface −4.5 % (Cube#442), power
+    // −0.33 %. Most of the area-weighted figure is faces that the dense solve leaves almost
+    // dark (B under a tenth of the scene's mean), whose relative errors are large for little
+    // light: at the CLI's default 6 298 elements they make 1.65 of its 2.37 %, the lit
+    // surfaces of 0.5 % of the area or more 0.25 % (BENCHMARKS.md).
+    let a = agreement(&load("scenes/living-room.json"), 1000);
+    assert_agrees(&a, 0.07, 0.06);
+}
+
+#[test]
+fn agrees_with_gauss_seidel_on_the_cornell_box_at_the_default_link_error() {
+    let a = agreement(&radiosity::scene::builtin::cornell_box(), 2000);
+    // Measured at 1 922 elements: area-weighted 0.40 %, worst −1.1 % (tall_side_2).
+    assert_agrees(&a, 0.008, 0.02);
+}
+
+#[test]
+fn coincident_duplicates_agree_with_gauss_seidel() {
+    // The panel room with every furniture polygon twice: both copies gather all the light
+    // that reaches them (dense row sums up to 1.63), in the dense matrix as in the links.
+    let a = agreement(
+        &load("crates/radiosity/tests/data/panel_room_doubled.json"),
+        2000,
+    );
+    // Measured at 2 136 elements: area-weighted 1.36 %, worst −2.9 % (the table top's
+    // underside, both copies), power −0.83 %; largest share 0.996, so nothing scaled.
+    assert_agrees(&a, 0.02, 0.04);
+}
+
+#[test]
+fn coincident_duplicates_cannot_make_the_iteration_gain_power() {
+    // The doubled panel room with a shelf of two boards 3 cm apart, also twice: between the
+    // boards each copy gathers from both copies of the other board (Σ_j F_ij ≈ 1.8), so with
+    // ρ = 0.75 each bounce there gains power. Dense Gauss-Seidel diverges on it ("relative
+    // residual inf after 518 sweeps" at 3 000 elements), and so did the hierarchy (after
+    // 1 036 sweeps) before the sender scales of `hierarchy::conserve`; now it converges.
+    let scene = load("crates/radiosity/tests/data/doubled_shelf_room.json");
+    let solved = solve_scene(
+        &scene,
+        &options(
+            3000,
+            SolverKind::Hierarchical,
+            HierarchicalOptions::default().link_error,
+        ),
+        Monitor::none(),
+    )
+    .unwrap();
+    let report = solved.hierarchy.as_ref().unwrap();
+    println!(
+        "{} sweeps, max share {:.3}, {} senders capped",
+        solved.solution.report.iterations, report.max_power_share, report.capped_senders
+    );
+    assert!(report.max_power_share > 1.0, "the duplicates over-share");
+    assert!(report.capped_senders > 0);
+    assert!(solved.solution.report.residual <= 1e-6);
+    // What the surfaces absorb, Σ A (1 − ρ) G with G = (B − E)/ρ (lamps, ρ = 0, left out).
+    // Coincident copies both absorb what reaches them, so this exceeds the emitted power
+    // (measured 1.19 times it); the scales bound how much the reflected light can return,
+    // not that double count.
+    let mesh = &solved.prepared.mesh;
+    let reflectance = radiosity::mesh::reflectance::element_reflectances(&scene, mesh);
+    let emission = radiosity::mesh::reflectance::element_emissions(&scene, mesh);
+    for c in 0..3 {
+        let (mut emitted, mut absorbed) = (0.0, 0.0);
+        for (i, e) in mesh.elements.iter().enumerate() {
+            emitted += e.area * emission[i][c];
+            if reflectance[i][c] > 0.0 {
+                let g = (solved.solution.radiosity[i][c] - emission[i][c]) / reflectance[i][c];
+                absorbed += e.area * (1.0 - reflectance[i][c]) * g;
+            }
+        }
+        println!("channel {c}: emitted {emitted}, absorbed {absorbed}");
+        assert!(absorbed.is_finite() && absorbed < 1.3 * emitted);
+    }
+}

@@ -267,8 +267,11 @@ impl State {
     }
 }
 
-/// Irradiance handed down from the ancestors.
+/// Irradiance handed down from the ancestors. Copied down the recursion on the stack (the
+/// cluster variant's 600 bytes sit there once per level); boxing it would allocate per node
+/// and sweep.
 #[derive(Clone, Copy)]
+#[allow(clippy::large_enum_variant)]
 enum Down {
     Scalar([f64; 3]),
     /// Below clusters: harmonics of the irradiance as a function of the normal, plus the
@@ -311,8 +314,8 @@ impl FacetLight {
                 self.count - 1
             }
         };
-        for c in 0..3 {
-            self.light[k][c] += light[c];
+        for (sum, add) in self.light[k].iter_mut().zip(light) {
+            *sum += add;
         }
     }
 
