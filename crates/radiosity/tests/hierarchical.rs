@@ -550,9 +550,10 @@ fn assert_agrees(a: &Agreement, area_weighted: f64, worst_big: f64) {
 #[test]
 fn agrees_with_gauss_seidel_in_a_room_of_small_ceiling_panels() {
     let a = agreement(&load("scenes/panel-room.json"), 2000);
-    // Measured at 2 046 elements: area-weighted 0.78 %, worst lit big surface −1.1 %
-    // (table_top_top), power −0.46 %; no sender scaled (largest share 0.78).
-    assert_agrees(&a, 0.012, 0.02);
+    // Measured at 2 046 elements: area-weighted 0.39 %, worst lit big surface −0.90 %
+    // (table_top_top), power −0.23 %; no sender scaled (largest share 0.78). Before the
+    // oracle judged links on their unoccluded factor: 0.78 %, −1.1 %.
+    assert_agrees(&a, 0.008, 0.02);
 }
 
 #[test]
@@ -566,28 +567,28 @@ fn lamp_pairs_smaller_than_an_element_do_not_light_the_ceiling_through_their_bac
         2000,
     );
     assert!(a.hierarchy.terminal_clusters >= 32, "{:?}", a.hierarchy);
-    // Now at 2 111 elements: area-weighted 0.28 %, worst −1.0 %, power +0.10 %.
-    assert_agrees(&a, 0.006, 0.02);
-    assert!(a.power.abs() < 0.004, "power {:+.4}", a.power);
+    // Now at 2 111 elements: area-weighted 0.53 %, worst +0.84 % (wall_xw), power +0.30 %.
+    assert_agrees(&a, 0.009, 0.02);
+    assert!(a.power.abs() < 0.006, "power {:+.4}", a.power);
 }
 
 #[test]
 fn agrees_with_gauss_seidel_around_tessellated_curved_objects() {
     let a = agreement(&load("scenes/curved-room.json"), 1500);
     // Measured at 2 284 elements (the objects' 700 polygons one or two elements each):
-    // area-weighted 1.58 %, worst −2.6 % (ceiling), power −0.80 %. At 12 000 elements 0.89 %
-    // and −1.3 % (BENCHMARKS.md).
-    assert_agrees(&a, 0.022, 0.035);
+    // area-weighted 1.29 %, worst −2.2 % (ceiling), power −0.62 %. At 12 464 elements 0.42 %
+    // and −0.71 % (BENCHMARKS.md).
+    assert_agrees(&a, 0.018, 0.03);
 }
 
 #[test]
 fn agrees_with_gauss_seidel_in_the_living_room() {
     // A regression guard, not the target (1 % area-weighted, 3 % per big surface): measured
-    // at 4 420 elements 5.4 % area-weighted, worst lit big surface −4.5 % (Cube#442), power
-    // −0.33 %. Most of the area-weighted figure is faces that the dense solve leaves almost
+    // at 4 420 elements 5.3 % area-weighted, worst lit big surface −4.5 % (Cube#442), power
+    // −0.32 %. Most of the area-weighted figure is faces that the dense solve leaves almost
     // dark (B under a tenth of the scene's mean), whose relative errors are large for little
-    // light: at the CLI's default 6 298 elements they make 1.65 of its 2.37 %, the lit
-    // surfaces of 0.5 % of the area or more 0.25 % (BENCHMARKS.md).
+    // light: at the CLI's default 6 298 elements they made 1.65 of its 2.37 % (before the
+    // oracle fix; 2.22 % after), the lit surfaces of 0.5 % of the area or more 0.25 %.
     let a = agreement(&load("scenes/living-room.json"), 1000);
     assert_agrees(&a, 0.07, 0.06);
 }
@@ -595,8 +596,8 @@ fn agrees_with_gauss_seidel_in_the_living_room() {
 #[test]
 fn agrees_with_gauss_seidel_on_the_cornell_box_at_the_default_link_error() {
     let a = agreement(&radiosity::scene::builtin::cornell_box(), 2000);
-    // Measured at 1 922 elements: area-weighted 0.40 %, worst −1.1 % (tall_side_2).
-    assert_agrees(&a, 0.008, 0.02);
+    // Measured at 1 922 elements: area-weighted 0.29 %, worst −0.84 % (tall_side_2).
+    assert_agrees(&a, 0.006, 0.015);
 }
 
 #[test]
@@ -607,9 +608,9 @@ fn coincident_duplicates_agree_with_gauss_seidel() {
         &load("crates/radiosity/tests/data/panel_room_doubled.json"),
         2000,
     );
-    // Measured at 2 136 elements: area-weighted 1.36 %, worst −2.9 % (the table top's
-    // underside, both copies), power −0.83 %; largest share 0.996, so nothing scaled.
-    assert_agrees(&a, 0.02, 0.04);
+    // Measured at 2 136 elements: area-weighted 0.58 %, worst −2.1 % (the table top's
+    // underside, both copies), power −0.34 %; largest share 0.993, so nothing scaled.
+    assert_agrees(&a, 0.01, 0.03);
 }
 
 #[test]
@@ -640,7 +641,7 @@ fn coincident_duplicates_cannot_make_the_iteration_gain_power() {
     assert!(solved.solution.report.residual <= 1e-6);
     // What the surfaces absorb, Σ A (1 − ρ) G with G = (B − E)/ρ (lamps, ρ = 0, left out).
     // Coincident copies both absorb what reaches them, so this exceeds the emitted power
-    // (measured 1.19 times it); the scales bound how much the reflected light can return,
+    // (measured 1.20 times it); the scales bound how much the reflected light can return,
     // not that double count.
     let mesh = &solved.prepared.mesh;
     let reflectance = radiosity::mesh::reflectance::element_reflectances(&scene, mesh);

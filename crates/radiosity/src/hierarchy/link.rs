@@ -15,9 +15,11 @@
 //!   `Tree::splittable`), when they link with the bounded estimate whatever its error;
 //! - otherwise the estimate F and visibility V (rays between area-uniform points, each
 //!   weighted by the kernel cos θ_p cos θ_q / r², so that V is the visible fraction of the
-//!   transport and not of the point pairs) give what the link carries, and its uncertain part (see [`Budget`] and `Linker::uncertainty`) is
-//!   weighed against the receiver's own irradiance; above the threshold the larger piece is
-//!   split. Links whose rays all agreed (all arrived, or none) count as less uncertain.
+//!   transport and not of the point pairs) give what the link carries, and its uncertain
+//!   part (see [`Budget`] and `Linker::uncertainty`), taken on the unoccluded F so that the
+//!   decision does not depend on how many rays happened to arrive, is weighed against the
+//!   receiver's own irradiance; above the threshold the larger piece is split. Links whose
+//!   rays all agreed (all arrived, or none) count as less uncertain.
 //!
 //! Children do not inherit a parent's "fully visible" from its rays (Hanrahan et al. do):
 //! with 6 rays per coarse link that missed the blocks of the Cornell box often enough that
@@ -319,11 +321,10 @@ impl Linker<'_> {
 
     /// Visibility of q from p by `link_rays` rays between area-uniform points of p and q
     /// (facing pairs only): the kernel-weighted visible fraction (what the link's factor is
-    /// multiplied by), the fraction of the rays that arrived (what the oracle judges the
-    /// link's error by, as it did before the weighting), and whether all arrived.
-    fn node_visibility(&self, p_id: u32, q_id: u32, rays: &mut u64) -> (f64, f64, bool) {
+    /// multiplied by), and whether all rays arrived.
+    fn node_visibility(&self, p_id: u32, q_id: u32, rays: &mut u64) -> (f64, bool) {
         if self.certainly_clear(p_id, q_id) {
-            return (1.0, 1.0, true);
+            return (1.0, true);
         }
         let (p, q) = (self.node(p_id), self.node(q_id));
         let mut rng = self.rng(p_id, q_id);
@@ -365,13 +366,9 @@ impl Linker<'_> {
         if facing == 0 || kernel <= 0.0 {
             // No sample pair faced each other although the estimate says light passes: call
             // it half seen, so that the oracle splits the pair if it matters.
-            return (0.5, 0.5, false);
+            return (0.5, false);
         }
-        (
-            (kernel_clear / kernel).clamp(0.0, 1.0),
-            clear as f64 / facing as f64,
-            clear == facing,
-        )
+        ((kernel_clear / kernel).clamp(0.0, 1.0), clear == facing)
     }
 
     /// Links a terminal cluster to itself with [`Visible::Around`], if any light returns.
@@ -550,12 +547,17 @@ impl Linker<'_> {
             self.split(p, q, budget, out);
             return;
         }
-        let (v, arrived, full) = self.node_visibility(p, q, &mut out.rays);
+        let (v, full) = self.node_visibility(p, q, &mut out.rays);
         let weight = self.uncertainty(np, nq, full || v == 0.0);
-        // A hidden link is judged by what it would carry if it were not: if that is a lot, the
-        // few rays may have missed a gap, and the children look again.
-        let seen = if v == 0.0 { 1.0 } else { arrived };
-        let error = budget.uncertain_radiosity(q, weight) * estimate.f * seen * np.area;
+        // A link is judged by what it would carry unoccluded, whatever its rays found. A
+        // hidden one: if that is a lot, the few rays may have missed a gap, and the children
+        // look again. A partly visible one: judged by what its rays let through, a pair whose
+        // few rays happened to be blocked was kept and one whose rays happened to arrive was
+        // split, so the kept links' visibility came out low (between the walls and the
+        // ceiling behind the lamps of the panel room 3–11 % below 32-ray leaf sums) and every
+        // lit surface lost 1–3 % (panel room at 12 000 elements: area-weighted 2.17 % against
+        // dense Gauss-Seidel, 1.51 % judged unoccluded; curved room 0.97 %, 0.42 %).
+        let error = budget.uncertain_radiosity(q, weight) * estimate.f * np.area;
         // Pieces at the resolution floor link whatever their error: nothing finer exists.
         if !splittable || error <= budget.allowed(p, np) {
             let (factor, visible) = if v == 0.0 {
@@ -579,20 +581,14 @@ impl Linker<'_> {
     }
 
     /// True when the pair's error exceeds what its receiver allows whatever its visibility
-    /// rays would find, so that casting them is wasted: the error below, at the smallest it
-    /// can come out, is the agreed case (all rays arrive, or none: seen 1) or a partial one
-    /// with the fewest rays arriving (1 of `link_rays`, or the 0.5 given when no sample pair
-    /// faces). The same products in the same order as in `refine`, and IEEE multiplication
-    /// is monotone, so the links are exactly those that casting the rays first would give.
+    /// rays would find, so that casting them is wasted: the error in `refine` is smallest
+    /// when the rays agree (all arrive, or none), and this is that error, the same products
+    /// in the same order, so the links are exactly those that casting the rays first would
+    /// give.
     fn split_whatever_rays_say(&self, p: u32, q: u32, f: f64, budget: &Budget) -> bool {
         let (np, nq) = (self.node(p), self.node(q));
-        let fewest_seen = (1.0 / self.link_rays.max(1) as f64).min(0.5);
         let agreed = budget.uncertain_radiosity(q, self.uncertainty(np, nq, true)) * f * np.area;
-        let partial = budget.uncertain_radiosity(q, self.uncertainty(np, nq, false))
-            * f
-            * fewest_seen
-            * np.area;
-        agreed.min(partial) > budget.allowed(p, np)
+        agreed > budget.allowed(p, np)
     }
 
     /// Refines the pair by splitting the larger of the two pieces that can be split (at
