@@ -13,10 +13,13 @@
 //! - pieces closer than their sizes are split, because a point estimate means nothing there,
 //!   unless neither can be split (a leaf, or a cluster no larger than an element: see
 //!   `Tree::splittable`), when they link with the bounded estimate whatever its error;
-//! - otherwise the estimate F and visibility V (rays between area-uniform points) give what
-//!   the link carries, and its uncertain part (see [`Budget`] and `Linker::uncertainty`) is
-//!   weighed against the receiver's own irradiance; above the threshold the larger piece is
-//!   split. Links whose rays all agreed (all arrived, or none) count as less uncertain.
+//! - otherwise the estimate F and visibility V (rays between area-uniform points, each
+//!   weighted by the kernel cos θ_p cos θ_q / r², so that V is the visible fraction of the
+//!   transport and not of the point pairs) give what the link carries, and its uncertain
+//!   part (see [`Budget`] and `Linker::uncertainty`), taken on the unoccluded F so that the
+//!   decision does not depend on how many rays happened to arrive, is weighed against the
+//!   receiver's own irradiance; above the threshold the larger piece is split. Links whose
+//!   rays all agreed (all arrived, or none) count as less uncertain.
 //!
 //! Children do not inherit a parent's "fully visible" from its rays (Hanrahan et al. do):
 //! with 6 rays per coarse link that missed the blocks of the Cornell box often enough that
@@ -27,7 +30,6 @@
 //! links are the same as with rays (tests/hierarchical.rs checks that).
 
 use super::points::PointTable;
-use super::sh;
 use super::shaft::Shafts;
 use super::tree::{Node, NodeKind, Tree};
 use crate::accel::Visibility;
@@ -213,13 +215,11 @@ impl Linker<'_> {
             return Estimate { f, factor: f, near };
         }
         let send = match q.kind {
-            NodeKind::Cluster => sh::eval(&self.tree.projected_area[q_id as usize], -u),
+            NodeKind::Cluster => self.tree.projected(q_id, -u),
             _ => q.area * q.normal.dot(-u).max(0.0),
         };
         let receive = match p.kind {
-            NodeKind::Cluster => {
-                sh::eval(&self.tree.projected_area[p_id as usize], u) / p.area.max(1e-300)
-            }
+            NodeKind::Cluster => self.tree.projected(p_id, u) / p.area.max(1e-300),
             _ => p.normal.dot(u).max(0.0),
         };
         // The on-axis disk form factor A/(πr² + A) keeps the estimate below 1 when close.
@@ -319,8 +319,9 @@ impl Linker<'_> {
         )
     }
 
-    /// Fraction of `link_rays` rays between area-uniform points of p and q (facing pairs
-    /// only) that arrive, and whether all did.
+    /// Visibility of q from p by `link_rays` rays between area-uniform points of p and q
+    /// (facing pairs only): the kernel-weighted visible fraction (what the link's factor is
+    /// multiplied by), and whether all rays arrived.
     fn node_visibility(&self, p_id: u32, q_id: u32, rays: &mut u64) -> (f64, bool) {
         if self.certainly_clear(p_id, q_id) {
             return (1.0, true);
@@ -329,6 +330,10 @@ impl Linker<'_> {
         let mut rng = self.rng(p_id, q_id);
         let k = self.link_rays.max(1);
         let (mut facing, mut clear) = (0usize, 0usize);
+        // Each pair weighted by the form factor's kernel cos θ_x cos θ_y / r²: the visible
+        // fraction of the transport, Σ k V / Σ k, not of the area pairs (which treats a
+        // pair that carries nothing like one that carries most of the light).
+        let (mut kernel, mut kernel_clear) = (0.0f64, 0.0f64);
         let offset_q = rng.next_f64();
         for s in 0..k {
             let up = (s as f64 + rng.next_f64()) / k as f64;
@@ -349,16 +354,21 @@ impl Linker<'_> {
             }
             facing += 1;
             *rays += 1;
+            let r2 = d.length_squared();
+            // d is not normalised: cos θ_x cos θ_y / r² = (n_x·d)(−n_y·d) / r⁴.
+            let k = nx.dot(d) * -ny.dot(d) / (r2 * r2);
+            kernel += k;
             if clear_between(self.mesh, self.rays, x, nx, y, ny) {
                 clear += 1;
+                kernel_clear += k;
             }
         }
-        if facing == 0 {
+        if facing == 0 || kernel <= 0.0 {
             // No sample pair faced each other although the estimate says light passes: call
             // it half seen, so that the oracle splits the pair if it matters.
             return (0.5, false);
         }
-        (clear as f64 / facing as f64, clear == facing)
+        ((kernel_clear / kernel).clamp(0.0, 1.0), clear == facing)
     }
 
     /// Links a terminal cluster to itself with [`Visible::Around`], if any light returns.
@@ -539,10 +549,15 @@ impl Linker<'_> {
         }
         let (v, full) = self.node_visibility(p, q, &mut out.rays);
         let weight = self.uncertainty(np, nq, full || v == 0.0);
-        // A hidden link is judged by what it would carry if it were not: if that is a lot, the
-        // few rays may have missed a gap, and the children look again.
-        let seen = if v == 0.0 { 1.0 } else { v };
-        let error = budget.uncertain_radiosity(q, weight) * estimate.f * seen * np.area;
+        // A link is judged by what it would carry unoccluded, whatever its rays found. A
+        // hidden one: if that is a lot, the few rays may have missed a gap, and the children
+        // look again. A partly visible one: judged by what its rays let through, a pair whose
+        // few rays happened to be blocked was kept and one whose rays happened to arrive was
+        // split, so the kept links' visibility came out low (between the walls and the
+        // ceiling behind the lamps of the panel room 3–11 % below 32-ray leaf sums) and every
+        // lit surface lost 1–3 % (panel room at 12 000 elements: area-weighted 2.17 % against
+        // dense Gauss-Seidel, 1.51 % judged unoccluded; curved room 0.97 %, 0.42 %).
+        let error = budget.uncertain_radiosity(q, weight) * estimate.f * np.area;
         // Pieces at the resolution floor link whatever their error: nothing finer exists.
         if !splittable || error <= budget.allowed(p, np) {
             let (factor, visible) = if v == 0.0 {
@@ -566,20 +581,14 @@ impl Linker<'_> {
     }
 
     /// True when the pair's error exceeds what its receiver allows whatever its visibility
-    /// rays would find, so that casting them is wasted: the error below, at the smallest it
-    /// can come out, is the agreed case (all rays arrive, or none: seen 1) or a partial one
-    /// with the fewest rays arriving (1 of `link_rays`, or the 0.5 given when no sample pair
-    /// faces). The same products in the same order as in `refine`, and IEEE multiplication
-    /// is monotone, so the links are exactly those that casting the rays first would give.
+    /// rays would find, so that casting them is wasted: the error in `refine` is smallest
+    /// when the rays agree (all arrive, or none), and this is that error, the same products
+    /// in the same order, so the links are exactly those that casting the rays first would
+    /// give.
     fn split_whatever_rays_say(&self, p: u32, q: u32, f: f64, budget: &Budget) -> bool {
         let (np, nq) = (self.node(p), self.node(q));
-        let fewest_seen = (1.0 / self.link_rays.max(1) as f64).min(0.5);
         let agreed = budget.uncertain_radiosity(q, self.uncertainty(np, nq, true)) * f * np.area;
-        let partial = budget.uncertain_radiosity(q, self.uncertainty(np, nq, false))
-            * f
-            * fewest_seen
-            * np.area;
-        agreed.min(partial) > budget.allowed(p, np)
+        agreed > budget.allowed(p, np)
     }
 
     /// Refines the pair by splitting the larger of the two pieces that can be split (at
@@ -632,8 +641,7 @@ impl Linker<'_> {
         }
         let f = if np.kind == NodeKind::Cluster {
             let u = (nq.centroid - np.centroid).normalize_or_zero();
-            f64::from(link.factor) * sh::eval(&self.tree.projected_area[p as usize], u)
-                / np.area.max(1e-300)
+            f64::from(link.factor) * self.tree.projected(p, u) / np.area.max(1e-300)
         } else {
             f64::from(link.factor)
         };
