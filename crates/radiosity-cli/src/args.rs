@@ -216,6 +216,8 @@ pub struct SolveArgs {
     #[arg(long, value_name = "N", requires = "check")]
     pub check_samples: Option<usize>,
     #[command(flatten)]
+    pub quality: SolutionQualityArgs,
+    #[command(flatten)]
     pub mesh: MeshArgs,
     #[command(flatten)]
     pub solver: SolverArgs,
@@ -238,6 +240,8 @@ pub struct CheckArgs {
     /// Also write the report as JSON to this file.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub quality: SolutionQualityArgs,
     #[command(flatten)]
     pub mesh: MeshArgs,
     #[command(flatten)]
@@ -271,6 +275,8 @@ pub struct ExportArgs {
     /// Output file: .glb, .gltf (with a .bin beside it) or .ply.
     #[arg(short, long)]
     pub output: PathBuf,
+    #[command(flatten)]
+    pub quality: SolutionQualityArgs,
     #[command(flatten)]
     pub mesh: MeshArgs,
     #[command(flatten)]
@@ -310,6 +316,18 @@ pub enum SolverArg {
     Direct,
     Progressive,
     Hierarchical,
+}
+
+/// The preset of a command that reads the solution for its numbers (no image).
+#[derive(Args, Debug)]
+pub struct SolutionQualityArgs {
+    /// Preset of the solution's mesh: draft (uniform, 2000 elements: what these commands did
+    /// before they had presets), default (1000 elements refined adaptively at shadows,
+    /// contacts and fast changes of the solved light, as the render's high preset), high (the
+    /// same from 2000). --elements overrides the base count; refinement stops before the
+    /// dense limit and does not apply to the hierarchical solver.
+    #[arg(long, value_enum, default_value_t = QualityArg::Default)]
+    pub quality: QualityArg,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

@@ -42,6 +42,11 @@ pub struct RefineOptions {
     pub gradient_threshold: f64,
     /// Elements are not split below the base element area divided by 4^max_depth.
     pub max_depth: u32,
+    /// A round that would take the mesh past this many elements is not made: refinement
+    /// multiplies the elements where it splits, and a dense solve's cost grows as their
+    /// square, so a scene whose base mesh is already large stops early instead of asking
+    /// for a matrix it cannot hold. Default: the dense limit of `--solver auto`.
+    pub max_elements: usize,
 }
 
 impl Default for RefineOptions {
@@ -51,6 +56,7 @@ impl Default for RefineOptions {
             gradient_rounds: 0,
             gradient_threshold: 0.2,
             max_depth: 2,
+            max_elements: crate::solve::AUTO_DENSE_ELEMENTS,
         }
     }
 }
@@ -117,7 +123,11 @@ pub fn refine_at_shadows(
         if !marks.contains(&true) {
             break;
         }
-        mesh = mesh.refine(scene, &marks);
+        let refined = mesh.refine(scene, &marks);
+        if refined.len() > options.max_elements {
+            break;
+        }
+        mesh = refined;
     }
     mesh
 }

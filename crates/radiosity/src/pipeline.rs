@@ -183,8 +183,12 @@ pub fn solve_prepared(
                 break;
             }
             let t = Instant::now();
-            prepared.mesh = prepared.mesh.refine(scene, &marks);
+            let refined = prepared.mesh.refine(scene, &marks);
             prepared.times.mesh += t.elapsed().as_secs_f64();
+            if refined.len() > refine.max_elements {
+                break;
+            }
+            prepared.mesh = refined;
             let t = Instant::now();
             prepared.rays = RayCaster::new(&prepared.mesh);
             prepared.occluders = Occluders::new(scene, &prepared.mesh);

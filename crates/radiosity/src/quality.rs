@@ -51,7 +51,35 @@ impl Quality {
                 gradient_rounds: 2,
                 gradient_threshold: 0.3,
                 max_depth: 3,
+                ..RefineOptions::default()
             },
+        }
+    }
+
+    /// Target element count of the base mesh of `solve`, `export` and `check` (which have no
+    /// image): `draft` is the uniform 2 000 elements those commands used before they had
+    /// presets.
+    pub fn solve_elements(self) -> usize {
+        match self {
+            Quality::Draft => 2000,
+            Quality::Default => 1000,
+            Quality::High => 2000,
+        }
+    }
+
+    /// Adaptive subdivision for a solution that is read for its numbers (`solve`, `export`,
+    /// `check`). `default` refines as the render's `high` preset does, from 1 000 elements,
+    /// `high` the same from 2 000. On the Cornell box (`radiosity check`, BENCHMARKS.md) the
+    /// uniform 2 000 of `draft` leave the short block's dark face +8 % against the path
+    /// tracer (1.5 s), `default` every surface within 1.5 % (5 200 elements, 9 s), `high`
+    /// within 0.8 % (8 250 elements, 35 s): the dense matrix is recomputed after each
+    /// gradient round.
+    /// Either stops where a round would pass the dense limit (see
+    /// [`RefineOptions::max_elements`]); the hierarchical solver does not refine this way.
+    pub fn solve_refine(self) -> RefineOptions {
+        match self {
+            Quality::Draft => RefineOptions::default(),
+            Quality::Default | Quality::High => Quality::High.refine(),
         }
     }
 

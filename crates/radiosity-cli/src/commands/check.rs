@@ -21,7 +21,7 @@ pub fn run(args: &CheckArgs) -> Result<()> {
     // Refuse bad check options before the solve spends time.
     options.validate()?;
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
-    let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver)?;
+    let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver, &args.quality)?;
     let report = run_check(&scene, &solved, &options, args.mesh.quiet)?;
     let mut json = serde_json::to_string_pretty(&report)?;
     json.push('\n');

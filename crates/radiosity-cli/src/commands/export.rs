@@ -13,7 +13,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     // Check the output name before the long work: a typo should not cost a solve.
     ExportFormat::from_path(&args.output)?;
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
-    let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver)?;
+    let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver, &args.quality)?;
     let export = ExportMesh::new(&scene, &solved);
     let files = export.write(&args.output)?;
     if !args.mesh.quiet {

@@ -1,6 +1,6 @@
 //! From command-line arguments to library options.
 
-use crate::args::{EstimatorArg, MeshArgs, SolverArg, SolverArgs};
+use crate::args::{EstimatorArg, MeshArgs, QualityArg, SolutionQualityArgs, SolverArg, SolverArgs};
 use crate::progress::Bars;
 use radiosity::adaptive::RefineOptions;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
@@ -11,6 +11,7 @@ use radiosity::pipeline::{
     PreparedFrameHook, Solved, prepare, solve_prepared_progressive, solve_scene,
 };
 use radiosity::progress::Monitor;
+use radiosity::quality::Quality;
 use radiosity::scene::Scene;
 use radiosity::solve::{SolveOptions, SolverKind};
 
@@ -73,20 +74,32 @@ fn solve(args: &SolverArgs) -> SolveOptions {
     }
 }
 
-/// Meshes, computes form factors and solves with the command's options, showing progress
-/// bars unless `--quiet`: the shared first half of `solve`, `render` and `export`.
+/// Meshes, computes form factors and solves with the command's options and solution preset,
+/// showing progress bars unless `--quiet`: the shared first half of `solve`, `check` and
+/// `export`.
 pub fn solve_with_progress(
     scene: &Scene,
     mesh: &MeshArgs,
     solver: &SolverArgs,
+    quality: &SolutionQualityArgs,
 ) -> anyhow::Result<Solved> {
+    let preset = quality_preset(quality.quality);
     solve_with_elements(
         scene,
         mesh,
         solver,
-        DEFAULT_ELEMENTS,
-        RefineOptions::default(),
+        preset.solve_elements(),
+        preset.solve_refine(),
     )
+}
+
+/// The library's preset for a `--quality` value.
+pub fn quality_preset(quality: QualityArg) -> Quality {
+    match quality {
+        QualityArg::Draft => Quality::Draft,
+        QualityArg::Default => Quality::Default,
+        QualityArg::High => Quality::High,
+    }
 }
 
 /// As [`solve_with_progress`], with the element target used when --elements is not given.

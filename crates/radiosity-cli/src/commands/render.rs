@@ -2,7 +2,7 @@
 
 use super::options;
 use super::solve::summary;
-use crate::args::{QualityArg, RenderArgs};
+use crate::args::RenderArgs;
 use crate::progress::Bars;
 use crate::scene_arg;
 use anyhow::Result;
@@ -23,11 +23,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     // Check what can be checked before the long work.
     format_from_path(&output)?;
     let camera = scene.camera(args.camera.as_deref())?;
-    let quality = match args.quality {
-        QualityArg::Draft => Quality::Draft,
-        QualityArg::Default => Quality::Default,
-        QualityArg::High => Quality::High,
-    };
+    let quality = options::quality_preset(args.quality);
     // The preset first, then whatever was given explicitly.
     let preset = quality.render_options(args.width, args.height);
     let final_gather = if args.no_gather {

@@ -21,7 +21,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         options.validate()?;
     }
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
-    let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver)?;
+    let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver, &args.quality)?;
     if let Some(path) = &args.elements_out {
         let csv = elements_csv(&scene, &solved);
         radiosity::io::atomic::write_bytes_atomically(

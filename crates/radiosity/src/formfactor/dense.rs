@@ -4,6 +4,7 @@ use super::analytic::point_to_polygon;
 use super::{Estimator, FormFactorOptions, FormFactorReport};
 use crate::accel::{SEGMENT_EPSILON, Visibility};
 use crate::error::{Error, Result};
+use crate::mesh::points::PointTable;
 use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature, uniform_point};
 use crate::mesh::{ElementId, Mesh};
 use crate::progress::Monitor;
@@ -109,6 +110,7 @@ pub fn compute_form_factors(
     let mean_area = mesh.elements.iter().map(|e| e.area).sum::<f64>() / n.max(1) as f64;
     let context = RowContext {
         mesh,
+        points: PointTable::new(mesh),
         mean_area: mean_area.max(f64::MIN_POSITIVE),
         rays,
         options,
@@ -171,7 +173,7 @@ pub fn check_dense_fits(n: usize, available: Option<u64>) -> Result<()> {
 }
 
 /// Kernel-evaluated candidate point pairs per visibility ray (see `contour_pair`).
-const CANDIDATES: usize = 8;
+const CANDIDATES: usize = 4;
 
 /// The most a large element multiplies its pairs' visibility rays by (see
 /// `RowContext::rays_for`).
@@ -180,6 +182,7 @@ const LARGE_ELEMENT_RAYS: f64 = 16.0;
 /// What every row computation reads.
 struct RowContext<'a> {
     mesh: &'a Mesh,
+    points: PointTable,
     /// The mean element area, m².
     mean_area: f64,
     rays: &'a dyn Visibility,
@@ -257,6 +260,7 @@ impl RowContext<'_> {
         let rays_for = |unoccluded| self.rays_for(i, j, unoccluded);
         contour_pair(
             self.mesh,
+            &self.points,
             self.rays,
             i,
             j,
@@ -337,8 +341,10 @@ impl RowContext<'_> {
 /// kernel-weighted visible fraction from `rays_for(unoccluded F_ij)` rays (0 rays: counted as
 /// visible). Shared by the dense matrix and the
 /// hierarchy's element-to-element links.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn contour_pair(
     mesh: &Mesh,
+    points: &PointTable,
     rays: &dyn Visibility,
     i: usize,
     j: usize,
@@ -402,8 +408,8 @@ pub(crate) fn contour_pair(
     scratch.candidates.clear();
     let mut total_kernel = 0.0;
     for (&(a1, a2), &(b1, b2)) in scratch.strata_i.iter().zip(&scratch.strata) {
-        let (x, nx) = uniform_point(mesh, ElementId(i as u32), a1, a2);
-        let (y, ny) = uniform_point(mesh, ElementId(j as u32), b1, b2);
+        let (x, nx) = points.sample(mesh, ElementId(i as u32), a1, a2);
+        let (y, ny) = points.sample(mesh, ElementId(j as u32), b1, b2);
         let kernel = super::analytic::kernel(x, nx, y, ny);
         if kernel > 0.0 {
             total_kernel += kernel;

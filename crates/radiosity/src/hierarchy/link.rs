@@ -29,12 +29,12 @@
 //! fully visible for certain and casts no rays. The rays would all have arrived there, so the
 //! links are the same as with rays (tests/hierarchical.rs checks that).
 
-use super::points::PointTable;
 use super::shaft::Shafts;
 use super::tree::{Node, NodeKind, Tree};
 use crate::accel::Visibility;
 use crate::accel::brute_force::intersect_triangle;
 use crate::formfactor::{ContourScratch, clear_between, contour_pair};
+use crate::mesh::points::PointTable;
 use crate::mesh::sample::uniform_point;
 use crate::mesh::{ElementId, Mesh};
 use crate::rng::{Pcg32, splitmix64};
@@ -481,6 +481,7 @@ impl Linker<'_> {
         };
         let (unoccluded, seen) = contour_pair(
             self.mesh,
+            &self.points,
             self.rays,
             i,
             j,
@@ -492,7 +493,16 @@ impl Linker<'_> {
         if seen <= 0.0 {
             return 0.0;
         }
-        let (reverse, _) = contour_pair(self.mesh, self.rays, j, i, &self.polygons[i], |_| 0, back);
+        let (reverse, _) = contour_pair(
+            self.mesh,
+            &self.points,
+            self.rays,
+            j,
+            i,
+            &self.polygons[i],
+            |_| 0,
+            back,
+        );
         let (ei, ej) = (&self.mesh.elements[i], &self.mesh.elements[j]);
         let wj = (ei.diameter / ej.diameter).powi(4).min(1e300);
         let symmetric = (unoccluded + wj * reverse * ej.area / ei.area) / (1.0 + wj);

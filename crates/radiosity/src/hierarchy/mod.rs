@@ -18,7 +18,6 @@
 mod conserve;
 mod iterate;
 mod link;
-mod points;
 mod sh;
 mod shaft;
 mod tree;
@@ -240,7 +239,7 @@ pub fn solve_hierarchical(
                 .collect();
             shaft::Shafts::new(&tree, mesh, blockers, &points)
         }),
-        points: points::PointTable::new(mesh),
+        points: crate::mesh::points::PointTable::new(mesh),
     };
     let mut state = iterate::State::new(&tree, &emission, &reflectance);
     let node_rho = conserve::node_reflectances(&tree, &reflectance);

@@ -15,6 +15,7 @@
 mod adjacency;
 mod contact;
 mod grid;
+pub(crate) mod points;
 mod refine;
 pub mod reflectance;
 pub mod sample;

@@ -1,6 +1,7 @@
 //! Area-uniform points on elements from a table made once per solve: the triangles of each
 //! element with their areas and normals, which `mesh::sample::uniform_point` recomputes for
-//! every point (a fifth of the hierarchy's linking time went there). The arithmetic is the
+//! every point (a fifth of the hierarchy's linking time went there, and two thirds of the
+//! dense form factors' once visibility drew candidate pairs). The arithmetic is the
 //! same, so the points are bit-identical.
 
 use crate::mesh::sample::{triangle_point, uniform_point};
