@@ -1031,3 +1031,49 @@ fn too_many_elements_for_memory_are_refused_before_meshing() {
         assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
     }
 }
+
+/// `--quality` of `solve`: `draft` is the uniform mesh that `solve` made before it had
+/// presets, `default` refines a coarser base where the light changes (the per-surface
+/// accuracy of that pipeline is asserted against the path tracer in the library's
+/// tests/quality.rs, which solves it as the render's high preset).
+#[test]
+fn solve_presets_mesh_as_documented() {
+    let dir = TempDir::new().expect("temp dir");
+    let draft = solve_json(
+        dir.path(),
+        "draft",
+        "cornell",
+        &["--quiet", "--quality", "draft"],
+    );
+    let uniform = solve_json(
+        dir.path(),
+        "uniform",
+        "cornell",
+        &["--quiet", "--quality", "draft", "--elements", "2000"],
+    );
+    assert_eq!(
+        draft["elements"], uniform["elements"],
+        "draft is the uniform 2000"
+    );
+    let refined = solve_json(dir.path(), "default", "cornell", &["--quiet"]);
+    let (n_draft, n_refined) = (
+        draft["elements"].as_u64().expect("elements"),
+        refined["elements"].as_u64().expect("elements"),
+    );
+    // 1 000 base elements split at shadows, contacts and gradients: more than draft's
+    // uniform 2 000, and within the dense limit the refinement stops at.
+    assert!(
+        n_refined > n_draft && n_refined <= 10_000,
+        "{n_draft} -> {n_refined}"
+    );
+    // The short block's face that looks away from the light, lit only by the walls, is too
+    // bright on the uniform mesh (+8 % against the path tracer, BENCHMARKS.md); refinement
+    // makes it darker, never brighter.
+    let face = |d: &Value| radiosity_by_surface(d)["short_side_2"].iter().sum::<f64>();
+    assert!(
+        face(&refined) < face(&draft),
+        "{} vs {}",
+        face(&refined),
+        face(&draft)
+    );
+}

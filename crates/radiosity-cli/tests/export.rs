@@ -50,10 +50,20 @@ impl Scratch {
     }
 }
 
-/// Runs `radiosity export SCENE -o OUTPUT --elements 100 EXTRA...` in `dir`.
+/// Runs `radiosity export SCENE -o OUTPUT --quality draft --elements 100 EXTRA...` in `dir`:
+/// the draft preset's uniform mesh is the one `mesh_of` builds, so the files can be compared
+/// with it vertex for vertex.
 fn export(dir: &Scratch, scene: &str, output: &str, extra: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_radiosity"))
-        .args(["export", scene, "-o", output, "--elements"])
+        .args([
+            "export",
+            scene,
+            "-o",
+            output,
+            "--quality",
+            "draft",
+            "--elements",
+        ])
         .arg(ELEMENTS.to_string())
         .args(extra)
         .current_dir(dir.0.path())
