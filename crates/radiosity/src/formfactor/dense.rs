@@ -172,8 +172,14 @@ pub fn check_dense_fits(n: usize, available: Option<u64>) -> Result<()> {
     )
 }
 
-/// Kernel-evaluated candidate point pairs per visibility ray (see `contour_pair`).
-const CANDIDATES: usize = 4;
+/// Kernel-evaluated candidate point pairs per visibility ray (see `contour_pair`), by the
+/// pair's quadrature level: the bias of the resampled fraction grows with how much the kernel
+/// varies over the pair, which is below a few per cent beyond 12 sizes (one candidate: the
+/// area-uniform share is then as good) and largest for near and touching pairs, the fewest.
+/// At 4 for every pair the high preset's darkest contact tile under the short block came out
+/// 10.3 % dark against Mitsuba (tests/quality.rs bounds it at 10 %); with 16 for near pairs
+/// it is within the bound, and far pairs, the most numerous, cost less than at 4.
+const CANDIDATES: [usize; 3] = [1, 4, 16];
 
 /// The most a large element multiplies its pairs' visibility rays by (see
 /// `RowContext::rays_for`).
@@ -376,12 +382,12 @@ pub(crate) fn contour_pair(
     }
     // Visibility: the kernel-weighted fraction of the exchange that is not blocked,
     // V = ∫_i ∫_j k V dA dA / ∫_i ∫_j k dA dA with k = cos θ_x cos θ_y / r² (zero behind
-    // either plane). `CANDIDATES` × m stratified pairs of area-uniform points x of i and y
+    // either plane). `CANDIDATES[level]` × m stratified pairs of area-uniform points x of i and y
     // of j are drawn and their kernels evaluated (cheap: no ray); m of them are then picked
     // in proportion to k (systematic resampling) and only those cast a ray, so the share that
     // arrives estimates Σ k V / Σ k over all the candidates. It is exact wherever j is wholly
     // seen or wholly hidden, lies in [0, 1], and its bias (that of a ratio of sums over the
-    // candidates) falls as 1/(CANDIDATES · m).
+    // candidates) falls as 1/(CANDIDATES[level] · m).
     //
     // Measured on coaxial disks and squares with blockers (tests/occluded_view_factors.rs):
     // the share of arriving rays to area-uniform points weighs every point of j alike where
@@ -397,7 +403,7 @@ pub(crate) fn contour_pair(
     if m == 0 {
         return (unoccluded, unoccluded);
     }
-    let candidates = m * CANDIDATES;
+    let candidates = m * CANDIDATES[level as usize];
     stratified_2d(&mut scratch.rng, candidates, &mut scratch.strata);
     stratified_2d(&mut scratch.rng, candidates, &mut scratch.strata_i);
     // Pair the strata of i with a random permutation of those of j.
