@@ -131,6 +131,11 @@ pub struct SolverArgs {
     /// this fraction of its receiver's irradiance (smaller: more accurate, more links).
     #[arg(long, default_value_t = radiosity::hierarchy::HierarchicalOptions::default().link_error)]
     pub link_error: f64,
+    /// Hierarchical solver: rounds of splitting elements below the mesh where even their
+    /// leaf links miss the link error, each followed by a new solve (0: the mesh's elements
+    /// stay the leaves).
+    #[arg(long, default_value_t = radiosity::hierarchy::HierarchicalOptions::default().subdivision_rounds)]
+    pub subdivision_rounds: u32,
     /// Stop at this relative residual ‖E − M·B‖ / ‖E‖.
     #[arg(long, default_value_t = 1e-4)]
     pub tolerance: f64,
@@ -325,7 +330,8 @@ pub struct SolutionQualityArgs {
     /// before they had presets), default (1000 elements refined adaptively at shadows,
     /// contacts and fast changes of the solved light, as the render's high preset), high (the
     /// same from 2000). --elements overrides the base count; refinement stops before the
-    /// dense limit and does not apply to the hierarchical solver.
+    /// dense limit, and the hierarchical solver's gradient rounds are its own subdivision
+    /// below the mesh (--subdivision-rounds).
     #[arg(long, value_enum, default_value_t = QualityArg::Default)]
     pub quality: QualityArg,
 }

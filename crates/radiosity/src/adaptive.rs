@@ -105,7 +105,7 @@ impl RefineOptions {
 /// An element is split by its own mark only while it is more than twice the smallest area, so
 /// that its quarters stay above half of it (the closure of [`Mesh::refine`] may still split
 /// or fan a smaller neighbour, to keep the mesh conforming).
-fn splittable(mesh: &Mesh, i: usize, smallest: f64) -> bool {
+pub(crate) fn splittable(mesh: &Mesh, i: usize, smallest: f64) -> bool {
     !mesh.footprint[i] && mesh.elements[i].area > 2.0 * smallest
 }
 
@@ -257,6 +257,25 @@ fn luminance(b: &[f64; 3]) -> f64 {
     0.2126 * b[0] + 0.7152 * b[1] + 0.0722 * b[2]
 }
 
+/// Calls `pair(i, j)` once for every edge that elements i and j share (i listed before j).
+fn for_each_shared_edge(mesh: &Mesh, mut pair: impl FnMut(usize, usize)) {
+    // Vertex ids are per sheet, so an edge key never joins two surfaces or two sides.
+    let mut first_user: HashMap<(u32, u32), usize> = HashMap::new();
+    for (i, e) in mesh.elements.iter().enumerate() {
+        let corners = e.corners();
+        for k in 0..corners.len() {
+            let (a, b) = (corners[k].0, corners[(k + 1) % corners.len()].0);
+            let key = (a.min(b), a.max(b));
+            match first_user.get(&key) {
+                Some(&j) => pair(j, i),
+                None => {
+                    first_user.insert(key, i);
+                }
+            }
+        }
+    }
+}
+
 /// Both elements of every shared edge whose radiosities differ by more than `threshold`
 /// relative to the brighter one, when they can be split.
 pub fn gradient_marks(
@@ -266,26 +285,29 @@ pub fn gradient_marks(
     smallest: f64,
 ) -> Vec<bool> {
     let mut marks = vec![false; mesh.len()];
-    // Vertex ids are per sheet, so an edge key never joins two surfaces or two sides.
-    let mut first_user: HashMap<(u32, u32), usize> = HashMap::new();
-    for (i, e) in mesh.elements.iter().enumerate() {
-        let corners = e.corners();
-        for k in 0..corners.len() {
-            let (a, b) = (corners[k].0, corners[(k + 1) % corners.len()].0);
-            let key = (a.min(b), a.max(b));
-            let Some(&j) = first_user.get(&key) else {
-                first_user.insert(key, i);
-                continue;
-            };
-            let (yi, yj) = (luminance(&radiosity[i]), luminance(&radiosity[j]));
-            if (yi - yj).abs() > threshold * yi.max(yj) {
-                for m in [i, j] {
-                    if splittable(mesh, m, smallest) {
-                        marks[m] = true;
-                    }
+    for_each_shared_edge(mesh, |j, i| {
+        let (yi, yj) = (luminance(&radiosity[i]), luminance(&radiosity[j]));
+        if (yi - yj).abs() > threshold * yi.max(yj) {
+            for m in [i, j] {
+                if splittable(mesh, m, smallest) {
+                    marks[m] = true;
                 }
             }
         }
-    }
+    });
     marks
+}
+
+/// Per element, the largest difference of radiosity (largest channel) to an element that
+/// shares an edge with it: how much B changes across it, as far as the mesh can tell.
+pub fn neighbour_spread(mesh: &Mesh, radiosity: &[[f64; 3]]) -> Vec<f64> {
+    let mut spread = vec![0.0f64; mesh.len()];
+    for_each_shared_edge(mesh, |i, j| {
+        let d = (0..3)
+            .map(|c| (radiosity[i][c] - radiosity[j][c]).abs())
+            .fold(0.0, f64::max);
+        spread[i] = spread[i].max(d);
+        spread[j] = spread[j].max(d);
+    });
+    spread
 }

@@ -15,7 +15,7 @@ use crate::render::{RenderOptions, Shaded, render};
 use crate::scene::{Camera, Scene};
 use crate::shade::vertex_radiosity;
 use crate::solve::{
-    Progressive, ProgressiveState, Solution, SolveOptions, SolverKind, System, solve,
+    Progressive, ProgressiveState, Solution, SolveOptions, SolveReport, SolverKind, System, solve,
     solve_progressive_steps,
 };
 use std::time::Instant;
@@ -200,22 +200,9 @@ pub fn solve_prepared(
         prepared.refine.gradient_rounds = 0;
         (solution, None)
     } else {
-        let h = solve_hierarchical(
-            scene,
-            &prepared.mesh,
-            &prepared.occluders,
-            &prepared.hierarchical,
-            options,
-            prepared.form_factor_options.seed,
-            monitor,
-        )?;
-        prepared.times.form_factors = h.hierarchy.link_seconds;
-        prepared.times.solve = h.report.seconds;
-        let solution = Solution {
-            radiosity: h.radiosity,
-            report: h.report,
-        };
-        (solution, Some(h.hierarchy))
+        let (solution, hierarchy) =
+            solve_hierarchical_subdividing(scene, &mut prepared, options, monitor)?;
+        (solution, Some(hierarchy))
     };
     let vertex_radiosity = vertex_radiosity(&prepared.mesh, &solution.radiosity);
     Ok(Solved {
@@ -225,6 +212,106 @@ pub fn solve_prepared(
         progressive: None,
         vertex_radiosity,
     })
+}
+
+/// The hierarchical solve with its subdivision below the mesh: solve, split the elements the
+/// links condemn ([`crate::hierarchy::HierarchicalSolution::subdivision_excess`]), solve the
+/// finer mesh, once per round of `prepared.hierarchical.subdivision_rounds`; `prepared` ends
+/// with the final mesh, ray caster and occluders, and its rounds set to 0 so that solving it
+/// again (new materials) keeps that mesh.
+fn solve_hierarchical_subdividing(
+    scene: &Scene,
+    prepared: &mut Prepared,
+    options: &SolveOptions,
+    monitor: Monitor<'_>,
+) -> Result<(Solution, HierarchyReport)> {
+    let first_leaves = prepared.mesh.len();
+    let most = (first_leaves as f64 * prepared.hierarchical.max_subdivision_growth) as usize;
+    prepared.times.form_factors = 0.0;
+    let (mut rounds, mut seconds) = (0, 0.0);
+    loop {
+        let h = solve_hierarchical(
+            scene,
+            &prepared.mesh,
+            &prepared.occluders,
+            &prepared.hierarchical,
+            options,
+            prepared.form_factor_options.seed,
+            monitor,
+        )?;
+        prepared.times.form_factors += h.hierarchy.link_seconds;
+        prepared.times.solve += h.report.seconds;
+        seconds += h.report.seconds;
+        let refined = if rounds < prepared.hierarchical.subdivision_rounds {
+            let t = Instant::now();
+            let refined = subdivide(
+                scene,
+                &prepared.mesh,
+                &h.subdivision_excess,
+                prepared.smallest_area,
+                most,
+            );
+            prepared.times.mesh += t.elapsed().as_secs_f64();
+            refined.filter(|m| {
+                crate::hierarchy::check_fits(m.len(), crate::memory::available_bytes()).is_ok()
+            })
+        } else {
+            None
+        };
+        let Some(mesh) = refined else {
+            prepared.hierarchical.subdivision_rounds = 0;
+            let mut hierarchy = h.hierarchy;
+            hierarchy.first_leaves = first_leaves;
+            hierarchy.subdivision_rounds = rounds as usize;
+            // The report is the last round's, with the time of all of them.
+            let solution = Solution {
+                radiosity: h.radiosity,
+                report: SolveReport {
+                    seconds,
+                    ..h.report
+                },
+            };
+            return Ok((solution, hierarchy));
+        };
+        rounds += 1;
+        prepared.mesh = mesh;
+        let t = Instant::now();
+        prepared.rays = RayCaster::new(&prepared.mesh);
+        prepared.occluders = Occluders::new(scene, &prepared.mesh);
+        prepared.times.bvh += t.elapsed().as_secs_f64();
+    }
+}
+
+/// Splits the elements whose excess is above 1 and that are more than twice the smallest
+/// area, the most condemned first, so that the mesh stays within `most` elements; `None`
+/// when nothing is split.
+fn subdivide(
+    scene: &Scene,
+    mesh: &Mesh,
+    excess: &[f64],
+    smallest_area: f64,
+    most: usize,
+) -> Option<Mesh> {
+    let mut condemned: Vec<usize> = (0..mesh.len())
+        .filter(|&i| excess[i] > 1.0 && crate::adaptive::splittable(mesh, i, smallest_area))
+        .collect();
+    // Largest excess first; ties by index, so that the choice does not depend on the sort.
+    condemned.sort_by(|&a, &b| excess[b].total_cmp(&excess[a]).then(a.cmp(&b)));
+    // A split element becomes four (three more), and the closure that keeps the mesh
+    // conforming adds some: take as many as fit, and fewer while the result is too large.
+    let mut take = condemned.len().min(most.saturating_sub(mesh.len()) / 3);
+    while take > 0 {
+        let mut marks = vec![false; mesh.len()];
+        for &i in &condemned[..take] {
+            marks[i] = true;
+        }
+        let refined = mesh.refine(scene, &marks);
+        if refined.len() <= most {
+            return Some(refined);
+        }
+        take /= 2;
+    }
+    None
 }
 
 /// Called with the prepared scene and the state of the solve after every so many shots:

@@ -17,7 +17,16 @@ use radiosity::solve::surface_radiosity;
 /// and their reciprocity.
 const FINE_LINK_ERROR: f64 = 1e-5;
 
+/// Options whose leaves are the mesh's elements (no subdivision below it), so that a dense
+/// solve with the same mesh options solves the same elements: what the machinery tests
+/// compare. [`agreement`] takes the defaults, subdivision included.
 fn options(elements: usize, solver: SolverKind, link_error: f64) -> PipelineOptions {
+    let mut options = with_subdivision(elements, solver, link_error);
+    options.hierarchical.subdivision_rounds = 0;
+    options
+}
+
+fn with_subdivision(elements: usize, solver: SolverKind, link_error: f64) -> PipelineOptions {
     PipelineOptions {
         mesh: MeshOptions {
             target_elements: elements,
@@ -469,21 +478,34 @@ struct Agreement {
     hierarchy: radiosity::hierarchy::HierarchyReport,
 }
 
+/// Dense Gauss-Seidel on the leaves a hierarchical solve ended with (its subdivision below
+/// the mesh included), at the tests' tolerance.
+fn dense_on_leaves_of(scene: &Scene, hier: &Solved) -> Vec<[f64; 3]> {
+    let mesh = &hier.prepared.mesh;
+    let form_factors = compute_form_factors(
+        scene,
+        mesh,
+        &hier.prepared.occluders,
+        &FormFactorOptions::default(),
+        Monitor::none(),
+    )
+    .unwrap();
+    let system = radiosity::solve::System::new(scene, mesh, &form_factors);
+    let options = options(0, SolverKind::GaussSeidel, 0.01).solve;
+    radiosity::solve::solve(&system, &options, Monitor::none())
+        .unwrap()
+        .radiosity
+}
+
 fn agreement(scene: &Scene, elements: usize) -> Agreement {
     let link_error = HierarchicalOptions::default().link_error;
-    let dense = solve_scene(
-        scene,
-        &options(elements, SolverKind::GaussSeidel, link_error),
-        Monitor::none(),
-    )
-    .unwrap();
     let hier = solve_scene(
         scene,
-        &options(elements, SolverKind::Hierarchical, link_error),
+        &with_subdivision(elements, SolverKind::Hierarchical, link_error),
         Monitor::none(),
     )
     .unwrap();
-    assert_eq!(dense.prepared.mesh.len(), hier.prepared.mesh.len());
+    let dense_radiosity = dense_on_leaves_of(scene, &hier);
     let mean = |s: &radiosity::solve::SurfaceRadiosity| {
         let front: f64 = s.front.iter().sum();
         match s.back {
@@ -491,7 +513,7 @@ fn agreement(scene: &Scene, elements: usize) -> Agreement {
             None => front,
         }
     };
-    let d = surface_radiosity(&dense.prepared.mesh, &dense.solution.radiosity);
+    let d = surface_radiosity(&hier.prepared.mesh, &dense_radiosity);
     let h = surface_radiosity(&hier.prepared.mesh, &hier.solution.radiosity);
     let total: f64 = d.iter().map(|s| s.area).sum();
     let (pd, ph): (f64, f64) = d
@@ -518,9 +540,10 @@ fn agreement(scene: &Scene, elements: usize) -> Agreement {
         hierarchy: hier.hierarchy.unwrap(),
     };
     println!(
-        "{}: {} elements, area-weighted {:.4}, worst big surface {:+.4} ({}), power {:+.4}, {} links, max share {:.3}, {} capped",
+        "{}: {} elements ({} before subdivision), area-weighted {:.4}, worst big surface {:+.4} ({}), power {:+.4}, {} links, max share {:.3}, {} capped",
         scene.name,
         hier.prepared.mesh.len(),
+        agreement.hierarchy.first_leaves,
         agreement.area_weighted,
         agreement.worst_big,
         agreement.worst_name,
@@ -661,4 +684,66 @@ fn coincident_duplicates_cannot_make_the_iteration_gain_power() {
         println!("channel {c}: emitted {emitted}, absorbed {absorbed}");
         assert!(absorbed.is_finite() && absorbed < 1.3 * emitted);
     }
+}
+
+#[test]
+fn halving_the_link_error_reduces_the_error_against_the_path_tracer() {
+    // The Cornell box meshed coarsely (317 elements) so that the leaves' own resolution
+    // matters: the subdivision below the mesh is what lets the link error reach below it.
+    // The reference is the library's path tracer (reads nothing of any solution), sized for
+    // 0.2 % per surface: measured 0.19 % area-weighted.
+    let scene = radiosity::scene::builtin::cornell_box();
+    let draft = solve_scene(
+        &scene,
+        &options(2000, SolverKind::GaussSeidel, 0.01),
+        Monitor::none(),
+    )
+    .unwrap();
+    let reference = radiosity::check::estimate(
+        &scene,
+        &draft,
+        &radiosity::check::CheckOptions {
+            target_relative_error: 0.002,
+            ..Default::default()
+        },
+        Monitor::none(),
+    )
+    .unwrap();
+    let total: f64 = scene.surfaces.iter().map(|s| s.polygon.area).sum();
+    let mean = reference
+        .iter()
+        .zip(&scene.surfaces)
+        .map(|(e, s)| e.sum * s.polygon.area)
+        .sum::<f64>()
+        / total;
+    let error = |link_error: f64| {
+        let mut opts = with_subdivision(300, SolverKind::Hierarchical, link_error);
+        opts.solve.tolerance = 1e-5;
+        let solved = solve_scene(&scene, &opts, Monitor::none()).unwrap();
+        let report = solved.hierarchy.as_ref().unwrap();
+        assert!(report.leaves > report.first_leaves, "{report:?}");
+        assert!(report.leaves as f64 <= 2.0 * report.first_leaves as f64);
+        let surfaces = surface_radiosity(&solved.prepared.mesh, &solved.solution.radiosity);
+        let weighted: f64 = surfaces
+            .iter()
+            .zip(&reference)
+            .map(|(s, e)| {
+                let b: f64 = s.front.iter().sum();
+                s.area * (b - e.sum).abs() / e.sum.max(0.01 * mean)
+            })
+            .sum();
+        let error = weighted / total;
+        println!(
+            "link error {link_error}: {} leaves ({} before), area-weighted {:.4}",
+            report.leaves, report.first_leaves, error
+        );
+        error
+    };
+    let (coarse, default, fine) = (error(0.02), error(0.01), error(0.005));
+    // Measured 0.84 %, 0.81 %, 0.51 % with 542, 582 and 595 leaves; the reference's noise
+    // is shared by the three, so their differences are the solutions'. (The CLI's default
+    // preset, whose shadow rounds make 912 elements of the same 300: 0.58 %, 0.47 %, 0.35 %
+    // with subdivision, 0.65 %, 0.56 %, 0.52 % without; BENCHMARKS.md.)
+    assert!(default < coarse, "{default:.4} vs {coarse:.4}");
+    assert!(fine < 0.8 * coarse, "{fine:.4} vs {coarse:.4}");
 }

@@ -53,6 +53,10 @@ pub fn pipeline_with_elements(
         solve: solver.map(solve).unwrap_or_default(),
         hierarchical: HierarchicalOptions {
             link_error: solver.map_or(HierarchicalOptions::default().link_error, |s| s.link_error),
+            subdivision_rounds: solver
+                .map_or(HierarchicalOptions::default().subdivision_rounds, |s| {
+                    s.subdivision_rounds
+                }),
             ..Default::default()
         },
         refine,

@@ -445,7 +445,8 @@ impl Linker<'_> {
     /// and like the dense matrix with reciprocity: the contour value from the sender's side,
     /// A_j F_ji / A_i, is averaged in with the dense estimator's size⁻⁴ weights (the error of
     /// each estimate grows as the square of the size of the element it integrates over).
-    fn leaf_factor(&self, p_id: u32, q_id: u32, rays: &mut u64) -> f64 {
+    /// Also returns whether every visibility ray of both directions arrived.
+    fn leaf_factor(&self, p_id: u32, q_id: u32, rays: &mut u64) -> (f64, bool) {
         let (p, q) = (self.node(p_id), self.node(q_id));
         let (i, j) = (
             p.element(self.tree).0 as usize,
@@ -471,7 +472,7 @@ impl Linker<'_> {
         scratch: &mut ContourScratch,
         back: &mut ContourScratch,
         rays: &mut u64,
-    ) -> f64 {
+    ) -> (f64, bool) {
         let m = if self.certainly_clear(p_id, q_id) {
             0
         } else if self.emits[i] || self.emits[j] {
@@ -491,7 +492,7 @@ impl Linker<'_> {
         );
         *rays += scratch.rays_cast;
         if seen <= 0.0 {
-            return 0.0;
+            return (0.0, false);
         }
         let (reverse, _) = contour_pair(
             self.mesh,
@@ -506,7 +507,7 @@ impl Linker<'_> {
         let (ei, ej) = (&self.mesh.elements[i], &self.mesh.elements[j]);
         let wj = (ei.diameter / ej.diameter).powi(4).min(1e300);
         let symmetric = (unoccluded + wj * reverse * ej.area / ei.area) / (1.0 + wj);
-        symmetric * seen / unoccluded
+        (symmetric * seen / unoccluded, seen >= unoccluded)
     }
 
     /// Links for the pair (receiver p, sender q), refined where the oracle asks.
@@ -531,14 +532,21 @@ impl Linker<'_> {
             return;
         }
         if np.is_leaf() && nq.is_leaf() {
-            let f = self.leaf_factor(p, q, &mut out.rays);
+            let (f, all_seen) = self.leaf_factor(p, q, &mut out.rays);
             if f > 0.0 {
+                // `Full` on a leaf link records that every ray arrived (the subdivision
+                // below the mesh reads it); leaf links are never revisited.
+                let visible = if all_seen {
+                    Visible::Full
+                } else {
+                    Visible::Partial
+                };
                 out.links.push((
                     p,
                     Link {
                         sender: q,
                         factor: f as f32,
-                        visible: Visible::Partial,
+                        visible,
                     },
                 ));
             }
@@ -664,5 +672,55 @@ impl Linker<'_> {
         }
         self.split(p, link.sender, budget, out);
         true
+    }
+
+    /// How far a link into a leaf element exceeds what the receiver allows, as ratios (above
+    /// 1: split below the mesh, Hanrahan, Salzman & Aupperle 1991 §4), for the receiver and
+    /// for the sender. A leaf's factors are contour integrals: exact means for a constant
+    /// sender, so the variation of the factor across the receiver costs its mean nothing (the
+    /// oracle above the leaves weighs it because a coarse link pushes one value to every leaf).
+    /// What remains wrong in the receiver's mean is
+    /// - the visibility estimate of a partly seen pair, a fraction with a standard error of
+    ///   up to 1/(2√m) for its m rays: the receiver is condemned, its children get rays of
+    ///   their own;
+    /// - the sender's variation: a receiver weighs the parts of q by its kernel, a mean over q
+    ///   it is handed; with B varying by ΔB_q across q (`sender_spread`: half the largest
+    ///   difference to an edge neighbour) the kernel's centroid lies about r_q²/r from q's,
+    ///   so the gathered light errs by about F·ΔB_q·r_q/r: the sender is condemned.
+    pub fn leaf_excess(
+        &self,
+        p: u32,
+        link: &Link,
+        budget: &Budget,
+        sender_spread: &[f64],
+    ) -> (f64, f64) {
+        let (np, nq) = (self.node(p), self.node(link.sender));
+        if !np.is_leaf() || link.visible == Visible::Hidden || link.visible == Visible::Around {
+            return (0.0, 0.0);
+        }
+        let allowed = budget.allowed(p, np).max(f64::MIN_POSITIVE);
+        // A leaf is flat: its links store the form factor, receiver cosine included.
+        let carried = f64::from(link.factor) * np.area;
+        let receiver = if link.visible == Visible::Partial && nq.is_leaf() {
+            let m = if self.emits[np.element(self.tree).0 as usize]
+                || self.emits[nq.element(self.tree).0 as usize]
+            {
+                self.emitter_rays
+            } else {
+                self.leaf_rays
+            };
+            let uncertainty = 0.5 / (m.max(1) as f64).sqrt();
+            budget.b_max[link.sender as usize] * uncertainty * carried / allowed
+        } else {
+            0.0
+        };
+        let sender = if nq.is_leaf() {
+            let r = np.centroid.distance(nq.centroid).max(1e-300);
+            let spread = sender_spread[nq.element(self.tree).0 as usize];
+            spread * (nq.radius / r).min(1.0) * carried / allowed
+        } else {
+            0.0
+        };
+        (receiver, sender)
     }
 }

@@ -69,6 +69,17 @@ pub struct HierarchicalOptions {
     pub emitter_rays: u32,
     /// The most refinement passes.
     pub max_refinements: usize,
+    /// Rounds of subdivision below the mesh (Hanrahan, Salzman & Aupperle 1991): after a
+    /// solve, the elements whose links exceed the link error even at the leaves
+    /// ([`HierarchicalSolution::subdivision_excess`]) are split conformingly and the finer
+    /// mesh is solved again, once per round. Elements are not split below the smallest area
+    /// of [`crate::adaptive::RefineOptions::smallest_area`]. 0: the mesh's elements stay
+    /// the leaves.
+    pub subdivision_rounds: u32,
+    /// Subdivision stops adding elements at this many times the first mesh's elements
+    /// (the most condemned elements are split first): each level can quadruple what it
+    /// touches, and a scene lit by many small lights would condemn most of its floor.
+    pub max_subdivision_growth: f64,
 }
 
 impl Default for HierarchicalOptions {
@@ -79,6 +90,8 @@ impl Default for HierarchicalOptions {
             leaf_rays: 4,
             emitter_rays: 16,
             max_refinements: 12,
+            subdivision_rounds: 1,
+            max_subdivision_growth: 2.0,
         }
     }
 }
@@ -89,6 +102,20 @@ impl HierarchicalOptions {
             return Err(Error::InvalidOption {
                 problem: format!("the link error {} is outside (0, 1)", self.link_error),
                 fix: "give a relative error such as 0.01 (--link-error)".into(),
+            });
+        }
+        if self.subdivision_rounds > crate::adaptive::MAX_REFINE_LEVELS
+            || !(self.max_subdivision_growth >= 1.0 && self.max_subdivision_growth <= 1e6)
+        {
+            return Err(Error::InvalidOption {
+                problem: format!(
+                    "{} subdivision rounds below the mesh, growing it at most {}-fold",
+                    self.subdivision_rounds, self.max_subdivision_growth
+                ),
+                fix: format!(
+                    "give at most {} rounds and a growth of at least 1",
+                    crate::adaptive::MAX_REFINE_LEVELS
+                ),
             });
         }
         for (name, value) in [
@@ -144,6 +171,10 @@ pub struct HierarchyReport {
     pub max_power_share: f64,
     /// Senders whose links were scaled down so that no element gives away more than it has.
     pub capped_senders: usize,
+    /// Elements of the mesh before subdivision below it, and the rounds that split some
+    /// (`leaves` is the final count).
+    pub first_leaves: usize,
+    pub subdivision_rounds: usize,
 }
 
 /// The hierarchical solution, per mesh element.
@@ -152,6 +183,10 @@ pub struct HierarchicalSolution {
     pub radiosity: Vec<[f64; 3]>,
     /// Gathered irradiance G per element (B = E + ρ G), W/m².
     pub irradiance: Vec<[f64; 3]>,
+    /// Per element, how far the worst link into it exceeds what it allows if it cannot be
+    /// split (`Linker::leaf_excess`): above 1, the element is too coarse for the link error
+    /// and the pipeline subdivides it (see [`HierarchicalOptions::subdivision_rounds`]).
+    pub subdivision_excess: Vec<f64>,
     pub report: SolveReport,
     pub hierarchy: HierarchyReport,
 }
@@ -269,19 +304,7 @@ pub fn solve_hierarchical(
     for pass in 0..=options.max_refinements {
         monitor.check("hierarchical solve")?;
         let t = Instant::now();
-        let (b_max, b_min) = state.node_b_range(&tree);
-        let budget = link::Budget {
-            b_max,
-            b_min,
-            allowed_irradiance: state
-                .node_g_max(&tree)
-                .into_iter()
-                .map(|g| {
-                    let g = if pass == 0 { typical_irradiance } else { g };
-                    options.link_error * g.max(DARK_FRACTION * typical_irradiance)
-                })
-                .collect(),
-        };
+        let budget = budget(&state, &tree, options, typical_irradiance, pass == 0);
         let (parts, refined, cast) = match &rows {
             None => {
                 let mut out = Links::default();
@@ -349,10 +372,17 @@ pub fn solve_hierarchical(
         cap,
     );
     let (radiosity, irradiance) = state.per_element(&tree);
+    let subdivision_excess = leaf_excess(
+        &linker,
+        &rows,
+        &budget(&state, &tree, options, typical_irradiance, false),
+        &radiosity,
+    );
     let residual = history.last().copied().unwrap_or(0.0);
     Ok(HierarchicalSolution {
         radiosity,
         irradiance,
+        subdivision_excess,
         report: SolveReport {
             solver: "hierarchical",
             iterations: sweeps,
@@ -363,6 +393,62 @@ pub fn solve_hierarchical(
         },
         hierarchy,
     })
+}
+
+/// What the oracle weighs links against, from the current radiosities (or, for the first
+/// linking, when nothing is known yet, the typical irradiance).
+fn budget(
+    state: &iterate::State,
+    tree: &Tree,
+    options: &HierarchicalOptions,
+    typical_irradiance: f64,
+    first: bool,
+) -> link::Budget {
+    let (b_max, b_min) = state.node_b_range(tree);
+    link::Budget {
+        b_max,
+        b_min,
+        allowed_irradiance: state
+            .node_g_max(tree)
+            .into_iter()
+            .map(|g| {
+                let g = if first { typical_irradiance } else { g };
+                options.link_error * g.max(DARK_FRACTION * typical_irradiance)
+            })
+            .collect(),
+    }
+}
+
+/// Per element, the largest [`Linker::leaf_excess`] of the links into its leaf (as
+/// receiver) and out of it (as sender).
+fn leaf_excess(
+    linker: &Linker<'_>,
+    rows: &LinkRows,
+    budget: &link::Budget,
+    radiosity: &[[f64; 3]],
+) -> Vec<f64> {
+    let tree = linker.tree;
+    let sender_spread: Vec<f64> = crate::adaptive::neighbour_spread(linker.mesh, radiosity)
+        .into_iter()
+        .map(|d| 0.5 * d)
+        .collect();
+    let mut excess = vec![0.0f64; linker.mesh.len()];
+    for (p, node) in tree.nodes.iter().enumerate() {
+        if !node.is_leaf() {
+            continue;
+        }
+        let i = node.element(tree).0 as usize;
+        for link in rows.row(p) {
+            let (receiver, sender) = linker.leaf_excess(p as u32, link, budget, &sender_spread);
+            excess[i] = excess[i].max(receiver);
+            let q = tree.node(link.sender);
+            if q.is_leaf() {
+                let j = q.element(tree).0 as usize;
+                excess[j] = excess[j].max(sender);
+            }
+        }
+    }
+    excess
 }
 
 /// Receivers re-examined together: one output buffer per this many rows.
@@ -429,6 +515,8 @@ fn report(
     }
     let (terminal_clusters, terminal_area_fraction) = tree.terminal_clusters();
     HierarchyReport {
+        first_leaves: tree.leaf_order.len(),
+        subdivision_rounds: 0,
         max_power_share: cap.max_share,
         capped_senders: cap.capped_senders,
         terminal_clusters,
