@@ -578,7 +578,9 @@ fn agrees_with_gauss_seidel_in_a_room_of_small_ceiling_panels() {
     // oracle judged links on their unoccluded factor: 0.78 %, −1.1 %. Since the leaf links
     // and the dense matrix both take the kernel-weighted visible fraction (formfactor::dense,
     // contour_pair) while coarse links keep their own rays: area-weighted 0.99 %, worst
-    // −1.37 % (table_top_bottom), power −0.56 %; which side moved is not yet measured.
+    // −1.37 % (table_top_bottom), power −0.56 %; which side moved is not yet measured. With
+    // the subdivision below the mesh (2 046 → 4 054 leaves; dense solved on those): 1.06 %,
+    // −1.48 % (table_top_bottom), power −0.61 %.
     assert_agrees(&a, 0.012, 0.02);
 }
 
@@ -593,7 +595,8 @@ fn lamp_pairs_smaller_than_an_element_do_not_light_the_ceiling_through_their_bac
         2000,
     );
     assert!(a.hierarchy.terminal_clusters >= 32, "{:?}", a.hierarchy);
-    // Now at 2 111 elements: area-weighted 0.53 %, worst +0.84 % (wall_xw), power +0.30 %.
+    // Now at 2 111 elements: area-weighted 0.53 %, worst +0.84 % (wall_xw), power +0.30 %;
+    // subdivided to 3 824 leaves: 0.22 %, −0.87 % (cabinet_zm), power −0.08 %.
     assert_agrees(&a, 0.009, 0.02);
     assert!(a.power.abs() < 0.006, "power {:+.4}", a.power);
 }
@@ -603,7 +606,8 @@ fn agrees_with_gauss_seidel_around_tessellated_curved_objects() {
     let a = agreement(&load("scenes/curved-room.json"), 1500);
     // Measured at 2 284 elements (the objects' 700 polygons one or two elements each):
     // area-weighted 1.29 %, worst −2.2 % (ceiling), power −0.62 %. At 12 464 elements 0.42 %
-    // and −0.71 % (BENCHMARKS.md).
+    // and −0.71 % (BENCHMARKS.md). Subdivided to 2 663 leaves: 0.86 %, −1.50 % (ceiling),
+    // power −0.31 %.
     assert_agrees(&a, 0.018, 0.03);
 }
 
@@ -615,6 +619,7 @@ fn agrees_with_gauss_seidel_in_the_living_room() {
     // dark (B under a tenth of the scene's mean), whose relative errors are large for little
     // light: at the CLI's default 6 298 elements they made 1.65 of its 2.37 % (before the
     // oracle fix; 2.22 % after), the lit surfaces of 0.5 % of the area or more 0.25 %.
+    // Subdivided to 6 842 leaves: 4.64 %, −5.15 % (Cube#442), power −0.12 %.
     let a = agreement(&load("scenes/living-room.json"), 1000);
     assert_agrees(&a, 0.07, 0.06);
 }
@@ -622,7 +627,8 @@ fn agrees_with_gauss_seidel_in_the_living_room() {
 #[test]
 fn agrees_with_gauss_seidel_on_the_cornell_box_at_the_default_link_error() {
     let a = agreement(&radiosity::scene::builtin::cornell_box(), 2000);
-    // Measured at 1 922 elements: area-weighted 0.29 %, worst −0.84 % (tall_side_2).
+    // Measured at 1 922 elements: area-weighted 0.29 %, worst −0.84 % (tall_side_2);
+    // subdivided to 3 226 leaves: 0.33 %, −1.39 % (short_side_1).
     assert_agrees(&a, 0.006, 0.015);
 }
 
@@ -636,6 +642,7 @@ fn coincident_duplicates_agree_with_gauss_seidel() {
     );
     // Measured at 2 136 elements: area-weighted 0.58 %, worst −2.1 % (the table top's
     // underside, both copies), power −0.34 %; largest share 0.993, so nothing scaled.
+    // Subdivided to 4 095 leaves: 0.80 %, −1.66 %, power −0.49 %; share 1.034, 8 scaled.
     assert_agrees(&a, 0.01, 0.03);
 }
 
