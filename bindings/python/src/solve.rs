@@ -248,9 +248,23 @@ pub fn solve<'py>(
             solve_scene(&scene, &options, monitor)
         })?,
     };
+    // The hierarchical solver may have subdivided the mesh below the one given: the
+    // solution's rows are then the finer mesh's elements, and `Solution.mesh` is that mesh.
+    let solved_mesh = if solved.prepared.mesh.len() == inner.mesh.len() {
+        mesh.clone().unbind()
+    } else {
+        Py::new(
+            py,
+            PyMesh {
+                scene: Arc::clone(&scene),
+                options: inner.options,
+                mesh: Arc::new(solved.prepared.mesh.clone()),
+            },
+        )?
+    };
     Ok(PySolution {
         scene,
-        mesh: mesh.clone().unbind(),
+        mesh: solved_mesh,
         solved,
     })
 }
@@ -313,7 +327,10 @@ impl PySolution {
         }
     }
 
-    /// The mesh that was solved.
+    /// The mesh that was solved: the one given to `solve`, or the finer one the hierarchical
+    /// solver made of it by subdividing below it (one round by default, as the CLI's
+    /// `--subdivision-rounds`); element `i` of it is
+    /// row `i` of `radiosity`.
     #[getter]
     fn mesh(&self, py: Python<'_>) -> Py<PyMesh> {
         self.mesh.clone_ref(py)

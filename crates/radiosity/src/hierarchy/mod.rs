@@ -5,7 +5,12 @@
 //! Greenberg 1994; Sillion 1995).
 //!
 //! The mesh's elements are the leaves (so shading and rendering read the solution as they
-//! read a dense solve's). Each pass re-examines every link against the current radiosities
+//! read a dense solve's). Where even the leaf links miss the link error, the elements are too
+//! coarse: the solve reports by how much ([`HierarchicalSolution::subdivision_excess`]), and
+//! the pipeline splits those elements conformingly and solves the finer mesh again
+//! ([`HierarchicalOptions::subdivision_rounds`]), which is Hanrahan, Salzman & Aupperle's
+//! subdivision below the input surfaces, done between solves so that the result is a mesh
+//! like any other. Each pass re-examines every link against the current radiosities
 //! and splits those whose uncertain part is too large a share of their receiver's
 //! irradiance (see `link`); between passes the system is iterated:
 //! each node gathers over its links (Jacobi), then push-pull hands gathered irradiance down
