@@ -42,8 +42,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }
         reports.push(report);
     }
+    // Each case is the solver at its stated leaf count: no subdivision below the mesh,
+    // which would grow the leaves by up to the default growth and time two solves.
     let hierarchical = HierarchicalOptions {
         link_error: args.link_error,
+        subdivision_rounds: 0,
         ..Default::default()
     };
     let mut hierarchical_reports = Vec::new();
