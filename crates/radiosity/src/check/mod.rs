@@ -17,6 +17,9 @@
 //! [`CheckOptions::target_relative_error`]; the pilot's draws are not reused, so the final
 //! means stay unbiased.
 //!
+//! The same tracer also renders reference images of any view ([`render_view`]): pixel
+//! radiance B/π of the points the camera's rays meet.
+//!
 //! Deterministic: each batch has its own [`crate::rng::Pcg32`] stream numbered by (run,
 //! surface, batch), and the batches are reduced in that order, so the same seed gives the
 //! same bits on any number of threads.
@@ -24,9 +27,11 @@
 mod light;
 mod report;
 mod tracer;
+mod view;
 
 pub use report::{CheckReport, CheckSummary, SurfaceCheck, WorstSurface};
 pub use tracer::{BATCHES, HEMISPHERE_RAYS, LIGHT_SAMPLES, ROULETTE_AFTER};
+pub use view::{EDGE_FACTOR, EDGE_PILOT, ViewOptions, render_view};
 
 use crate::error::{Error, Result};
 use crate::pipeline::Solved;

@@ -236,6 +236,44 @@ impl<'a> PathTracer<'a> {
         out
     }
 
+    /// Radiance (W/(m²·sr) per channel) seen from `eye` along unit `d`, by one estimate: B/π
+    /// of the first surface point the ray meets (ideal diffuse surfaces), B from
+    /// [`Self::radiosity_at`]; black where the ray leaves the scene or meets the back of a
+    /// one-sided surface, as in the renderer.
+    pub fn radiance_along(
+        &self,
+        rng: &mut Pcg32,
+        eye: DVec3,
+        d: DVec3,
+        strata: &mut Vec<(f64, f64)>,
+    ) -> [f64; 3] {
+        let Some((p, normal, surface, element)) = self.seen(eye, d) else {
+            return [0.0; 3];
+        };
+        self.radiosity_at(rng, p, normal, surface, element, strata)
+            .map(|b| b / std::f64::consts::PI)
+    }
+
+    /// Whether the first point seen from `eye` along unit `d` emits.
+    pub fn sees_emitter(&self, eye: DVec3, d: DVec3) -> bool {
+        self.seen(eye, d)
+            .is_some_and(|(_, _, _, e)| self.emission[e.0 as usize].iter().any(|&x| x > 0.0))
+    }
+
+    /// The first point seen from `eye` along unit `d`: position, normal of the side seen,
+    /// surface, element; `None` for a miss or the back of a one-sided surface.
+    fn seen(&self, eye: DVec3, d: DVec3) -> Option<(DVec3, DVec3, usize, ElementId)> {
+        let hit = self.rays.closest_hit(eye, d)?;
+        let tri = &self.mesh.triangles[hit.triangle as usize];
+        let [a, b, c] = tri.vertices.map(|v| self.mesh.vertices[v.0 as usize]);
+        let geometric = (b - a).cross(c - a);
+        let front = geometric.dot(d) < 0.0;
+        let element = if front { Some(tri.front) } else { tri.back }?;
+        let normal = geometric.normalize() * if front { 1.0 } else { -1.0 };
+        let surface = self.mesh.element(element).surface.0 as usize;
+        Some((eye + d * hit.t, normal, surface, element))
+    }
+
     /// Radiosity (W/m² per channel) at `p` on element `e` of surface `s`:
     /// E + ρ·(direct + indirect).
     fn radiosity_at(
