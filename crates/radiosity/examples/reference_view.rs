@@ -13,7 +13,8 @@
 //! field of view `--fov` in degrees; positions are in **metres** (the engine's unit: the
 //! Cornell box spans 0-0.556 × 0-0.549 × 0-0.559 m). `--size` pixels square (default 256),
 //! `--spp` stratified camera rays per pixel (default 64), each with one path-traced estimate
-//! of B at the point it meets (4 shadow rays per light, 4 cosine-weighted paths).
+//! of B at the point it meets (4 shadow rays per light, 4 cosine-weighted paths); pixels on
+//! the edge of a light get 16 times as many (`radiosity::check::EDGE_PILOT`).
 //!
 //! With `--halves`, two independent images are rendered with `--spp` each, from seeds S and
 //! S + 1, written as `FILE.a.exr` and `FILE.b.exr`, and their average as `FILE`; the relative
