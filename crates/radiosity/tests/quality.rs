@@ -56,16 +56,259 @@ fn high_render() -> &'static (Solved, Image) {
 }
 
 #[test]
-fn default_preset_is_within_one_percent_of_the_path_traced_reference() {
+fn default_preset_is_within_the_issues_bound_of_the_path_traced_reference() {
     let (_, image) = default_render();
     let c = compare(image, reference(), 4, 5).unwrap();
-    // The issue's bound. Measured 0.80 % (BENCHMARKS.md); the reference's own noise is about
-    // 1 % per pixel but averages out in the mean.
+    report("default camera (Mitsuba)", &c);
+    // The issue's 0.8 % (issue 12; 1 % before). Measured 0.726 % (render seed 1: 0.745 %, the
+    // two renders 0.36 % apart); the reference's own noise is about 1 % per pixel but
+    // averages out in the mean (it adds in quadrature to an error it does not share).
     assert!(
-        c.relative_mae_overall <= 0.010,
+        c.relative_mae_overall <= 0.008,
         "relative MAE {:.3} %",
         100.0 * c.relative_mae_overall
     );
+}
+
+/// Two views of the Cornell box different in kind from the default one, for the references
+/// made with the library's own path tracer (`examples/reference_view.rs`; commands, samples
+/// and noise in `tests/data/reference/README.md`). Metres, as the engine's cameras are.
+///
+/// Low and oblique from the front corner by the red wall, 5 cm above the floor: the blocks'
+/// sides facing the red wall and the front, their contact lines with the floor, grazing walls.
+const LOW_CORNER: Camera = Camera {
+    eye: DVec3::new(0.53, 0.05, 0.02),
+    target: DVec3::new(0.19, 0.07, 0.30),
+    up: DVec3::Y,
+    fov_y_degrees: 60.0,
+};
+const LOW_CORNER_REFERENCE: &str = "tests/data/reference/cornell_low_256.exr";
+
+/// High up near the green wall at the front, looking down across the box: the floor, both
+/// blocks' tops and the shadows they cast, the green wall close by and at a grazing angle.
+const HIGH_SIDE: Camera = Camera {
+    eye: DVec3::new(0.05, 0.50, 0.06),
+    target: DVec3::new(0.33, 0.0, 0.34),
+    up: DVec3::Y,
+    fov_y_degrees: 60.0,
+};
+const HIGH_SIDE_REFERENCE: &str = "tests/data/reference/cornell_high_256.exr";
+/// The references' own noise: the relative MAE between the two independent halves each is
+/// the average of, over 2 (README).
+const LOW_NOISE: f64 = 0.0070;
+const HIGH_NOISE: f64 = 0.0046;
+
+fn read_reference(relative: &str) -> Image {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(relative);
+    read_image(&path).unwrap()
+}
+
+/// The default preset's solve (the one the default camera's tests use) rendered from `camera`.
+fn default_render_from(camera: &Camera) -> Image {
+    let (solved, _) = default_render();
+    solved
+        .render_scene(
+            cornell(),
+            camera,
+            &Quality::Default.render_options(SIZE, SIZE),
+            Monitor::none(),
+        )
+        .unwrap()
+}
+
+fn report(view: &str, c: &radiosity::compare::Comparison) {
+    eprintln!(
+        "{view}: relative MAE {:.3} % (r {:.3} g {:.3} b {:.3}), means A {:?} B {:?}",
+        100.0 * c.relative_mae_overall,
+        100.0 * c.relative_mae[0].unwrap_or(0.0),
+        100.0 * c.relative_mae[1].unwrap_or(0.0),
+        100.0 * c.relative_mae[2].unwrap_or(0.0),
+        c.mean_a,
+        c.mean_b
+    );
+    for t in &c.worst_tiles {
+        eprintln!(
+            "  tile ({}, {}): A {:.5} B {:.5} {:+.1} %",
+            t.x,
+            t.y,
+            t.mean_a_luminance,
+            t.mean_b_luminance,
+            100.0 * t.relative_error.unwrap_or(0.0)
+        );
+    }
+}
+
+/// The default preset's render from `camera` against the path-traced reference `file`, whose
+/// own noise (README: the relative MAE between its two independent halves over 2) is
+/// `reference_noise`. Prints the figures, the worst tiles, and an estimate of the render's
+/// error net of the reference's noise (independent errors add in quadrature); returns the
+/// relative MAE against the reference as it is.
+fn default_render_against(view: &str, camera: &Camera, file: &str, reference_noise: f64) -> f64 {
+    let image = default_render_from(camera);
+    let c = compare(&image, &read_reference(file), 4, 5).unwrap();
+    report(view, &c);
+    let mae = c.relative_mae_overall;
+    eprintln!(
+        "{view}: net of the reference's noise ({:.2} %), about {:.2} %",
+        100.0 * reference_noise,
+        100.0
+            * (mae * mae - reference_noise * reference_noise)
+                .max(0.0)
+                .sqrt()
+    );
+    mae
+}
+
+#[test]
+fn default_preset_from_the_low_front_corner_is_within_its_measured_bound() {
+    let mae = default_render_against("low corner", &LOW_CORNER, LOW_CORNER_REFERENCE, LOW_NOISE);
+    // NOT the issue's 0.8 %: measured 1.36 % (render seed 1: 1.34 %). Of it, about 0.70 % is
+    // the reference's own noise (README; net of it, about 1.17 %, and 1.14 % from the MAE
+    // against its halves, 1.55 % against each, whose noise is 0.99 %), and the render's own noise from
+    // seed to seed, about 0.75 % per pixel (the solve's form factors and the final gather),
+    // makes most of the rest: the speckle on the floor and in the contact shadows. What stays
+    // is structured: over 32 × 32-pixel tiles, where both noises average out, the render is
+    // 2.7-3.4 % too bright on the short block's shadowed face by the camera and ±1-2 % off
+    // over the tall block and the red wall. The bound is the measured figure with 10 % of it
+    // as room for rounding changes, so that a worse render fails.
+    assert!(mae <= 0.015, "relative MAE {:.3} %", 100.0 * mae);
+}
+
+#[test]
+fn default_preset_from_high_above_the_side_is_within_its_measured_bound() {
+    let mae = default_render_against("high side", &HIGH_SIDE, HIGH_SIDE_REFERENCE, HIGH_NOISE);
+    // NOT the issue's 0.8 %: measured 1.07 % (render seed 1: 1.05 %). Of it, about 0.46 % is
+    // the reference's own noise (README; net of it, about 0.97 %, and 0.94 % from the MAE
+    // against its halves, 1.19 % against each, whose noise is 0.65 %), and the render's own noise from
+    // seed to seed is about 0.47 % per pixel (the speckle in the blocks' shadows and on the
+    // near green wall). What stays is structured: over 32 × 32-pixel tiles the render is
+    // 2-3.5 % too dark on the green wall by the camera, and single-pixel lines along the
+    // edges of the blocks' tops differ by 20-50 %. The bound is the measured figure with
+    // about 10 % of it as room for rounding changes, so that a worse render fails.
+    assert!(mae <= 0.012, "relative MAE {:.3} %", 100.0 * mae);
+}
+
+/// `image` averaged over `factor` × `factor` blocks: for box-filtered pixels, exactly the
+/// box-filtered image at the smaller size.
+fn downsample(image: &Image, factor: usize) -> Image {
+    let mut out = Image::new(image.width / factor, image.height / factor);
+    let scale = 1.0 / (factor * factor) as f64;
+    for y in 0..out.height {
+        for x in 0..out.width {
+            let mut sum = [0.0_f64; 3];
+            for v in 0..factor {
+                for u in 0..factor {
+                    let p = image.get(factor * x + u, factor * y + v);
+                    for c in 0..3 {
+                        sum[c] += f64::from(p[c]);
+                    }
+                }
+            }
+            out.set(x, y, sum.map(|s| (s * scale) as f32));
+        }
+    }
+    out
+}
+
+/// Camera rays per pixel of each half of the generator's check from the default camera.
+const SAMPLES_VALIDATION: usize = 16;
+/// What of the difference between the generator's image and Mitsuba's the generator's noise
+/// may leave unexplained: Mitsuba's own noise (about 1 % per pixel at 256², README), i.e.
+/// about 0.5 % at 128² and 0.13 % over 4 × 4 of those pixels, with room for the estimate's
+/// own uncertainty (the noise it subtracts is measured to about 2 %, which moves the
+/// remainder by about 0.1 % at 32²). Measured 0.39 % at 128² and 0.13 % at 32².
+const UNEXPLAINED_FINE: f64 = 0.006;
+const UNEXPLAINED_COARSE: f64 = 0.003;
+/// The images' means, per channel: measured +0.009 %, +0.015 % and +0.022 % (r, g, b), with
+/// the two halves' means 0.004 % apart; a wrong π, pixel filter or camera would move them
+/// by far more than this bound, five times the largest measured.
+const MEAN_BOUND: f64 = 0.001;
+
+#[test]
+fn the_reference_generator_agrees_with_mitsuba_from_the_default_camera() {
+    // The generator of the new views' references (the check tracer's `render_view`) from the
+    // camera Mitsuba was run for, at 128 × 128 against Mitsuba's image averaged over 2 × 2
+    // pixels (exactly its box-filtered image at 128², with half its noise), as two independent
+    // halves A and B: their difference is noise only, so MAE(A, B)/2 is the noise of their
+    // average V (E|X − Y| = √2 E|X − μ| for independent, roughly normal noise), and what
+    // of MAE(V, Mitsuba) that noise does not explain (in quadrature, as independent normal
+    // errors add) is Mitsuba's own noise plus any disagreement of the two tracers.
+    use radiosity::check::{ViewOptions, render_view};
+    let scene = cornell();
+    // Any mesh serves the tracer (it reads the triangles and the materials); a hierarchical
+    // solver's preparation computes no form factors.
+    let options = PipelineOptions {
+        mesh: MeshOptions {
+            target_elements: 500,
+            ..Default::default()
+        },
+        solve: SolveOptions {
+            solver: SolverKind::Hierarchical,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let prepared = prepare(scene, &options, Monitor::none()).unwrap();
+    let camera = scene.camera(Some("default")).unwrap();
+    let half = |seed: u64| {
+        let options = ViewOptions {
+            width: SIZE / 2,
+            height: SIZE / 2,
+            samples_per_pixel: SAMPLES_VALIDATION,
+            seed,
+        };
+        render_view(scene, &prepared, &camera, &options, Monitor::none()).unwrap()
+    };
+    let (a, b) = (half(1), half(2));
+    let mut v = Image::new(a.width, a.height);
+    for ((p, x), y) in v.pixels.iter_mut().zip(&a.pixels).zip(&b.pixels) {
+        *p = [0, 1, 2].map(|c| 0.5 * (x[c] + y[c]));
+    }
+    let mitsuba = downsample(reference(), 2);
+    // At 128² and, where both images' noise averages out over 4 × 4 pixels, at 32².
+    let measure = |factor: usize| {
+        let [a, b, v, m] = [&a, &b, &v, &mitsuba].map(|i| downsample(i, factor));
+        let halves = compare(&a, &b, 4, 0).unwrap();
+        let noise = halves.relative_mae_overall / 2.0;
+        let sum = |m: [f64; 3]| m.iter().sum::<f64>();
+        let spread = sum(halves.mean_a) / sum(halves.mean_b) - 1.0;
+        let c = compare(&v, &m, 4, 5).unwrap();
+        let total = c.relative_mae_overall;
+        let unexplained = (total * total - noise * noise).max(0.0).sqrt();
+        eprintln!(
+            "generator vs Mitsuba at {}²: relative MAE {:.3} %, the generator's noise {:.3} %, \
+             unexplained {:.3} %; the halves' means {:+.3} % apart; means {:?} against {:?}",
+            v.width,
+            100.0 * total,
+            100.0 * noise,
+            100.0 * unexplained,
+            100.0 * spread,
+            c.mean_a,
+            c.mean_b
+        );
+        (c, unexplained)
+    };
+    let (_, unexplained_fine) = measure(1);
+    let (c, unexplained) = measure(4);
+    for (unexplained, bound, size) in [
+        (unexplained_fine, UNEXPLAINED_FINE, "128²"),
+        (unexplained, UNEXPLAINED_COARSE, "32²"),
+    ] {
+        assert!(
+            unexplained <= bound,
+            "at {size}, {:.3} % of the difference is not the generator's noise",
+            100.0 * unexplained
+        );
+    }
+    // The means agree: the pixels' noise averages out in them.
+    for ch in 0..3 {
+        let ratio = c.mean_a[ch] / c.mean_b[ch];
+        assert!(
+            (ratio - 1.0).abs() <= MEAN_BOUND,
+            "channel {ch}: mean {:+.3} % off Mitsuba's",
+            100.0 * (ratio - 1.0)
+        );
+    }
 }
 
 #[test]
