@@ -49,6 +49,7 @@ pub mod progress;
 pub mod quality;
 pub mod render;
 pub mod rng;
+pub mod sampling;
 pub mod scene;
 pub mod shade;
 pub mod solve;

@@ -26,6 +26,7 @@ use crate::mesh::sample::uniform_point;
 use crate::mesh::{ElementId, Mesh};
 use crate::progress::Monitor;
 use crate::rng::{Pcg32, splitmix64, stratified_2d};
+use crate::sampling::cosine_direction;
 use crate::scene::Scene;
 use glam::DVec3;
 
@@ -360,19 +361,4 @@ impl<'a> PathTracer<'a> {
         }
         Ok(sum.map(|x| x / points as f64))
     }
-}
-
-/// A cosine-weighted direction about unit `n` from (u1, u2) ∈ [0, 1)² (Malley's method: a
-/// uniform point of the unit disc lifted to the hemisphere).
-fn cosine_direction(n: DVec3, u1: f64, u2: f64) -> DVec3 {
-    let r = u1.sqrt();
-    let phi = 2.0 * std::f64::consts::PI * u2;
-    let z = (1.0 - u1).max(0.0).sqrt();
-    // An orthonormal basis about n (Duff et al. 2017).
-    let sign = 1.0_f64.copysign(n.z);
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    let t = DVec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-    let bt = DVec3::new(b, sign + n.y * n.y * a, -n.y);
-    (t * (r * phi.cos()) + bt * (r * phi.sin()) + n * z).normalize()
 }

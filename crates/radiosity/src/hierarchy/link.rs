@@ -405,7 +405,7 @@ impl Linker<'_> {
             let u = (s as f64 + rng.next_f64()) / AROUND_RAYS as f64;
             let from = self.tree.element_at(node, u);
             let (x, nx) = uniform_point(self.mesh, from, rng.next_f64(), rng.next_f64());
-            let d = crate::render::gather::cosine_direction(nx, rng.next_f64(), rng.next_f64());
+            let d = crate::sampling::cosine_direction(nx, rng.next_f64(), rng.next_f64());
             let (mut nearest, mut live, mut normal) = (f64::INFINITY, false, DVec3::ZERO);
             for &e in leaves {
                 let element = ElementId(e);

@@ -3,7 +3,7 @@
 use super::sample::uniform_point;
 use super::{ElementId, Mesh};
 use crate::io::import::Texture;
-use crate::render::interpolate::barycentric;
+use crate::mesh::sample::barycentric;
 use crate::scene::{MAX_IMPORTED_REFLECTANCE, Scene, SurfaceTexture};
 use glam::DVec3;
 

@@ -135,3 +135,17 @@ pub fn triangle_point(a: DVec3, b: DVec3, c: DVec3, u1: f64, u2: f64) -> DVec3 {
     let r = u1.sqrt();
     a * (1.0 - r) + b * (r * (1.0 - u2)) + c * (r * u2)
 }
+
+/// Barycentric weights of `p` in triangle (a, b, c), computed in the triangle's plane.
+pub fn barycentric(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> [f64; 3] {
+    let n = (b - a).cross(c - a);
+    let area2 = n.length_squared();
+    if area2 <= 0.0 {
+        return [1.0 / 3.0; 3];
+    }
+    let wa = (b - p).cross(c - p).dot(n) / area2;
+    let wb = (c - p).cross(a - p).dot(n) / area2;
+    let wa = wa.clamp(0.0, 1.0);
+    let wb = wb.clamp(0.0, 1.0 - wa);
+    [wa, wb, 1.0 - wa - wb]
+}

@@ -2,19 +2,9 @@
 
 use glam::{DVec2, DVec3};
 
-/// Barycentric weights of `p` in triangle (a, b, c), computed in the triangle's plane.
-pub fn barycentric(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> [f64; 3] {
-    let n = (b - a).cross(c - a);
-    let area2 = n.length_squared();
-    if area2 <= 0.0 {
-        return [1.0 / 3.0; 3];
-    }
-    let wa = (b - p).cross(c - p).dot(n) / area2;
-    let wb = (c - p).cross(a - p).dot(n) / area2;
-    let wa = wa.clamp(0.0, 1.0);
-    let wb = wb.clamp(0.0, 1.0 - wa);
-    [wa, wb, 1.0 - wa - wb]
-}
+// Barycentric weights are the mesh's geometry (its reflectance averaging uses them too);
+// they stay reachable here, where interpolation has always found them.
+pub use crate::mesh::sample::barycentric;
 
 /// Bilinear parameters (s, t) ∈ [0, 1]² of `p` in the quad p0 p1 p2 p3 (counter-clockwise
 /// about `normal`), so that p = (1−s)(1−t)p0 + s(1−t)p1 + st·p2 + (1−s)t·p3.
