@@ -213,8 +213,12 @@ pub struct SolveArgs {
     #[arg(long)]
     pub check: bool,
     /// Points per surface of --check [default: sized for a 0.5 % standard error].
-    #[arg(long, value_name = "N", requires = "check")]
+    #[arg(long, value_name = "N", requires = "check", conflicts_with = "check_target_error")]
     pub check_samples: Option<usize>,
+    /// Relative standard error each surface's sample of --check is sized for, as `radiosity
+    /// check --target-error` [default: 0.005].
+    #[arg(long, value_name = "E", requires = "check")]
+    pub check_target_error: Option<f64>,
     #[command(flatten)]
     pub quality: SolutionQualityArgs,
     #[command(flatten)]

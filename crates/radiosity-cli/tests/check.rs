@@ -240,6 +240,43 @@ fn solve_check_adds_the_report_under_its_own_key() {
 }
 
 #[test]
+fn solve_check_target_error_sizes_the_check_as_check_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "solve",
+        "cornell",
+        "--elements",
+        "200",
+        "--quality",
+        "draft",
+        "--quiet",
+        "--check",
+        "--check-target-error",
+        "0.02",
+    ];
+    let out = run_in(dir.path(), &args);
+    assert_eq!(out.status.code(), Some(0), "{}", describe(&out));
+    let document: Value = serde_json::from_str(&stdout_of(&out)).unwrap();
+    let check = &document["check"];
+    assert_eq!(check["target_relative_error"].as_f64(), Some(0.02));
+    assert!(check["samples_per_surface"].is_null());
+    // With fixed samples as well the command refuses: one or the other sizes the check.
+    let out = run_in(
+        dir.path(),
+        &[
+            "solve",
+            "cornell",
+            "--check",
+            "--check-samples",
+            "128",
+            "--check-target-error",
+            "0.02",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", describe(&out));
+}
+
+#[test]
 fn too_few_samples_fail_before_the_solve_and_name_the_fix() {
     let dir = tempfile::tempdir().unwrap();
     let out = run_in(

@@ -13,8 +13,10 @@ use serde_json::json;
 pub fn run(args: &SolveArgs) -> Result<()> {
     let check = args.check.then(|| CheckOptions {
         samples: args.check_samples,
+        target_relative_error: args
+            .check_target_error
+            .unwrap_or(CheckOptions::default().target_relative_error),
         seed: args.mesh.seed,
-        ..CheckOptions::default()
     });
     if let Some(options) = &check {
         // Refuse bad check options before the solve spends time.
