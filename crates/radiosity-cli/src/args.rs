@@ -213,7 +213,12 @@ pub struct SolveArgs {
     #[arg(long)]
     pub check: bool,
     /// Points per surface of --check [default: sized for a 0.5 % standard error].
-    #[arg(long, value_name = "N", requires = "check", conflicts_with = "check_target_error")]
+    #[arg(
+        long,
+        value_name = "N",
+        requires = "check",
+        conflicts_with = "check_target_error"
+    )]
     pub check_samples: Option<usize>,
     /// Relative standard error each surface's sample of --check is sized for, as `radiosity
     /// check --target-error` [default: 0.005].
