@@ -40,6 +40,8 @@ fn _radiosity(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(solve::solve, module)?)?;
     module.add_function(wrap_pyfunction!(check::check, module)?)?;
     module.add_function(wrap_pyfunction!(solve::solver_names, module)?)?;
+    module.add_function(wrap_pyfunction!(solve::quality_names, module)?)?;
+    module.add_function(wrap_pyfunction!(solve::quality_elements, module)?)?;
     module.add_function(wrap_pyfunction!(image::write_image, module)?)?;
     module.add_function(wrap_pyfunction!(image::read_image, module)?)?;
     module.add_function(wrap_pyfunction!(image::encode_png, module)?)?;

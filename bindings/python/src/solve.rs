@@ -13,6 +13,7 @@ use radiosity::hierarchy::HierarchicalOptions;
 use radiosity::pipeline::{
     PipelineOptions, Solved, prepare, solve_prepared_progressive, solve_scene,
 };
+use radiosity::quality::Quality;
 use radiosity::render::RenderOptions;
 use radiosity::scene::Scene;
 use radiosity::shade::Shading;
@@ -29,6 +30,15 @@ const SOLVERS: &[(&str, SolverKind)] = &[
     ("progressive", SolverKind::Progressive),
     ("hierarchical", SolverKind::Hierarchical),
     ("auto", SolverKind::Auto),
+];
+
+/// The solution presets `solve(quality=...)` accepts: the command line's `--quality` values of
+/// `solve`, `check` and `export`, with the same meaning (the core's [`Quality::solve_elements`]
+/// and [`Quality::solve_refine`]).
+const QUALITIES: &[(&str, Quality)] = &[
+    ("draft", Quality::Draft),
+    ("default", Quality::Default),
+    ("high", Quality::High),
 ];
 
 /// The form-factor estimator names: the command line's `--form-factors` values.
@@ -57,6 +67,19 @@ fn by_name<T: Copy>(py: Python<'_>, table: &[(&str, T)], what: &str, name: &str)
 #[pyfunction]
 pub fn solver_names() -> Vec<&'static str> {
     SOLVERS.iter().map(|(n, _)| *n).collect()
+}
+
+/// The names `solve(quality=...)` accepts, in the order of [`QUALITIES`].
+#[pyfunction]
+pub fn quality_names() -> Vec<&'static str> {
+    QUALITIES.iter().map(|(n, _)| *n).collect()
+}
+
+/// The base element count of a solution preset: what `solve` meshes a scene with when
+/// `elements` is not given (the command line's default for `--elements` at that `--quality`).
+#[pyfunction]
+pub fn quality_elements(py: Python<'_>, quality: &str) -> PyResult<usize> {
+    Ok(by_name(py, QUALITIES, "quality", quality)?.solve_elements())
 }
 
 fn form_factor_options(
@@ -172,12 +195,16 @@ pub struct PySolution {
 }
 
 /// Solves the radiosity equation B = E + ρ F B on the mesh.
+///
+/// `quality` (a name of [`QUALITIES`]) adds that preset's adaptive subdivision of the mesh, as
+/// the command line's `--quality` does; `None` solves the mesh as it is.
 #[pyfunction]
-#[pyo3(signature = (mesh, *, solver = "auto", tolerance = 1e-4, max_iterations = 10000, estimator = "contour", rays_per_pair = 4, emitter_rays_per_pair = 16, seed = 0, link_error = 0.01, shots = None, progress = None))]
+#[pyo3(signature = (mesh, *, quality = None, solver = "auto", tolerance = 1e-4, max_iterations = 10000, estimator = "contour", rays_per_pair = 4, emitter_rays_per_pair = 16, seed = 0, link_error = 0.01, shots = None, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve<'py>(
     py: Python<'py>,
     mesh: &Bound<'py, PyMesh>,
+    quality: Option<&str>,
     solver: &str,
     tolerance: f64,
     max_iterations: usize,
@@ -208,8 +235,11 @@ pub fn solve<'py>(
             link_error,
             ..Default::default()
         },
-        // Adaptive subdivision is a quality preset's, not the Python API's (yet).
-        refine: Default::default(),
+        // Adaptive subdivision is the solution preset's, as on the command line.
+        refine: match quality {
+            Some(name) => by_name(py, QUALITIES, "quality", name)?.solve_refine(),
+            None => Default::default(),
+        },
     };
     let scene = Arc::clone(&inner.scene);
     let solved = match shots {
@@ -248,9 +278,23 @@ pub fn solve<'py>(
             solve_scene(&scene, &options, monitor)
         })?,
     };
+    // Adaptive subdivision solved a finer mesh than the one given: the solution's mesh is
+    // that one, so that its rows are the rows of `radiosity`.
+    let mesh = if solved.prepared.mesh.elements.len() == inner.mesh.elements.len() {
+        mesh.clone().unbind()
+    } else {
+        Py::new(
+            py,
+            PyMesh {
+                scene: Arc::clone(&scene),
+                options: inner.options,
+                mesh: Arc::new(solved.prepared.mesh.clone()),
+            },
+        )?
+    };
     Ok(PySolution {
         scene,
-        mesh: mesh.clone().unbind(),
+        mesh,
         solved,
     })
 }

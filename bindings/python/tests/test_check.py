@@ -10,7 +10,7 @@ import radiosity as rad
 
 def test_the_white_furnace_estimate_is_the_closed_form() -> None:
     # Closed cube, ρ = 0.5, E = 1 W/m² on every face: B = E / (1 − ρ) = 2 W/m² per channel.
-    report = rad.check(rad.scenes.furnace(), elements=96, samples=2048, seed=3)
+    report = rad.check(rad.scenes.furnace(), quality="draft", elements=96, samples=2048, seed=3)
     assert report["scene"] == "furnace"
     assert len(report["surfaces"]) == 6
     for surface in report["surfaces"]:
@@ -28,7 +28,7 @@ def test_the_white_furnace_estimate_is_the_closed_form() -> None:
 
 
 def test_the_report_mirrors_the_json_and_is_reproducible() -> None:
-    solution = rad.solve(rad.scenes.cornell_box(), elements=150)
+    solution = rad.solve(rad.scenes.cornell_box(), quality="draft", elements=150)
     first = rad.check(solution, samples=256, seed=1)
     again = rad.check(solution, samples=256, seed=1)
     first["summary"]["seconds"] = again["summary"]["seconds"] = 0.0
@@ -46,13 +46,13 @@ def test_the_report_mirrors_the_json_and_is_reproducible() -> None:
 
 
 def test_too_few_samples_raise_an_option_error_naming_the_fix() -> None:
-    solution = rad.solve(rad.scenes.cornell_box(), elements=60)
+    solution = rad.solve(rad.scenes.cornell_box(), quality="draft", elements=60)
     with pytest.raises(rad.OptionError, match="--samples 64"):
         rad.check(solution, samples=10)
 
 
 def test_progress_reports_the_check_stage() -> None:
-    solution = rad.solve(rad.scenes.cornell_box(), elements=60)
+    solution = rad.solve(rad.scenes.cornell_box(), quality="draft", elements=60)
     calls: list[tuple[str, int, int]] = []
     rad.check(
         solution, samples=64, progress=lambda stage, done, total: calls.append((stage, done, total))

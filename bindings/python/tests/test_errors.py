@@ -67,7 +67,7 @@ def test_an_undefined_material_is_a_scene_error_naming_the_surface() -> None:
 
 def test_solving_an_unlit_scene_is_a_scene_error() -> None:
     with pytest.raises(rad.SceneError, match="no surface emits light"):
-        rad.solve(OPPOSED, elements=20)
+        rad.solve(OPPOSED, quality="draft", elements=20)
 
 
 def test_a_dict_with_mesh_includes_needs_a_base_dir(tmp_path: Path) -> None:
@@ -92,13 +92,13 @@ def test_unknown_names_and_impossible_numbers_are_option_errors(
 ) -> None:
     furnace = rad.scenes.furnace()
     with pytest.raises(rad.OptionError, match=r'unknown solver "sor".*gauss-seidel'):
-        rad.solve(furnace, elements=20, solver="sor")
+        rad.solve(furnace, quality="draft", elements=20, solver="sor")
     with pytest.raises(rad.OptionError, match=r'unknown form-factor estimator "hemicube"'):
         rad.view_factors(furnace, elements=20, estimator="hemicube")
     with pytest.raises(rad.OptionError, match="the element target is 0"):
         furnace.mesh(elements=0)
     with pytest.raises(rad.OptionError, match="tolerance"):
-        rad.solve(furnace, elements=20, tolerance=-1.0)
+        rad.solve(furnace, quality="draft", elements=20, tolerance=-1.0)
     with pytest.raises(rad.OptionError, match="rays-per-pair"):
         rad.view_factors(furnace, elements=20, rays_per_pair=0)
     with pytest.raises(rad.OptionError, match=r'no camera named "top".*use one of: default'):
@@ -142,7 +142,12 @@ def test_a_corrupt_image_is_an_image_error(tmp_path: Path) -> None:
 def test_too_few_sweeps_is_a_convergence_error() -> None:
     with pytest.raises(rad.ConvergenceError, match=r"the jacobi solver did not converge.*Fix:"):
         rad.solve(
-            rad.scenes.furnace(), elements=50, solver="jacobi", tolerance=1e-12, max_iterations=2
+            rad.scenes.furnace(),
+            quality="draft",
+            elements=50,
+            solver="jacobi",
+            tolerance=1e-12,
+            max_iterations=2,
         )
 
 
@@ -156,4 +161,4 @@ def test_a_callback_raising_cancelled_error_stops_the_call() -> None:
         raise rad.CancelledError(f"stopped during {stage}")
 
     with pytest.raises(rad.CancelledError, match="stopped during form factors"):
-        rad.solve(rad.scenes.cornell_box(), elements=2000, progress=cancel)
+        rad.solve(rad.scenes.cornell_box(), quality="draft", progress=cancel)

@@ -86,7 +86,12 @@ def test_the_white_furnace_solves_to_e_over_one_minus_rho(solver: str) -> None:
     # The hierarchical solver is checked refined close to element level: its coarse links
     # are not yet accurate enough for 0.5 % per element (see BENCHMARKS.md).
     sol = rad.solve(
-        rad.scenes.furnace(), elements=300, solver=solver, tolerance=1e-6, link_error=1e-7
+        rad.scenes.furnace(),
+        quality="draft",
+        elements=300,
+        solver=solver,
+        tolerance=1e-6,
+        link_error=1e-7,
     )
     assert sol.radiosity.shape == (sol.mesh.n_elements, 3)
     np.testing.assert_allclose(sol.radiosity, 2.0, rtol=5e-3)
@@ -148,8 +153,8 @@ def test_images_save_read_and_show_in_jupyter(
 
 def test_a_dict_and_a_file_give_identical_results() -> None:
     as_dict = json.loads(CORNELL_JSON.read_text())
-    by_file = rad.solve(CORNELL_JSON, elements=300)
-    by_dict = rad.solve(as_dict, elements=300)
+    by_file = rad.solve(CORNELL_JSON, quality="draft", elements=300)
+    by_dict = rad.solve(as_dict, quality="draft", elements=300)
     assert np.array_equal(by_file.radiosity, by_dict.radiosity)
     assert by_file.report.iterations == by_dict.report.iterations
     np.testing.assert_array_equal(
@@ -207,4 +212,4 @@ def test_progressive_refinement_stops_after_shots_with_the_ambient_term() -> Non
 )
 def test_bad_shots_are_option_errors(solver: str, shots: int) -> None:
     with pytest.raises(rad.OptionError, match="shots"):
-        rad.solve(rad.scenes.furnace(), elements=60, solver=solver, shots=shots)
+        rad.solve(rad.scenes.furnace(), quality="draft", elements=60, solver=solver, shots=shots)

@@ -27,7 +27,10 @@ def slow_view_factors(progress: rad.Progress | None = None) -> None:
 def test_progress_reports_each_stage_from_start_to_end() -> None:
     calls: list[tuple[str, int, int]] = []
     sol = rad.solve(
-        rad.scenes.cornell_box(), elements=300, progress=lambda *args: calls.append(args)
+        rad.scenes.cornell_box(),
+        quality="draft",
+        elements=300,
+        progress=lambda *args: calls.append(args),
     )
     stages = list(dict.fromkeys(stage for stage, _, _ in calls))
     assert stages == ["form factors", "solve (gauss-seidel)"]
@@ -96,13 +99,13 @@ def test_other_python_threads_run_during_a_long_call() -> None:
 
 
 def _child_solve(queue: multiprocessing.Queue[list[float]]) -> None:
-    sol = rad.solve(rad.scenes.furnace(), elements=200)
+    sol = rad.solve(rad.scenes.furnace(), quality="draft", elements=200)
     queue.put(sol.surface_radiosity[:, 0].tolist())
 
 
 def test_a_forked_child_solves_without_the_parents_thread_pool() -> None:
     # The parent's rayon pool exists (started by this solve); a forked child must not use it.
-    parent = rad.solve(rad.scenes.furnace(), elements=200).surface_radiosity[:, 0]
+    parent = rad.solve(rad.scenes.furnace(), quality="draft", elements=200).surface_radiosity[:, 0]
     context = multiprocessing.get_context("fork")
     queue: multiprocessing.Queue[list[float]] = context.Queue()
     child = context.Process(target=_child_solve, args=(queue,))

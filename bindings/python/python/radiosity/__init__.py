@@ -46,8 +46,17 @@ from ._errors import (
     SceneError,
 )
 from ._image import Image
-from ._radiosity import Mesh, Scene, Solution, SolveReport, __version__, solver_names
+from ._radiosity import (
+    Mesh,
+    Scene,
+    Solution,
+    SolveReport,
+    __version__,
+    quality_names,
+    solver_names,
+)
 from ._radiosity import check as _check
+from ._radiosity import quality_elements as _quality_elements
 from ._radiosity import read_image as _read_image
 from ._radiosity import solve as _solve
 from ._radiosity import view_factors as _view_factors
@@ -76,6 +85,7 @@ __all__ = [
     "__version__",
     "check",
     "load",
+    "quality_names",
     "read_image",
     "save_image",
     "scenes",
@@ -183,10 +193,11 @@ def view_factors(
 def solve(
     scene: SceneLike | Mesh,
     *,
+    quality: str = "default",
     solver: str = "auto",
     tolerance: float = 1e-4,
     max_iterations: int = 10_000,
-    elements: int = 2000,
+    elements: int | None = None,
     max_element_area: float | None = None,
     estimator: str = "contour",
     rays_per_pair: int = 4,
@@ -199,8 +210,15 @@ def solve(
     """Computes the form factors and solves B = E + ρ F B for every element, per channel.
 
     Args:
-        scene: a `Mesh`, or a scene (path, dict, `Scene`) to mesh with `elements` and
-            `max_element_area` (m²); both are ignored for a `Mesh`.
+        scene: a `Mesh`, solved as it is; or a scene (path, dict, `Scene`) to mesh with
+            `quality`, `elements` and `max_element_area` (m²), which are ignored for a `Mesh`.
+        quality: the solution preset, one of `quality_names()`, as `radiosity solve
+            --quality`: "draft" (a uniform mesh of 2 000 elements), "default" (1 000
+            elements refined adaptively at shadows, contacts and fast changes of the solved
+            light) or "high" (the same from 2 000). The refinement stops before the dense
+            limit and does not apply to the hierarchical solver.
+        elements: the base mesh's target element count, overriding the preset's (as
+            `--elements` does); None takes the preset's.
         solver: one of `solver_names()`: "jacobi", "gauss-seidel", "direct" (LU, small
             meshes only), "progressive" (progressive refinement), "hierarchical"
             (hierarchical radiosity with clustering: no dense matrix, for big meshes) or
@@ -224,12 +242,17 @@ def solve(
 
     Raises:
         SceneError: no surface emits light.
-        OptionError: an unknown solver or estimator, a non-positive tolerance, `shots` below
-            1 or with a solver other than "progressive".
+        OptionError: an unknown quality, solver or estimator, a non-positive tolerance,
+            `shots` below 1 or with a solver other than "progressive".
         ConvergenceError: the tolerance was not reached within `max_iterations`.
     """
+    # The preset's element count comes from the engine, as the command line's does; the
+    # name is checked even for a `Mesh`.
+    base = _quality_elements(quality)
+    meshed = isinstance(scene, Mesh)
     return _solve(
-        _mesh(scene, elements, max_element_area),
+        _mesh(scene, base if elements is None else elements, max_element_area),
+        quality=None if meshed else quality,
         solver=solver,
         tolerance=tolerance,
         max_iterations=max_iterations,
@@ -249,7 +272,8 @@ def check(
     samples: int | None = None,
     target_error: float = 0.005,
     seed: int = 0,
-    elements: int = 2000,
+    quality: str = "default",
+    elements: int | None = None,
     max_element_area: float | None = None,
     solver: str = "auto",
     tolerance: float = 1e-4,
@@ -265,8 +289,8 @@ def check(
 
     Args:
         scene: a `Solution` to check; or a `Mesh` or scene (path, dict, `Scene`) to solve
-            first with `elements`, `max_element_area` (m²), `solver`, `tolerance` and `seed`
-            (ignored for a `Solution`).
+            first with `quality`, `elements`, `max_element_area` (m²), `solver`, `tolerance`
+            and `seed`, as `solve` does (ignored for a `Solution`).
         samples: path-traced points per surface (at least 64, rounded up to a multiple of
             32); None sizes each surface's sample by a pilot run for `target_error`.
         target_error: the relative standard error each surface is sized for (0.005: 0.5 %).
@@ -289,6 +313,7 @@ def check(
     if not isinstance(scene, Solution):
         scene = solve(
             scene,
+            quality=quality,
             solver=solver,
             tolerance=tolerance,
             elements=elements,

@@ -20,6 +20,8 @@ __all__ = [
     "encode_png",
     "load_scene",
     "parse_scene",
+    "quality_elements",
+    "quality_names",
     "read_image",
     "solve",
     "solver_names",
@@ -193,6 +195,12 @@ def check(
 def solver_names() -> list[str]:
     """The names `solve(solver=...)` accepts."""
 
+def quality_names() -> list[str]:
+    """The names `solve(quality=...)` accepts: the command line's `--quality` values."""
+
+def quality_elements(quality: str) -> int:
+    """The base element count of a solution preset (`solve` without `elements`)."""
+
 def view_factors(
     mesh: Mesh,
     *,
@@ -207,6 +215,7 @@ def view_factors(
 def solve(
     mesh: Mesh,
     *,
+    quality: str | None = None,
     solver: str = "auto",
     tolerance: float = 1e-4,
     max_iterations: int = 10000,
