@@ -62,7 +62,8 @@ pub enum Error {
 
     /// An iterative solver stopped at its iteration limit before reaching the tolerance.
     #[error(
-        "the {solver} solver did not converge: relative residual {residual:.3e} after {iterations} sweeps, tolerance {tolerance:.1e}. Fix: raise --max-iterations, loosen --tolerance, or use --solver gauss-seidel"
+        "the {solver} solver did not converge: relative residual {residual:.3e} after {iterations} sweeps, tolerance {tolerance:.1e}. Fix: {}",
+        not_converged_fix(solver, *residual)
     )]
     NotConverged {
         solver: &'static str,
@@ -89,5 +90,64 @@ pub fn human_bytes(bytes: u64) -> String {
         format!("{bytes} B")
     } else {
         format!("{value:.1} {}", UNITS[unit])
+    }
+}
+
+/// What to do about a solve that stopped short: a diverging one (residual infinite or grown
+/// past 1) gains energy at each bounce, which a scene does when surfaces coincide (duplicate
+/// polygons: each copy gathers all the light that reaches it, so rows of the form factors
+/// sum past 1), and more sweeps only make it worse; the hierarchical solver bounds what every
+/// element's links return (see `hierarchy::conserve`). A slow one needs more sweeps or a
+/// looser tolerance, or Gauss-Seidel, which converges about twice as fast as Jacobi.
+fn not_converged_fix(solver: &str, residual: f64) -> String {
+    if !residual.is_finite() || residual > 1.0 {
+        let other = if solver == "hierarchical" {
+            ""
+        } else {
+            ", or use --solver hierarchical, which bounds the power each element's links return"
+        };
+        format!(
+            "the iteration gains energy, as it does when surfaces coincide (duplicate \
+             polygons, each gathering all the light that reaches it): remove the duplicates{other}"
+        )
+    } else if solver == "gauss-seidel" {
+        "raise --max-iterations or loosen --tolerance".into()
+    } else {
+        "raise --max-iterations, loosen --tolerance, or use --solver gauss-seidel".into()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn message(solver: &'static str, residual: f64) -> String {
+        Error::NotConverged {
+            solver,
+            iterations: 500,
+            residual,
+            tolerance: 1e-4,
+        }
+        .to_string()
+    }
+
+    #[test]
+    fn a_diverging_solve_is_told_about_duplicates_not_more_sweeps() {
+        // Dense Gauss-Seidel on the doubled shelf room ends "relative residual inf".
+        let diverged = message("gauss-seidel", f64::INFINITY);
+        assert!(diverged.contains("duplicate"), "{diverged}");
+        assert!(diverged.contains("--solver hierarchical"), "{diverged}");
+        assert!(!diverged.contains("--max-iterations"), "{diverged}");
+        let hierarchical = message("hierarchical", 3.0);
+        assert!(!hierarchical.contains("--solver"), "{hierarchical}");
+    }
+
+    #[test]
+    fn a_slow_solve_is_told_to_sweep_more_and_not_to_use_its_own_solver() {
+        let slow = message("gauss-seidel", 1e-3);
+        assert!(slow.contains("--max-iterations"), "{slow}");
+        assert!(!slow.contains("--solver gauss-seidel"), "{slow}");
+        let jacobi = message("jacobi", 1e-3);
+        assert!(jacobi.contains("--solver gauss-seidel"), "{jacobi}");
     }
 }

@@ -71,11 +71,14 @@ impl Quality {
     /// `check`). `default` refines as the render's `high` preset does, from 1 000 elements,
     /// `high` the same from 2 000. On the Cornell box (`radiosity check`, BENCHMARKS.md) the
     /// uniform 2 000 of `draft` leave the short block's dark face +8 % against the path
-    /// tracer (1.5 s), `default` every surface within 1.5 % (5 200 elements, 9 s), `high`
+    /// tracer (1.5 s), `default` every surface within 0.9 % (4 198 elements: 0.19 %
+    /// area-weighted, short_side_2 +0.89 %; 9 s on free cores, 36 s under load), `high`
     /// within 0.8 % (8 250 elements, 35 s): the dense matrix is recomputed after each
     /// gradient round.
     /// Either stops where a round would pass the dense limit (see
-    /// [`RefineOptions::max_elements`]); the hierarchical solver does not refine this way.
+    /// [`RefineOptions::max_elements`]); the hierarchical solver does not refine this way
+    /// but subdivides below the mesh by its own error estimate
+    /// ([`crate::hierarchy::HierarchicalOptions::subdivision_rounds`]).
     pub fn solve_refine(self) -> RefineOptions {
         match self {
             Quality::Draft => RefineOptions::default(),
