@@ -4,9 +4,9 @@ use crate::errors::py_err;
 use crate::rows3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use radiosity::hierarchy::check_fits;
 use radiosity::mesh::{Mesh, MeshOptions, Side};
 use radiosity::scene::Scene;
+use radiosity::solve::hierarchical::check_fits;
 use std::sync::Arc;
 
 /// A meshed scene: every surface subdivided into elements (triangles or quadrilaterals) of

@@ -4,7 +4,7 @@ use crate::errors::py_err;
 use crate::mesh::PyMesh;
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use radiosity::io::scene_file::{LoadOptions, load_scene_with, parse_scene_desc};
+use radiosity::io::scene_file::{LoadOptions, load_scene_with, parse_scene_in};
 use radiosity::mesh::MeshOptions;
 use radiosity::scene::Scene;
 use radiosity::scene::builtin::{BUILTIN_SCENES, builtin_scene as core_builtin};
@@ -132,10 +132,7 @@ pub fn parse_scene(
     base_dir: Option<PathBuf>,
 ) -> PyResult<PyScene> {
     let scene = py
-        .detach(|| {
-            let desc = parse_scene_desc(json, source)?;
-            Scene::from_desc_in(&desc, name, source, base_dir.as_deref())
-        })
+        .detach(|| parse_scene_in(json, name, source, base_dir.as_deref()))
         .map_err(py_err(py))?;
     Ok(PyScene {
         scene: Arc::new(scene),

@@ -9,14 +9,14 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use radiosity::formfactor::surfaces::surface_view_factors;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
-use radiosity::hierarchy::HierarchicalOptions;
+use radiosity::pipeline::quality::Quality;
 use radiosity::pipeline::{
     PipelineOptions, Solved, prepare, solve_prepared_progressive, solve_scene,
 };
-use radiosity::quality::Quality;
 use radiosity::render::RenderOptions;
 use radiosity::scene::Scene;
 use radiosity::shade::Shading;
+use radiosity::solve::hierarchical::HierarchicalOptions;
 use radiosity::solve::{SolveOptions, SolveReport, SolverKind, surface_radiosity};
 use std::path::PathBuf;
 use std::sync::Arc;

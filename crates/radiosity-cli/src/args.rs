@@ -75,7 +75,7 @@ pub struct BenchArgs {
     #[arg(long = "scene")]
     pub scenes: Vec<std::path::PathBuf>,
     /// Link error of the hierarchical cases.
-    #[arg(long, default_value_t = radiosity::hierarchy::HierarchicalOptions::default().link_error)]
+    #[arg(long, default_value_t = radiosity::solve::hierarchical::HierarchicalOptions::default().link_error)]
     pub link_error: f64,
     /// Render size of each case.
     #[arg(long, default_value_t = 512)]
@@ -129,12 +129,12 @@ pub struct SolverArgs {
     pub solver: SolverArg,
     /// Hierarchical solver: refine a link while the uncertain part of what it carries exceeds
     /// this fraction of its receiver's irradiance (smaller: more accurate, more links).
-    #[arg(long, default_value_t = radiosity::hierarchy::HierarchicalOptions::default().link_error)]
+    #[arg(long, default_value_t = radiosity::solve::hierarchical::HierarchicalOptions::default().link_error)]
     pub link_error: f64,
     /// Hierarchical solver: rounds of splitting elements below the mesh where even their
     /// leaf links miss the link error, each followed by a new solve (0: the mesh's elements
     /// stay the leaves).
-    #[arg(long, default_value_t = radiosity::hierarchy::HierarchicalOptions::default().subdivision_rounds)]
+    #[arg(long, default_value_t = radiosity::solve::hierarchical::HierarchicalOptions::default().subdivision_rounds)]
     pub subdivision_rounds: u32,
     /// Stop at this relative residual ‖E − M·B‖ / ‖E‖.
     #[arg(long, default_value_t = 1e-4)]

@@ -4,8 +4,8 @@
 //! Each test writes its images (as EXR, which keeps the values exactly) into its own directory
 //! under the system temporary directory, removed at the end.
 
-use radiosity::compare::{colour_map, legend_width};
 use radiosity::io::image_file::{Image, read_image, tone_map_srgb8, write_image};
+use radiosity::tools::compare::{colour_map, legend_width};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -42,7 +42,7 @@ use radiosity::accel::{Occluders, SEGMENT_EPSILON, SegmentRay, Visibility};
 use radiosity::io::scene_file::load_scene;
 use radiosity::mesh::sample::uniform_point;
 use radiosity::mesh::{ElementId, Mesh, MeshOptions};
-use radiosity::rng::Pcg32;
+use radiosity::sampling::rng::Pcg32;
 use radiosity::scene::Scene;
 use rayon::prelude::*;
 use std::io::Write;

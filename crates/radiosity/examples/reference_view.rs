@@ -23,8 +23,8 @@
 //! pixel noise, E|X − Y| = √2 E|X − μ|). One JSON object goes to stdout; progress to stderr.
 
 use radiosity::check::{ViewOptions, render_view};
-use radiosity::compare::compare;
 use radiosity::prelude::*;
+use radiosity::tools::compare::compare;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -33,26 +33,24 @@
 //! Units: lengths in metres inside the engine (scene files say their own unit), radiosity B
 //! and emission E in W/m², pixel values are radiance L = B/π in W/(m²·sr).
 
+// The stages in the order data flows; a module imports only from those above it
+// (`scripts/check-layers.py` enforces it). See docs/architecture.md.
 pub mod accel;
-pub mod adaptive;
-pub mod bench;
 pub mod check;
-pub mod compare;
 pub mod error;
 pub mod formfactor;
-pub mod hierarchy;
 pub mod io;
+pub mod light;
 pub mod memory;
 pub mod mesh;
 pub mod pipeline;
 pub mod progress;
-pub mod quality;
 pub mod render;
-pub mod rng;
 pub mod sampling;
 pub mod scene;
 pub mod shade;
 pub mod solve;
+pub mod tools;
 
 pub use error::{Error, Result};
 
@@ -64,11 +62,11 @@ pub mod prelude {
     pub use crate::io::image_file::{Image, read_image, write_image};
     pub use crate::io::scene_file::{load_scene, parse_scene};
     pub use crate::mesh::{Mesh, MeshOptions};
+    pub use crate::pipeline::quality::Quality;
     pub use crate::pipeline::{
         PipelineOptions, Prepared, Solved, prepare, solve_prepared, solve_scene,
     };
     pub use crate::progress::{CancelToken, Monitor, NoProgress, Progress};
-    pub use crate::quality::Quality;
     pub use crate::render::{FinalGather, RenderOptions};
     pub use crate::scene::{Camera, Scene};
     pub use crate::shade::Shading;

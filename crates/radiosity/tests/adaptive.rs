@@ -6,9 +6,9 @@
 mod common;
 
 use common::scene;
-use radiosity::adaptive::{RefineOptions, gradient_marks};
 use radiosity::prelude::*;
 use radiosity::scene::shapes;
+use radiosity::solve::adaptive::{RefineOptions, gradient_marks};
 use radiosity::solve::{System, solve};
 
 #[test]

@@ -6,9 +6,9 @@
 mod common;
 
 use common::scene;
-use radiosity::hierarchy::{HierarchicalOptions, solve_hierarchical};
 use radiosity::prelude::*;
 use radiosity::scene::shapes;
+use radiosity::solve::hierarchical::{HierarchicalOptions, solve_hierarchical};
 use radiosity::solve::surface_radiosity;
 
 /// A link error at which the hierarchy is refined close to element level. The coarse links'
@@ -165,7 +165,7 @@ fn power_balance_of_the_open_cornell_box() {
     // 1024 rays per element put the Monte Carlo error of the escaping power near 0.05 % of
     // the emitted power.
     let rays = 1024;
-    let mut rng = radiosity::rng::Pcg32::new(7, 0);
+    let mut rng = radiosity::sampling::rng::Pcg32::new(7, 0);
     let lift = 1e-6 * mesh.scale;
     let escape: Vec<f64> = (0..mesh.len())
         .map(|i| {
@@ -298,7 +298,7 @@ fn a_speck_smaller_than_an_element_stays_one_cluster_and_keeps_the_furnace() {
     let (rho, emission) = (0.5, 1.0);
     let mut desc = shapes::closed_box([1.0, 1.0, 1.0], rho, emission);
     let material = desc.surfaces[0].material.clone();
-    let mut rng = radiosity::rng::Pcg32::new(5, 17);
+    let mut rng = radiosity::sampling::rng::Pcg32::new(5, 17);
     let mut point =
         |centre: [f64; 3], half: f64| centre.map(|c| c + half * (2.0 * rng.next_f64() - 1.0));
     let mut speck_area = 0.0;
@@ -475,7 +475,7 @@ struct Agreement {
     worst_name: String,
     /// Σ A B of the hierarchy over that of the dense solve, less 1.
     power: f64,
-    hierarchy: radiosity::hierarchy::HierarchyReport,
+    hierarchy: radiosity::solve::hierarchical::HierarchyReport,
 }
 
 /// Dense Gauss-Seidel on the leaves a hierarchical solve ended with (its subdivision below

@@ -482,7 +482,7 @@ fn after_a_few_shots_the_ambient_brings_the_cornell_box_image_closer_to_its_solu
     };
     let reference = image(&converged.radiosity);
     let error = |b: &[[f64; 3]]| {
-        radiosity::compare::compare(&image(b), &reference, 4, 1)
+        radiosity::tools::compare::compare(&image(b), &reference, 4, 1)
             .unwrap()
             .relative_mae_overall
     };

@@ -8,9 +8,9 @@
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)] // tests may panic on failure
 
 use glam::DVec3;
-use radiosity::compare::compare;
 use radiosity::prelude::*;
 use radiosity::render::RayGenerator;
+use radiosity::tools::compare::compare;
 use std::sync::OnceLock;
 
 const REFERENCE: &str = "tests/data/reference/cornell_mitsuba_256.exr";
@@ -116,7 +116,7 @@ fn default_render_from(camera: &Camera) -> Image {
         .unwrap()
 }
 
-fn report(view: &str, c: &radiosity::compare::Comparison) {
+fn report(view: &str, c: &radiosity::tools::compare::Comparison) {
     eprintln!(
         "{view}: relative MAE {:.3} % (r {:.3} g {:.3} b {:.3}), means A {:?} B {:?}",
         100.0 * c.relative_mae_overall,

@@ -7,7 +7,7 @@ use radiosity::accel::{
     BruteForce, Occluders, RayCaster, RayQuery, SEGMENT_EPSILON, Visibility, intersect_triangle,
 };
 use radiosity::mesh::{Mesh, MeshOptions};
-use radiosity::rng::Pcg32;
+use radiosity::sampling::rng::Pcg32;
 
 #[test]
 fn bvh_agrees_with_brute_force_on_random_rays_in_the_cornell_box() {

@@ -3,12 +3,14 @@
 use crate::args::BenchArgs;
 use crate::progress::Bars;
 use anyhow::Result;
-use radiosity::bench::{CaseReport, HierarchicalCaseReport, run_case, run_hierarchical_case};
 use radiosity::error::human_bytes;
 use radiosity::formfactor::FormFactorOptions;
-use radiosity::hierarchy::HierarchicalOptions;
 use radiosity::progress::Monitor;
 use radiosity::render::RenderOptions;
+use radiosity::solve::hierarchical::HierarchicalOptions;
+use radiosity::tools::bench::{
+    CaseReport, HierarchicalCaseReport, run_case, run_hierarchical_case,
+};
 use std::io::Write;
 
 pub fn run(args: &BenchArgs) -> Result<()> {

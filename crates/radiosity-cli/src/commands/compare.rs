@@ -1,15 +1,15 @@
 //! `radiosity compare A B`: how far an image A (under test) is from a reference B.
 //!
-//! The numbers come from [`radiosity::compare`]; this module reads the files, checks the options
+//! The numbers come from [`radiosity::tools::compare`]; this module reads the files, checks the options
 //! before any work (a wrong `-o` extension must not cost a comparison of two large images), and
 //! prints the result as text or JSON.
 
 use crate::args::CompareArgs;
 use anyhow::{Context as _, Result};
-use radiosity::compare::{
+use radiosity::io::image_file::read_image;
+use radiosity::tools::compare::{
     Comparison, DIFFERENCE_TOP, Tile, check_png_path, compare, difference_image, write_png,
 };
-use radiosity::io::image_file::read_image;
 use std::fmt::Write as _;
 use std::io::Write as _;
 

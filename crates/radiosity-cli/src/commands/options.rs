@@ -2,17 +2,17 @@
 
 use crate::args::{EstimatorArg, MeshArgs, QualityArg, SolutionQualityArgs, SolverArg, SolverArgs};
 use crate::progress::Bars;
-use radiosity::adaptive::RefineOptions;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
-use radiosity::hierarchy::HierarchicalOptions;
 use radiosity::mesh::MeshOptions;
 use radiosity::pipeline::PipelineOptions;
+use radiosity::pipeline::quality::Quality;
 use radiosity::pipeline::{
     PreparedFrameHook, Solved, prepare, solve_prepared_progressive, solve_scene,
 };
 use radiosity::progress::Monitor;
-use radiosity::quality::Quality;
 use radiosity::scene::Scene;
+use radiosity::solve::adaptive::RefineOptions;
+use radiosity::solve::hierarchical::HierarchicalOptions;
 use radiosity::solve::{SolveOptions, SolverKind};
 
 /// Elements when neither --elements nor a quality preset says.

@@ -2,7 +2,7 @@
 //! proportion to the point-to-area form-factor kernel.
 
 use crate::mesh::sample::triangle_point;
-use crate::rng::Pcg32;
+use crate::sampling::rng::Pcg32;
 use crate::scene::{Scene, SurfaceId};
 use glam::DVec3;
 

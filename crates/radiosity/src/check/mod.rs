@@ -20,7 +20,7 @@
 //! The same tracer also renders reference images of any view ([`render_view`]): pixel
 //! radiance B/π of the points the camera's rays meet.
 //!
-//! Deterministic: each batch has its own [`crate::rng::Pcg32`] stream numbered by (run,
+//! Deterministic: each batch has its own [`crate::sampling::rng::Pcg32`] stream numbered by (run,
 //! surface, batch), and the batches are reduced in that order, so the same seed gives the
 //! same bits on any number of threads.
 

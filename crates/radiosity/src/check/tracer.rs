@@ -25,8 +25,8 @@ use crate::mesh::reflectance::{element_emissions, element_reflectances};
 use crate::mesh::sample::uniform_point;
 use crate::mesh::{ElementId, Mesh};
 use crate::progress::Monitor;
-use crate::rng::{Pcg32, splitmix64, stratified_2d};
 use crate::sampling::cosine_direction;
+use crate::sampling::rng::{Pcg32, splitmix64, stratified_2d};
 use crate::scene::Scene;
 use glam::DVec3;
 

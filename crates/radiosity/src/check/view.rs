@@ -20,7 +20,7 @@ use crate::io::image_file::Image;
 use crate::pipeline::Prepared;
 use crate::progress::Monitor;
 use crate::render::{MAX_SAMPLES_PER_PIXEL, RayGenerator};
-use crate::rng::{Pcg32, splitmix64, stratified_2d};
+use crate::sampling::rng::{Pcg32, splitmix64, stratified_2d};
 use crate::scene::{Camera, Scene};
 use rayon::prelude::*;
 

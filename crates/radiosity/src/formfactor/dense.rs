@@ -8,7 +8,7 @@ use crate::mesh::points::PointTable;
 use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature, uniform_point};
 use crate::mesh::{ElementId, Mesh};
 use crate::progress::Monitor;
-use crate::rng::{Pcg32, stratified_2d};
+use crate::sampling::rng::{Pcg32, stratified_2d};
 use crate::scene::Scene;
 use glam::DVec3;
 use rayon::prelude::*;

@@ -2,34 +2,26 @@
 
 use crate::error::{Error, Result};
 use crate::io::import::MeshFormat;
-use crate::scene::Scene;
+use crate::io::import::read_mesh_file;
 use crate::scene::desc::{MeshIncludeDesc, SceneDesc};
+use crate::scene::{MeshIncludes, Scene};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Parses scene JSON. `name` is the scene's short name, `source` names it in messages.
-/// Mesh includes are not allowed (there is no file to be relative to): see [`load_scene`].
-pub fn parse_scene(json: &str, name: &str, source: &str) -> Result<Scene> {
+// Parsing JSON text is the scene stage's (it needs no file); reading files is this module's.
+pub use crate::scene::desc::parse_scene_desc;
+pub use crate::scene::parse_scene;
+
+/// Parses scene JSON whose mesh includes are relative to `base_dir` (without one, a scene
+/// with includes is refused), reading them with this crate's importers.
+pub fn parse_scene_in(
+    json: &str,
+    name: &str,
+    source: &str,
+    base_dir: Option<&Path>,
+) -> Result<Scene> {
     let desc = parse_scene_desc(json, source)?;
-    Scene::from_desc(&desc, name, source)
-}
-
-/// Parses scene JSON into plain data without validating it.
-pub fn parse_scene_desc(json: &str, source: &str) -> Result<SceneDesc> {
-    serde_json::from_str(json).map_err(|e| Error::Parse {
-        file: source.to_string(),
-        line: e.line(),
-        column: e.column(),
-        message: strip_position(&e.to_string()),
-    })
-}
-
-/// serde_json appends " at line L column C"; the error already carries both.
-fn strip_position(message: &str) -> String {
-    match message.rfind(" at line ") {
-        Some(at) => message[..at].to_string(),
-        None => message.to_string(),
-    }
+    Scene::from_desc_in(&desc, name, source, base_dir.map(includes))
 }
 
 /// How to read a scene file.
@@ -71,7 +63,7 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
             }],
             cameras: BTreeMap::new(),
         };
-        return Scene::from_desc_in(&desc, &name, &source, Some(base_dir));
+        return Scene::from_desc_in(&desc, &name, &source, Some(includes(base_dir)));
     }
     let text = std::fs::read_to_string(path).map_err(|source| match source.kind() {
         std::io::ErrorKind::NotFound => missing(path),
@@ -83,7 +75,15 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         },
     })?;
     let desc = parse_scene_desc(&text, &source)?;
-    Scene::from_desc_in(&desc, &name, &source, Some(base_dir))
+    Scene::from_desc_in(&desc, &name, &source, Some(includes(base_dir)))
+}
+
+/// Mesh includes relative to `base_dir`, read by this crate's importers.
+fn includes(base_dir: &Path) -> MeshIncludes<'_> {
+    MeshIncludes {
+        base_dir,
+        read: &read_mesh_file,
+    }
 }
 
 fn missing(path: &Path) -> Error {

@@ -82,7 +82,7 @@ mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
     use crate::mesh::MeshOptions;
-    use crate::rng::Pcg32;
+    use crate::sampling::rng::Pcg32;
 
     #[test]
     fn the_table_gives_the_meshs_points_exactly() {

@@ -2,8 +2,8 @@
 
 use super::sample::uniform_point;
 use super::{ElementId, Mesh};
-use crate::io::import::Texture;
 use crate::mesh::sample::barycentric;
+use crate::scene::imported::Texture;
 use crate::scene::{MAX_IMPORTED_REFLECTANCE, Scene, SurfaceTexture};
 use glam::DVec3;
 

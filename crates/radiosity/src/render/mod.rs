@@ -2,24 +2,20 @@
 //! radiance L = B/π (Lambertian), anti-aliased by stratified supersampling with a box filter.
 
 mod camera;
-mod contact_field;
-mod contact_lines;
-pub mod gather;
-pub mod interpolate;
 
+pub use crate::light::{FinalGather, GatherScene};
+pub use crate::shade::Shaded;
 pub use camera::RayGenerator;
-pub use gather::{FinalGather, GatherScene};
 
-use crate::accel::{RayQuery, Visibility};
+use crate::accel::Visibility;
 use crate::error::{Error, Result};
 use crate::io::image_file::Image;
-use crate::mesh::{ElementId, Mesh};
+use crate::light::gather::Sample;
 use crate::progress::Monitor;
-use crate::rng::{Pcg32, stratified_2d};
+use crate::sampling::rng::{Pcg32, stratified_2d};
 use crate::scene::Camera;
 use crate::shade::Shading;
 use glam::DVec3;
-use interpolate::{barycentric, bilinear_weights, inverse_bilinear};
 use rayon::prelude::*;
 
 /// Settings of a render.
@@ -87,73 +83,6 @@ impl RenderOptions {
     }
 }
 
-/// What the renderer reads: the mesh, its radiosity per element and per vertex, and rays.
-pub struct Shaded<'a> {
-    pub mesh: &'a Mesh,
-    pub element_radiosity: &'a [[f64; 3]],
-    pub vertex_radiosity: &'a [[f64; 3]],
-    pub rays: &'a dyn RayQuery,
-}
-
-impl Shaded<'_> {
-    /// Radiosity (W/m²) seen along a ray, or black for a miss or a one-sided back.
-    pub fn radiosity_along(&self, origin: DVec3, direction: DVec3, shading: Shading) -> [f64; 3] {
-        let Some(hit) = self.rays.closest_hit(origin, direction) else {
-            return [0.0; 3];
-        };
-        let tri = &self.mesh.triangles[hit.triangle as usize];
-        let [a, b, c] = tri.vertices.map(|v| self.mesh.vertices[v.0 as usize]);
-        let front = (b - a).cross(c - a).dot(direction) < 0.0;
-        let element = if front { Some(tri.front) } else { tri.back };
-        let Some(element) = element else {
-            return [0.0; 3];
-        };
-        match shading {
-            Shading::Flat => self.element_radiosity[element.0 as usize],
-            Shading::Smooth => self.interpolate(element, origin + direction * hit.t),
-        }
-    }
-
-    fn interpolate(&self, id: ElementId, p: DVec3) -> [f64; 3] {
-        interpolate_field(self.mesh, self.vertex_radiosity, id, p)
-    }
-}
-
-/// A per-vertex quantity at point `p` of element `id`: bilinear on quads, linear on triangles.
-pub(crate) fn interpolate_field(
-    mesh: &Mesh,
-    vertex_values: &[[f64; 3]],
-    id: ElementId,
-    p: DVec3,
-) -> [f64; 3] {
-    {
-        let e = mesh.element(id);
-        let corners = e.corners();
-        let position = |k: usize| mesh.vertices[corners[k].0 as usize];
-        let value = |k: usize| vertex_values[corners[k].0 as usize];
-        let mut out = [0.0; 3];
-        let mut add = |k: usize, w: f64| {
-            let v = value(k);
-            for c in 0..3 {
-                out[c] += w * v[c];
-            }
-        };
-        if e.is_quad() {
-            let q = [position(0), position(1), position(2), position(3)];
-            let (s, t) = inverse_bilinear(p, &q, e.normal);
-            for (k, w) in bilinear_weights(s, t).into_iter().enumerate() {
-                add(k, w);
-            }
-        } else {
-            let w = barycentric(p, position(0), position(1), position(2));
-            for (k, wk) in w.into_iter().enumerate() {
-                add(k, wk);
-            }
-        }
-        out
-    }
-}
-
 /// Renders linear radiance (W/(m²·sr)) as seen by `camera`, showing the interpolated (or
 /// flat) solution. A final gather needs the scene: see [`render_gathered`].
 pub fn render(
@@ -193,7 +122,7 @@ pub fn render_gathered(
     };
     let everywhere = settings.indirect_rays > 0;
     render_pixels(camera, options, monitor, |d, light, hemisphere| {
-        gather::radiance_along(
+        crate::light::gather::radiance_along(
             shaded,
             gather,
             occluders,
@@ -209,14 +138,6 @@ pub fn render_gathered(
 
 /// Extra samples of a pixel that shows the edge of an emitter (a 16 × 16 grid).
 const EDGE_SAMPLES: usize = 256;
-
-/// What one image sample saw.
-pub(crate) struct Sample {
-    /// W/(m²·sr).
-    pub radiance: [f64; 3],
-    /// Whether it hit an emitting element.
-    pub emitter: bool,
-}
 
 /// The pixel loop: stratified samples per pixel, box-filtered, rows in parallel with one
 /// random stream per row (so the image does not depend on the thread count). `radiance` gets
@@ -253,10 +174,10 @@ where
                 stratified_2d(&mut rng, options.samples_per_pixel, &mut strata);
                 let n = strata.len();
                 if shadow > 0 {
-                    gather::pixel_strata(&mut rng, n, shadow, &mut light);
+                    crate::light::gather::pixel_strata(&mut rng, n, shadow, &mut light);
                 }
                 if indirect > 0 {
-                    gather::pixel_strata(&mut rng, n, indirect, &mut hemisphere);
+                    crate::light::gather::pixel_strata(&mut rng, n, indirect, &mut hemisphere);
                 }
                 // Adds the radiance of the samples at `points` (with their gather strata)
                 // to `sum`; returns how many of them saw an emitter.
@@ -289,10 +210,20 @@ where
                 if emitter_hits > 0 && emitter_hits < n {
                     stratified_2d(&mut rng, EDGE_SAMPLES, &mut edge);
                     if shadow > 0 {
-                        gather::pixel_strata(&mut rng, EDGE_SAMPLES, shadow, &mut light);
+                        crate::light::gather::pixel_strata(
+                            &mut rng,
+                            EDGE_SAMPLES,
+                            shadow,
+                            &mut light,
+                        );
                     }
                     if indirect > 0 {
-                        gather::pixel_strata(&mut rng, EDGE_SAMPLES, indirect, &mut hemisphere);
+                        crate::light::gather::pixel_strata(
+                            &mut rng,
+                            EDGE_SAMPLES,
+                            indirect,
+                            &mut hemisphere,
+                        );
                     }
                     add_samples(&edge, &light, &hemisphere, &mut sum);
                     count += edge.len();

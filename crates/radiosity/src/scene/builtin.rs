@@ -1,8 +1,8 @@
 //! Built-in scenes, compiled into the library so that tests and newcomers need no files.
 
 use super::Scene;
+use super::parse_scene;
 use crate::error::Result;
-use crate::io::scene_file::parse_scene;
 
 /// A scene that ships with the engine.
 pub struct BuiltinScene {

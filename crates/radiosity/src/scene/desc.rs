@@ -165,3 +165,21 @@ pub struct TransformDesc {
     #[serde(default)]
     pub translate: Option<[f64; 3]>,
 }
+
+/// Parses scene JSON into plain data without validating it.
+pub fn parse_scene_desc(json: &str, source: &str) -> crate::error::Result<SceneDesc> {
+    serde_json::from_str(json).map_err(|e| crate::error::Error::Parse {
+        file: source.to_string(),
+        line: e.line(),
+        column: e.column(),
+        message: strip_position(&e.to_string()),
+    })
+}
+
+/// serde_json appends " at line L column C"; the error already carries both.
+fn strip_position(message: &str) -> String {
+    match message.rfind(" at line ") {
+        Some(at) => message[..at].to_string(),
+        None => message.to_string(),
+    }
+}

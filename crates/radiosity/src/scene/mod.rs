@@ -4,16 +4,18 @@
 //! non-degenerate polygons, reflectances in [0, 1), non-negative emission and usable cameras.
 
 pub mod builtin;
+pub mod clean;
 pub mod desc;
-mod import;
+pub mod imported;
+mod mesh_include;
 pub mod polygon;
 pub mod shapes;
 
 use crate::error::{Error, Result};
-use crate::io::import::Texture;
 use desc::{CameraDesc, MaterialDesc, SceneDesc, Spectrum};
 use glam::DVec3;
-pub use import::MAX_IMPORTED_REFLECTANCE;
+use imported::{MeshDesc, Texture};
+pub use mesh_include::MAX_IMPORTED_REFLECTANCE;
 use polygon::{PlanarPolygon, PlanarityTolerance, build_polygon};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -106,6 +108,24 @@ pub fn metres_per_unit(units: &str) -> Option<f64> {
     }
 }
 
+/// Where a scene's mesh includes are and how to read them. Reading files is the job of
+/// [`crate::io`] (it passes [`crate::io::import::read_mesh_file`]); this stage only validates
+/// what it is given.
+#[derive(Clone, Copy)]
+pub struct MeshIncludes<'a> {
+    /// The folder the includes' paths are relative to (the scene file's).
+    pub base_dir: &'a Path,
+    /// Reads one mesh file into plain data.
+    pub read: &'a dyn Fn(&Path) -> Result<MeshDesc>,
+}
+
+/// Parses scene JSON. `name` is the scene's short name, `source` names it in messages.
+/// Mesh includes are not allowed (there is no file to be relative to): see [`load_scene`].
+pub fn parse_scene(json: &str, name: &str, source: &str) -> Result<Scene> {
+    let desc = desc::parse_scene_desc(json, source)?;
+    Scene::from_desc(&desc, name, source)
+}
+
 impl Scene {
     /// Validates a scene description. `name` is the short name, `source` says where it came
     /// from. Mesh includes are not allowed: use [`Scene::from_desc_in`].
@@ -113,12 +133,13 @@ impl Scene {
         Scene::from_desc_in(desc, name, source, None)
     }
 
-    /// Validates a scene description whose mesh includes are relative to `base_dir`.
+    /// Validates a scene description whose mesh includes `includes` reads (relative to its
+    /// folder); without it, a scene with mesh includes is an error.
     pub fn from_desc_in(
         desc: &SceneDesc,
         name: &str,
         source: &str,
-        base_dir: Option<&Path>,
+        includes: Option<MeshIncludes<'_>>,
     ) -> Result<Scene> {
         let invalid = |element: String, problem: String, fix: String| Error::InvalidScene {
             file: source.to_string(),
@@ -134,7 +155,7 @@ impl Scene {
             )
         })?;
 
-        let mut parts = import::Parts::default();
+        let mut parts = mesh_include::Parts::default();
         let mut material_ids = HashMap::new();
         for (mat_name, mat) in &desc.materials {
             let material = material_from_desc(mat_name, mat).map_err(|(problem, fix)| {
@@ -216,14 +237,14 @@ impl Scene {
         }
 
         for include in &desc.meshes {
-            let Some(dir) = base_dir else {
+            let Some(includes) = &includes else {
                 return Err(invalid(
                     format!("mesh {:?}", include.mesh),
                     "a mesh include needs a scene file to be relative to".into(),
                     "load the scene from a file (or give the mesh file itself as the scene)".into(),
                 ));
             };
-            import::place_mesh(include, &desc.units, dir, source, &mut parts)?;
+            mesh_include::place_mesh(include, &desc.units, includes, source, &mut parts)?;
         }
         if parts.surfaces.is_empty() {
             return Err(invalid(

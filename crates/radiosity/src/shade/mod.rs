@@ -6,7 +6,12 @@
 //!   the nearest interior vertex among the corners of those elements; values are clamped at 0.
 //!   Where no such interior vertex exists (a sheet one element wide), the plain average is used.
 
-use crate::mesh::{Mesh, VertexId};
+pub mod interpolate;
+
+use crate::accel::RayQuery;
+use crate::mesh::{ElementId, Mesh, VertexId};
+use glam::DVec3;
+use interpolate::{barycentric, bilinear_weights, inverse_bilinear};
 
 /// How the image interpolates radiosity across an element.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -70,4 +75,71 @@ fn nearest_interior(mesh: &Mesh, vb: VertexId) -> Option<VertexId> {
         }
     }
     best.map(|(_, v)| v)
+}
+
+/// What the renderer reads: the mesh, its radiosity per element and per vertex, and rays.
+pub struct Shaded<'a> {
+    pub mesh: &'a Mesh,
+    pub element_radiosity: &'a [[f64; 3]],
+    pub vertex_radiosity: &'a [[f64; 3]],
+    pub rays: &'a dyn RayQuery,
+}
+
+impl Shaded<'_> {
+    /// Radiosity (W/m²) seen along a ray, or black for a miss or a one-sided back.
+    pub fn radiosity_along(&self, origin: DVec3, direction: DVec3, shading: Shading) -> [f64; 3] {
+        let Some(hit) = self.rays.closest_hit(origin, direction) else {
+            return [0.0; 3];
+        };
+        let tri = &self.mesh.triangles[hit.triangle as usize];
+        let [a, b, c] = tri.vertices.map(|v| self.mesh.vertices[v.0 as usize]);
+        let front = (b - a).cross(c - a).dot(direction) < 0.0;
+        let element = if front { Some(tri.front) } else { tri.back };
+        let Some(element) = element else {
+            return [0.0; 3];
+        };
+        match shading {
+            Shading::Flat => self.element_radiosity[element.0 as usize],
+            Shading::Smooth => self.interpolate(element, origin + direction * hit.t),
+        }
+    }
+
+    fn interpolate(&self, id: ElementId, p: DVec3) -> [f64; 3] {
+        interpolate_field(self.mesh, self.vertex_radiosity, id, p)
+    }
+}
+
+/// A per-vertex quantity at point `p` of element `id`: bilinear on quads, linear on triangles.
+pub(crate) fn interpolate_field(
+    mesh: &Mesh,
+    vertex_values: &[[f64; 3]],
+    id: ElementId,
+    p: DVec3,
+) -> [f64; 3] {
+    {
+        let e = mesh.element(id);
+        let corners = e.corners();
+        let position = |k: usize| mesh.vertices[corners[k].0 as usize];
+        let value = |k: usize| vertex_values[corners[k].0 as usize];
+        let mut out = [0.0; 3];
+        let mut add = |k: usize, w: f64| {
+            let v = value(k);
+            for c in 0..3 {
+                out[c] += w * v[c];
+            }
+        };
+        if e.is_quad() {
+            let q = [position(0), position(1), position(2), position(3)];
+            let (s, t) = inverse_bilinear(p, &q, e.normal);
+            for (k, w) in bilinear_weights(s, t).into_iter().enumerate() {
+                add(k, w);
+            }
+        } else {
+            let w = barycentric(p, position(0), position(1), position(2));
+            for (k, wk) in w.into_iter().enumerate() {
+                add(k, wk);
+            }
+        }
+        out
+    }
 }

@@ -4,7 +4,9 @@
 //! The iterative solvers stop when the relative residual ‖E − M·B‖₂ / ‖E‖₂ of every channel
 //! is at most the tolerance, starting from B = E.
 
+pub mod adaptive;
 mod direct;
+pub mod hierarchical;
 mod iterative;
 mod progressive;
 

@@ -78,7 +78,7 @@ pub struct HierarchicalOptions {
     /// solve, the elements whose links exceed the link error even at the leaves
     /// ([`HierarchicalSolution::subdivision_excess`]) are split conformingly and the finer
     /// mesh is solved again, once per round. Elements are not split below the smallest area
-    /// of [`crate::adaptive::RefineOptions::smallest_area`]. 0: the mesh's elements stay
+    /// of [`crate::solve::adaptive::RefineOptions::smallest_area`]. 0: the mesh's elements stay
     /// the leaves.
     pub subdivision_rounds: u32,
     /// Subdivision stops adding elements at this many times the first mesh's elements
@@ -109,7 +109,7 @@ impl HierarchicalOptions {
                 fix: "give a relative error such as 0.01 (--link-error)".into(),
             });
         }
-        if self.subdivision_rounds > crate::adaptive::MAX_REFINE_LEVELS
+        if self.subdivision_rounds > crate::solve::adaptive::MAX_REFINE_LEVELS
             || !(self.max_subdivision_growth >= 1.0 && self.max_subdivision_growth <= 1e6)
         {
             return Err(Error::InvalidOption {
@@ -119,7 +119,7 @@ impl HierarchicalOptions {
                 ),
                 fix: format!(
                     "give at most {} rounds and a growth of at least 1",
-                    crate::adaptive::MAX_REFINE_LEVELS
+                    crate::solve::adaptive::MAX_REFINE_LEVELS
                 ),
             });
         }
@@ -433,7 +433,7 @@ fn leaf_excess(
     radiosity: &[[f64; 3]],
 ) -> Vec<f64> {
     let tree = linker.tree;
-    let sender_spread: Vec<f64> = crate::adaptive::neighbour_spread(linker.mesh, radiosity)
+    let sender_spread: Vec<f64> = crate::solve::adaptive::neighbour_spread(linker.mesh, radiosity)
         .into_iter()
         .map(|d| 0.5 * d)
         .collect();

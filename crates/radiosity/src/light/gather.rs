@@ -22,25 +22,25 @@
 //!   - gathered: cosine-weighted rays over the hemisphere, each taking the reflected
 //!     radiosity of the point it hits, ρ · (H_direct + H_indirect) there (E being counted
 //!     once, directly), with H_direct from one shadow ray and H_indirect interpolated, or,
-//!     near contact lines, read from the contact field (`render/contact_field.rs`), which
+//!     near contact lines, read from the contact field (`light/contact_field.rs`), which
 //!     holds the light that bounces to and fro across a contact. With cosine-weighted
 //!     directions the estimator of ∫ L cos θ dω is the plain mean.
 //!
 //! Randomness comes from the render's per-row generators and the contact field's per-node
 //! ones, so images are bit-identical for a seed on any thread count.
 
-use super::contact_field::ContactField;
+use super::contact_field::{BandLight, ContactField, ReflectingHit};
 use super::contact_lines::ContactLines;
-use super::{Sample, Shaded};
 use crate::accel::{Visibility, segment_clear_lifted};
 use crate::error::{Error, Result};
 use crate::formfactor::analytic::kernel;
 use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature, triangle_point};
 use crate::mesh::{ElementId, Mesh};
 use crate::progress::Monitor;
-use crate::rng::Pcg32;
 use crate::sampling::cosine_direction;
+use crate::sampling::rng::Pcg32;
 use crate::scene::Scene;
+use crate::shade::{Shaded, interpolate_field};
 use crate::shade::{Shading, vertex_radiosity};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -155,7 +155,7 @@ impl Emitter {
     /// behind would otherwise weigh nothing, which with few strata drops the emitter's light
     /// now and then.
     fn point_in_view(&self, p: DVec3, n: DVec3, u1: f64, u2: f64) -> Option<(DVec3, DVec3, f64)> {
-        crate::rng::redraws(u1, u2, EMITTER_TRIES).find_map(|(v1, v2)| {
+        crate::sampling::rng::redraws(u1, u2, EMITTER_TRIES).find_map(|(v1, v2)| {
             let (q, nq) = self.point(v1, v2);
             let w = kernel(p, n, q, nq);
             (w > 0.0).then_some((q, nq, w))
@@ -183,15 +183,6 @@ pub struct GatherScene {
     seed: u64,
     /// How far shadow rays' ends are lifted off their surfaces (m).
     lift: f64,
-}
-
-/// A reflecting surface point seen along a gather ray, with what it reflects of the light.
-pub(super) struct ReflectingHit {
-    pub element: ElementId,
-    pub position: DVec3,
-    pub reflectance: [f64; 3],
-    /// Direct irradiance (W/m²) there, one shadow ray per emitter.
-    pub direct: [f64; 3],
 }
 
 /// A point seen along a ray.
@@ -303,7 +294,7 @@ impl GatherScene {
         let mut direct = [0.0; 3];
         let surface = mesh.element(id).surface.0;
         for q in &points {
-            crate::rng::stratified_2d(&mut rng, ELEMENT_SHADOW_RAYS, &mut strata);
+            crate::sampling::rng::stratified_2d(&mut rng, ELEMENT_SHADOW_RAYS, &mut strata);
             let h = self.direct(q.position, q.normal, surface, &strata, occluders);
             for c in 0..3 {
                 direct[c] += q.weight * h[c];
@@ -387,7 +378,7 @@ impl GatherScene {
     /// 0. Subtracted from the exact form factor it is exact where the emitter is wholly in
     /// view. The gather's rays take one shadow ray per hit, where the ratio of
     /// `visible_fraction` would lose 4 % of the light in a closed furnace with a block
-    /// standing in it (`render/contact_field.rs`'s furnace test).
+    /// standing in it (`light/contact_field.rs`'s furnace test).
     fn hidden_form_factor(
         &self,
         emitter: &Emitter,
@@ -409,13 +400,13 @@ impl GatherScene {
 /// Per-sample random numbers of one pixel: light strata and hemisphere strata, `per_sample`
 /// of each kind for each image sample, stratified over the whole pixel and shuffled so that
 /// a sample's position in the pixel and its strata are independent.
-pub(super) fn pixel_strata(
+pub(crate) fn pixel_strata(
     rng: &mut Pcg32,
     samples: usize,
     per_sample: usize,
     out: &mut Vec<(f64, f64)>,
 ) {
-    crate::rng::stratified_2d(rng, samples * per_sample, out);
+    crate::sampling::rng::stratified_2d(rng, samples * per_sample, out);
     for k in (1..out.len()).rev() {
         let j = rng.below(k as u32 + 1) as usize;
         out.swap(k, j);
@@ -425,7 +416,7 @@ pub(super) fn pixel_strata(
 /// Radiance (W/(m²·sr)) seen along a ray with the final gather: `light` holds the shadow-ray
 /// strata, `hemisphere` the indirect-ray strata (empty: interpolate the indirect light).
 #[allow(clippy::too_many_arguments)]
-pub(super) fn radiance_along(
+pub(crate) fn radiance_along(
     shaded: &Shaded<'_>,
     gather: &GatherScene,
     occluders: &dyn Visibility,
@@ -582,7 +573,7 @@ impl GatherScene {
 
     /// The solution's indirect irradiance at `p` on element `id`, interpolated.
     pub(super) fn interpolated_indirect(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> [f64; 3] {
-        super::interpolate_field(mesh, &self.indirect_vertex, id, p)
+        interpolate_field(mesh, &self.indirect_vertex, id, p)
     }
 
     /// The best indirect irradiance known at `p` on element `id` without rays: the contact
@@ -610,7 +601,7 @@ impl GatherScene {
     }
 
     /// Solves the indirect light near contact lines over every bounce (see
-    /// `render/contact_field.rs`) with at most `max_nodes` nodes, for the gather to read
+    /// `light/contact_field.rs`) with at most `max_nodes` nodes, for the gather to read
     /// instead of the solution's there. Without it the gather takes one bounce near contacts.
     pub fn resolve_contacts(
         &mut self,
@@ -654,4 +645,37 @@ fn surface_point(shaded: &Shaded<'_>, origin: DVec3, direction: DVec3) -> Option
         position: origin + direction * hit.t,
         normal,
     })
+}
+
+/// What one image sample saw.
+pub(crate) struct Sample {
+    /// W/(m²·sr).
+    pub radiance: [f64; 3],
+    /// Whether it hit an emitting element.
+    pub emitter: bool,
+}
+
+// The contact field reads the gather through this trait, so that it does not depend on the
+// module that stores it.
+impl BandLight for GatherScene {
+    fn contact_weight(&self, p: DVec3) -> f64 {
+        GatherScene::contact_weight(self, p)
+    }
+
+    fn interpolated_indirect(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> [f64; 3] {
+        GatherScene::interpolated_indirect(self, mesh, id, p)
+    }
+
+    fn reflecting_hit(
+        &self,
+        shaded: &Shaded<'_>,
+        occluders: &dyn Visibility,
+        p: DVec3,
+        n: DVec3,
+        u1: f64,
+        u2: f64,
+        stratum: (f64, f64),
+    ) -> Option<ReflectingHit> {
+        GatherScene::reflecting_hit(self, shaded, occluders, p, n, u1, u2, stratum)
+    }
 }

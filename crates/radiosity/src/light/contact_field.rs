@@ -20,16 +20,47 @@
 //! once; the equation is linear in the node values, and Jacobi iterations converge as fast as
 //! the light's reflectance lets them, a fraction of the cost of another bounce each.
 
-use super::Shaded;
-use super::gather::GatherScene;
-use super::interpolate::{barycentric, bilinear_weights, inverse_bilinear};
 use crate::accel::Visibility;
 use crate::error::Result;
 use crate::mesh::{ElementId, Mesh};
 use crate::progress::Monitor;
-use crate::rng::{Pcg32, stratified_2d};
+use crate::sampling::rng::{Pcg32, stratified_2d};
+use crate::shade::Shaded;
+use crate::shade::interpolate::{barycentric, bilinear_weights, inverse_bilinear};
 use glam::DVec3;
 use rayon::prelude::*;
+
+/// A reflecting surface point seen along a gather ray, with what it reflects of the light.
+pub(super) struct ReflectingHit {
+    pub element: ElementId,
+    pub position: DVec3,
+    pub reflectance: [f64; 3],
+    /// Direct irradiance (W/m²) there, one shadow ray per emitter.
+    pub direct: [f64; 3],
+}
+
+/// What the field reads of the final gather (which stores the field): the weight of the
+/// contact band at a point, the solution's interpolated indirect irradiance, and the
+/// reflecting surface a gather ray reaches.
+pub(super) trait BandLight: Sync {
+    /// 1 well inside the contact band, falling to 0 at its outer edge.
+    fn contact_weight(&self, p: DVec3) -> f64;
+    /// The solution's indirect irradiance at `p` on element `id`, interpolated.
+    fn interpolated_indirect(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> [f64; 3];
+    /// The reflecting point seen from `p` (normal `n`) along the cosine direction (u1, u2),
+    /// with its direct irradiance from one shadow ray per emitter in `stratum`.
+    #[allow(clippy::too_many_arguments)]
+    fn reflecting_hit(
+        &self,
+        shaded: &Shaded<'_>,
+        occluders: &dyn Visibility,
+        p: DVec3,
+        n: DVec3,
+        u1: f64,
+        u2: f64,
+        stratum: (f64, f64),
+    ) -> Option<ReflectingHit>;
+}
 
 /// Rays per node (a 6 × 6 stratification): its value is read by many hits of the image's
 /// gather, so its own noise averages out (144 rays measured no better on the Cornell box).
@@ -90,7 +121,7 @@ impl ContactField {
     /// band of `gather`, with at most `max_nodes` nodes (a coarser lattice, or none, when the
     /// band needs more). Reports the nodes' rays as the stage "contact field".
     pub(super) fn solve(
-        gather: &GatherScene,
+        gather: &impl BandLight,
         shaded: &Shaded<'_>,
         occluders: &dyn Visibility,
         max_nodes: usize,
@@ -167,7 +198,7 @@ impl ContactField {
     #[allow(clippy::too_many_arguments)]
     fn node_equation(
         &self,
-        gather: &GatherScene,
+        gather: &impl BandLight,
         shaded: &Shaded<'_>,
         occluders: &dyn Visibility,
         id: ElementId,
@@ -392,6 +423,7 @@ impl NodeEquation {
 #[cfg(test)]
 mod furnace {
     use super::*;
+    use crate::light::GatherScene;
     use crate::prelude::*;
 
     /// A closed 1 m furnace with a 0.3 m block on its floor (`tests/data/furnace_with_block.json`),

@@ -3,17 +3,19 @@
 //! Each stage is also callable alone (see the crate documentation); this module only strings
 //! them together and times them, as the command-line program and the bindings need.
 
+pub mod quality;
+
 use crate::accel::{Occluders, RayCaster};
-use crate::adaptive::{RefineOptions, gradient_marks, refine_at_shadows};
 use crate::error::Result;
 use crate::formfactor::{FormFactorOptions, FormFactors, compute_form_factors};
-use crate::hierarchy::{HierarchicalOptions, HierarchyReport, solve_hierarchical};
 use crate::io::image_file::Image;
 use crate::mesh::{Mesh, MeshOptions};
 use crate::progress::Monitor;
 use crate::render::{RenderOptions, Shaded, render};
 use crate::scene::{Camera, Scene};
 use crate::shade::vertex_radiosity;
+use crate::solve::adaptive::{RefineOptions, gradient_marks, refine_at_shadows};
+use crate::solve::hierarchical::{HierarchicalOptions, HierarchyReport, solve_hierarchical};
 use crate::solve::{
     Progressive, ProgressiveState, Solution, SolveOptions, SolveReport, SolverKind, System, solve,
     solve_progressive_steps,
@@ -84,7 +86,7 @@ pub fn prepare(scene: &Scene, options: &PipelineOptions, monitor: Monitor<'_>) -
     if options.solve.solver.resolve(estimated).is_dense() {
         crate::formfactor::check_dense_fits(estimated, crate::memory::available_bytes())?;
     } else {
-        crate::hierarchy::check_fits(estimated, crate::memory::available_bytes())?;
+        crate::solve::hierarchical::check_fits(estimated, crate::memory::available_bytes())?;
     }
     options.form_factors.validate()?;
     options.hierarchical.validate()?;
@@ -215,7 +217,7 @@ pub fn solve_prepared(
 }
 
 /// The hierarchical solve with its subdivision below the mesh: solve, split the elements the
-/// links condemn ([`crate::hierarchy::HierarchicalSolution::subdivision_excess`]), solve the
+/// links condemn ([`crate::solve::hierarchical::HierarchicalSolution::subdivision_excess`]), solve the
 /// finer mesh, once per round of `prepared.hierarchical.subdivision_rounds`; `prepared` ends
 /// with the final mesh, ray caster and occluders, and its rounds set to 0 so that solving it
 /// again (new materials) keeps that mesh.
@@ -253,7 +255,8 @@ fn solve_hierarchical_subdividing(
             );
             prepared.times.mesh += t.elapsed().as_secs_f64();
             refined.filter(|m| {
-                crate::hierarchy::check_fits(m.len(), crate::memory::available_bytes()).is_ok()
+                crate::solve::hierarchical::check_fits(m.len(), crate::memory::available_bytes())
+                    .is_ok()
             })
         } else {
             None
@@ -293,7 +296,7 @@ fn subdivide(
     most: usize,
 ) -> Option<Mesh> {
     let mut condemned: Vec<usize> = (0..mesh.len())
-        .filter(|&i| excess[i] > 1.0 && crate::adaptive::splittable(mesh, i, smallest_area))
+        .filter(|&i| excess[i] > 1.0 && crate::solve::adaptive::splittable(mesh, i, smallest_area))
         .collect();
     // Largest excess first; ties by index, so that the choice does not depend on the sort.
     condemned.sort_by(|&a, &b| excess[b].total_cmp(&excess[a]).then(a.cmp(&b)));

@@ -23,7 +23,7 @@ use crate::error::{Error, Result};
 use crate::formfactor::clear_between;
 use crate::mesh::sample::{triangle_point, uniform_point};
 use crate::mesh::{ElementId, Mesh};
-use crate::rng::{Pcg32, stratified_2d};
+use crate::sampling::rng::{Pcg32, stratified_2d};
 use crate::scene::{Scene, SurfaceId};
 use glam::DVec3;
 use rayon::prelude::*;

@@ -8,7 +8,7 @@
 //! coincident one-sided faces would make rays pick either at random (black speckle where the
 //! back is picked).
 
-use super::ImportedPolygon;
+use super::imported::ImportedPolygon;
 use glam::DVec3;
 use std::collections::HashMap;
 

@@ -1,15 +1,15 @@
 //! Mesh files placed in a scene: their polygons become surfaces and their materials
 //! materials, with the clean-up and clamping that real files need.
 
+use super::MeshIncludes;
+use super::clean::clean_polygons;
 use super::desc::{MaterialDesc, MeshIncludeDesc, Spectrum, TransformDesc};
+use super::imported::{MeshDesc, MeshFormat, Texture};
 use super::polygon::{PlanarityTolerance, build_polygon};
 use super::{Material, MaterialId, Surface, SurfaceTexture, metres_per_unit};
 use crate::error::{Error, Result};
-use crate::io::import::clean::clean_polygons;
-use crate::io::import::{MeshDesc, MeshFormat, Texture, read_mesh_file};
 use glam::{DMat4, DQuat, DVec3};
 use std::collections::HashMap;
-use std::path::Path;
 
 /// The largest reflectance an imported material keeps: files often say 1 (a perfect white
 /// that would never converge); real white paints reflect about 0.8–0.9.
@@ -41,16 +41,16 @@ impl Parts {
     }
 }
 
-/// Reads `include.mesh` (relative to `base_dir`) and appends its surfaces to `parts`.
+/// Reads `include.mesh` (relative to `includes.base_dir`) and appends its surfaces to `parts`.
 /// `scene_scale` is the JSON scene's metres per unit, `scene_units` its unit name.
 pub(super) fn place_mesh(
     include: &MeshIncludeDesc,
     scene_units: &str,
-    base_dir: &Path,
+    includes: &MeshIncludes<'_>,
     scene_source: &str,
     parts: &mut Parts,
 ) -> Result<()> {
-    let path = base_dir.join(&include.mesh);
+    let path = includes.base_dir.join(&include.mesh);
     let element = format!("mesh {:?}", include.mesh);
     let invalid = |problem: String, fix: String| Error::InvalidScene {
         file: scene_source.to_string(),
@@ -78,7 +78,7 @@ pub(super) fn place_mesh(
     let scene_scale = metres_per_unit(scene_units).unwrap_or(1.0);
     let transform = transform_matrix(&include.transform, scene_scale)
         .map_err(|p| invalid(p, "give finite numbers; a scale must not be 0".into()))?;
-    let mut mesh = read_mesh_file(&path)?;
+    let mut mesh = (includes.read)(&path)?;
     append(
         &mut mesh,
         mesh_scale,

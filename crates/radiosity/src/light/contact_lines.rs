@@ -87,7 +87,7 @@ mod tests {
     /// The grid answers exactly what a scan of every line answers.
     #[test]
     fn grid_matches_a_scan_of_every_line() {
-        let mut rng = crate::rng::Pcg32::new(7, 11);
+        let mut rng = crate::sampling::rng::Pcg32::new(7, 11);
         let mut point =
             || DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) * 4.0 - DVec3::splat(2.0);
         let lines: Vec<[DVec3; 2]> = (0..200).map(|_| [point(), point()]).collect();

@@ -37,7 +37,7 @@ use crate::formfactor::{ContourScratch, clear_between, contour_pair};
 use crate::mesh::points::PointTable;
 use crate::mesh::sample::uniform_point;
 use crate::mesh::{ElementId, Mesh};
-use crate::rng::{Pcg32, splitmix64};
+use crate::sampling::rng::{Pcg32, splitmix64};
 use glam::DVec3;
 
 /// How much of a link's sender is seen, as far as its rays tell.

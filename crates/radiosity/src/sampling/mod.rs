@@ -2,6 +2,8 @@
 //! them (the final gather, the hierarchy's self-links, the path tracer of `check`), so that a
 //! solver does not reach into rendering for them.
 
+pub mod rng;
+
 use glam::DVec3;
 use std::f64::consts::PI;
 

@@ -386,7 +386,7 @@ mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
     use crate::accel::{BruteForce, Visibility};
-    use crate::rng::Pcg32;
+    use crate::sampling::rng::Pcg32;
 
     /// A random box in the unit cube, flat along one axis half of the time.
     fn random_box(rng: &mut Pcg32) -> (DVec3, DVec3) {

@@ -11,7 +11,7 @@ use crate::mesh::{ElementId, Mesh, MeshOptions};
 use crate::pipeline::{PipelineOptions, prepare};
 use crate::progress::Monitor;
 use crate::render::{RenderOptions, Shaded, render};
-use crate::rng::Pcg32;
+use crate::sampling::rng::Pcg32;
 use crate::scene::Scene;
 use crate::shade::vertex_radiosity;
 use crate::solve::{SolveOptions, SolverKind, System, solve};
@@ -214,7 +214,7 @@ pub fn run_hierarchical_case(
     name: &str,
     scene: &Scene,
     elements: usize,
-    hierarchical: &crate::hierarchy::HierarchicalOptions,
+    hierarchical: &crate::solve::hierarchical::HierarchicalOptions,
     render_options: &RenderOptions,
     monitor: Monitor<'_>,
 ) -> Result<HierarchicalCaseReport> {

@@ -1,10 +1,10 @@
 //! Quality presets: meshing, final gather and sampling chosen together, so that one word
 //! trades time for accuracy. Figures for the Cornell box are in BENCHMARKS.md.
 
-use crate::adaptive::RefineOptions;
 use crate::mesh::MeshOptions;
 use crate::pipeline::PipelineOptions;
 use crate::render::{FinalGather, RenderOptions};
+use crate::solve::adaptive::RefineOptions;
 
 /// How hard to work for the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -78,7 +78,7 @@ impl Quality {
     /// Either stops where a round would pass the dense limit (see
     /// [`RefineOptions::max_elements`]); the hierarchical solver does not refine this way
     /// but subdivides below the mesh by its own error estimate
-    /// ([`crate::hierarchy::HierarchicalOptions::subdivision_rounds`]).
+    /// ([`crate::solve::hierarchical::HierarchicalOptions::subdivision_rounds`]).
     pub fn solve_refine(self) -> RefineOptions {
         match self {
             Quality::Draft => RefineOptions::default(),

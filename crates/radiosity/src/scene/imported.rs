@@ -1,0 +1,82 @@
+//! The plain data a mesh file gives (OBJ/MTL or glTF, read by [`crate::io::import`]):
+//! materials, textures and polygons in the file's own unit, before the scene builder cleans,
+//! clamps and validates them.
+
+use std::path::Path;
+
+/// A decoded texture: linear RGB (sRGB decoded), row-major from the top-left.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    /// Where it came from, for messages.
+    pub source: String,
+    pub width: usize,
+    pub height: usize,
+    pub pixels: Vec<[f32; 3]>,
+}
+
+/// A material as a mesh file gives it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImportedMaterial {
+    pub name: String,
+    /// Diffuse reflectance factor per channel, as in the file (OBJ `Kd`, glTF
+    /// `baseColorFactor` RGB). Not clamped: it may be 1 or more.
+    pub reflectance: [f64; 3],
+    /// Emitted radiance per channel as in the file (OBJ `Ke`, glTF `emissiveFactor` ×
+    /// `KHR_materials_emissive_strength`), in W/(m²·sr); the scene builder turns it into
+    /// exitance E = π·L.
+    pub emitted_radiance: [f64; 3],
+    /// Index into [`MeshDesc::textures`] of the texture that multiplies `reflectance`
+    /// (OBJ `map_Kd`, glTF `baseColorTexture`).
+    pub reflectance_texture: Option<usize>,
+    /// Both sides of its faces are live (glTF `doubleSided`; OBJ has no such flag).
+    pub two_sided: bool,
+}
+
+/// One planar face of a mesh file, after the file's transforms, in the file's length unit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImportedPolygon {
+    /// Counter-clockwise seen from the front (the file's winding).
+    pub vertices: Vec<[f64; 3]>,
+    /// Texture coordinates per vertex in OBJ's convention: u to the right, v up, (0, 0) the
+    /// bottom-left corner of the image. (glTF's v runs downwards; its importer converts.)
+    pub uvs: Option<Vec<[f64; 2]>>,
+    /// Index into [`MeshDesc::materials`].
+    pub material: usize,
+    /// The object or group it belongs to (OBJ `o`/`g`, glTF node or mesh name), for names.
+    pub group: String,
+    /// Both sides are live: set by [`super::clean`] when the file holds the face twice, back to back
+    /// (importers leave it false; a material's `two_sided` applies on top).
+    pub two_sided: bool,
+}
+
+/// Everything read from one mesh file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeshDesc {
+    /// The file, for messages.
+    pub source: String,
+    pub materials: Vec<ImportedMaterial>,
+    pub textures: Vec<Texture>,
+    pub polygons: Vec<ImportedPolygon>,
+    /// Things the user should know that did not stop the import (an unsupported map, a
+    /// missing texture file, a material the file uses but does not define).
+    pub warnings: Vec<String>,
+}
+
+/// Mesh file formats, chosen by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshFormat {
+    Obj,
+    Gltf,
+}
+
+impl MeshFormat {
+    /// The format of a path by its extension, if it is a mesh file.
+    pub fn of(path: &Path) -> Option<MeshFormat> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "obj" => Some(MeshFormat::Obj),
+            "gltf" | "glb" => Some(MeshFormat::Gltf),
+            _ => None,
+        }
+    }
+}
