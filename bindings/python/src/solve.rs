@@ -11,7 +11,7 @@ use radiosity::formfactor::surfaces::surface_view_factors;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
 use radiosity::pipeline::quality::Quality;
 use radiosity::pipeline::{
-    PipelineOptions, Solved, prepare, solve_prepared_progressive, solve_scene,
+    PipelineOptions, Solved, prepare, prepare_meshed, solve_meshed, solve_prepared_progressive,
 };
 use radiosity::render::RenderOptions;
 use radiosity::scene::Scene;
@@ -129,11 +129,9 @@ pub fn view_factors<'py>(
     };
     let scene: &Scene = &mesh.scene;
     let vf = run(py, progress, |monitor| {
-        let prepared = prepare(scene, &options, monitor)?;
-        let Some(form_factors) = prepared.form_factors.as_ref() else {
-            unreachable!("prepared for a dense solver")
-        };
-        Ok(surface_view_factors(scene, &prepared.mesh, form_factors))
+        let mut prepared = prepare(scene, &options, monitor)?;
+        let dense = prepared.dense(scene, monitor)?;
+        Ok(surface_view_factors(scene, dense.mesh, dense.form_factors))
     })?;
     let n = vf.matrix.len();
     let flat: Vec<f64> = vf.matrix.into_iter().flatten().collect();
@@ -263,7 +261,7 @@ pub fn solve<'py>(
                 }
             };
             run(py, progress, |monitor| {
-                let prepared = prepare(&scene, &options, monitor)?;
+                let prepared = prepare_meshed(&scene, (*inner.mesh).clone(), &options, monitor)?;
                 solve_prepared_progressive(
                     &scene,
                     prepared,
@@ -275,13 +273,13 @@ pub fn solve<'py>(
             })?
         }
         None => run(py, progress, |monitor| {
-            solve_scene(&scene, &options, monitor)
+            solve_meshed(&scene, (*inner.mesh).clone(), &options, monitor)
         })?,
     };
     // Adaptive subdivision (the quality preset's) or the hierarchical solver's subdivision
     // below the mesh solved a finer mesh than the one given: the solution's mesh is that one,
     // so that its rows are the rows of `radiosity`.
-    let mesh = if solved.prepared.mesh.elements.len() == inner.mesh.elements.len() {
+    let mesh = if solved.prepared.mesh().elements.len() == inner.mesh.elements.len() {
         mesh.clone().unbind()
     } else {
         Py::new(
@@ -289,7 +287,7 @@ pub fn solve<'py>(
             PyMesh {
                 scene: Arc::clone(&scene),
                 options: inner.options,
-                mesh: Arc::new(solved.prepared.mesh.clone()),
+                mesh: Arc::new(solved.prepared.mesh().clone()),
             },
         )?
     };
@@ -343,7 +341,7 @@ impl PySolution {
     #[getter]
     fn surface_radiosity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows: Vec<[f64; 3]> =
-            surface_radiosity(&self.solved.prepared.mesh, &self.solved.solution.radiosity)
+            surface_radiosity(self.solved.prepared.mesh(), &self.solved.solution.radiosity)
                 .iter()
                 .map(|s| s.front)
                 .collect();
@@ -370,7 +368,7 @@ impl PySolution {
     /// Wall time of each stage in seconds: mesh, bvh, form_factors, solve.
     #[getter]
     fn times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let t = &self.solved.prepared.times;
+        let t = self.solved.prepared.times();
         let dict = PyDict::new(py);
         dict.set_item("mesh", t.mesh)?;
         dict.set_item("bvh", t.bvh)?;
@@ -429,7 +427,7 @@ impl PySolution {
         format!(
             "<radiosity.Solution of {:?}: {} elements, {} in {} iterations, residual {:.3e}>",
             self.scene.name,
-            self.solved.prepared.mesh.elements.len(),
+            self.solved.prepared.mesh().elements.len(),
             r.solver,
             r.iterations,
             r.residual

@@ -78,7 +78,7 @@ fn shadow_rounds_split_at_the_contact_and_the_shadow_and_leave_the_lit_top_alone
         ..Default::default()
     };
     let prepared = prepare(&scene, &options, Monitor::none()).unwrap();
-    let mesh = &prepared.mesh;
+    let mesh = prepared.mesh();
     let base_area = mesh_options.element_area(&scene).unwrap();
     let smallest = |m: &Mesh, s: usize| {
         m.surface_elements[s]

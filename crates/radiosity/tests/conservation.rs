@@ -155,8 +155,8 @@ fn cornell_box_energy_balance() {
         ..Default::default()
     };
     let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
-    let mesh = &solved.prepared.mesh;
-    let ff = solved.prepared.form_factors.as_ref().unwrap();
+    let mesh = solved.prepared.mesh();
+    let ff = solved.prepared.form_factors().unwrap();
     for c in 0..3 {
         let (mut emitted, mut absorbed, mut escaped) = (0.0, 0.0, 0.0);
         for (i, e) in mesh.elements.iter().enumerate() {

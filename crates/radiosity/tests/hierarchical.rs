@@ -64,20 +64,20 @@ fn agrees_with_gauss_seidel_on_the_cornell_box() {
     .unwrap();
     assert_eq!(hier.solution.report.solver, "hierarchical");
     let report = hier.hierarchy.as_ref().unwrap();
-    let n = hier.prepared.mesh.len();
+    let n = hier.prepared.mesh().len();
     assert!(
         report.links < n * n / 2,
         "{} links for {n} elements",
         report.links
     );
-    let d = surface_radiosity(&dense.prepared.mesh, &dense.solution.radiosity);
-    let h = surface_radiosity(&hier.prepared.mesh, &hier.solution.radiosity);
+    let d = surface_radiosity(dense.prepared.mesh(), &dense.solution.radiosity);
+    let h = surface_radiosity(hier.prepared.mesh(), &hier.solution.radiosity);
     for (k, (a, b)) in h.iter().zip(&d).enumerate() {
         // The block sides hold a few dozen elements at this resolution; refined to the
         // leaves, where both solvers use the same contour factors with their own visibility
         // rays, their means still differed by up to 1.7 % (and moved by as much with the
         // number of rays), the large surfaces by under 0.2 %.
-        let tolerance = if hier.prepared.mesh.surface_elements[k].len() < 60 {
+        let tolerance = if hier.prepared.mesh().surface_elements[k].len() < 60 {
             0.03
         } else {
             0.01
@@ -245,8 +245,8 @@ fn auto_picks_the_hierarchical_solver_for_big_meshes() {
         HierarchicalOptions::default().link_error,
     );
     let prepared = prepare(&scene, &opts, Monitor::none()).unwrap();
-    assert_eq!(prepared.solver, SolverKind::Hierarchical);
-    assert!(prepared.form_factors.is_none());
+    assert_eq!(prepared.solver(), SolverKind::Hierarchical);
+    assert!(prepared.form_factors().is_none());
 }
 
 #[test]
@@ -269,8 +269,8 @@ fn the_default_link_error_stays_within_its_measured_bound() {
         Monitor::none(),
     )
     .unwrap();
-    let d = surface_radiosity(&dense.prepared.mesh, &dense.solution.radiosity);
-    let h = surface_radiosity(&hier.prepared.mesh, &hier.solution.radiosity);
+    let d = surface_radiosity(dense.prepared.mesh(), &dense.solution.radiosity);
+    let h = surface_radiosity(hier.prepared.mesh(), &hier.solution.radiosity);
     let mut worst: f64 = 0.0;
     for (a, b) in h.iter().zip(&d) {
         for c in 0..3 {
@@ -280,7 +280,7 @@ fn the_default_link_error_stays_within_its_measured_bound() {
     println!("worst per-surface difference at the default: {worst:.4}");
     assert!(worst < 0.03, "worst per-surface difference {worst:.4}");
     let links = hier.hierarchy.unwrap().links;
-    let n = hier.prepared.mesh.len();
+    let n = hier.prepared.mesh().len();
     assert!(links < n * n / 8, "{links} links for {n} elements");
 }
 
@@ -327,7 +327,7 @@ fn a_speck_smaller_than_an_element_stays_one_cluster_and_keeps_the_furnace() {
     )
     .unwrap();
     let report = solved.hierarchy.as_ref().unwrap();
-    let mesh = &solved.prepared.mesh;
+    let mesh = solved.prepared.mesh();
     // Terminal clusters hold the speck and nothing else; not quite all of it, since the
     // median splits of the cluster tree may pair a speck triangle with a wall (then it is a
     // leaf under a big cluster, unsplittable anyway).
@@ -481,11 +481,11 @@ struct Agreement {
 /// Dense Gauss-Seidel on the leaves a hierarchical solve ended with (its subdivision below
 /// the mesh included), at the tests' tolerance.
 fn dense_on_leaves_of(scene: &Scene, hier: &Solved) -> Vec<[f64; 3]> {
-    let mesh = &hier.prepared.mesh;
+    let mesh = hier.prepared.mesh();
     let form_factors = compute_form_factors(
         scene,
         mesh,
-        &hier.prepared.occluders,
+        hier.prepared.occluders(),
         &FormFactorOptions::default(),
         Monitor::none(),
     )
@@ -513,8 +513,8 @@ fn agreement(scene: &Scene, elements: usize) -> Agreement {
             None => front,
         }
     };
-    let d = surface_radiosity(&hier.prepared.mesh, &dense_radiosity);
-    let h = surface_radiosity(&hier.prepared.mesh, &hier.solution.radiosity);
+    let d = surface_radiosity(hier.prepared.mesh(), &dense_radiosity);
+    let h = surface_radiosity(hier.prepared.mesh(), &hier.solution.radiosity);
     let total: f64 = d.iter().map(|s| s.area).sum();
     let (pd, ph): (f64, f64) = d
         .iter()
@@ -542,7 +542,7 @@ fn agreement(scene: &Scene, elements: usize) -> Agreement {
     println!(
         "{}: {} elements ({} before subdivision), area-weighted {:.4}, worst big surface {:+.4} ({}), power {:+.4}, {} links, max share {:.3}, {} capped",
         scene.name,
-        hier.prepared.mesh.len(),
+        hier.prepared.mesh().len(),
         agreement.hierarchy.first_leaves,
         agreement.area_weighted,
         agreement.worst_big,
@@ -676,7 +676,7 @@ fn coincident_duplicates_cannot_make_the_iteration_gain_power() {
     // Coincident copies both absorb what reaches them, so this exceeds the emitted power
     // (measured 1.20 times it); the scales bound how much the reflected light can return,
     // not that double count.
-    let mesh = &solved.prepared.mesh;
+    let mesh = solved.prepared.mesh();
     let reflectance = radiosity::mesh::reflectance::element_reflectances(&scene, mesh);
     let emission = radiosity::mesh::reflectance::element_emissions(&scene, mesh);
     for c in 0..3 {
@@ -730,7 +730,7 @@ fn halving_the_link_error_reduces_the_error_against_the_path_tracer() {
         let report = solved.hierarchy.as_ref().unwrap();
         assert!(report.leaves > report.first_leaves, "{report:?}");
         assert!(report.leaves as f64 <= 2.0 * report.first_leaves as f64);
-        let surfaces = surface_radiosity(&solved.prepared.mesh, &solved.solution.radiosity);
+        let surfaces = surface_radiosity(solved.prepared.mesh(), &solved.solution.radiosity);
         let weighted: f64 = surfaces
             .iter()
             .zip(&reference)

@@ -86,11 +86,7 @@ fn cornell() -> (Scene, Prepared) {
 }
 
 fn system<'a>(scene: &Scene, prepared: &'a Prepared) -> System<'a> {
-    System::new(
-        scene,
-        &prepared.mesh,
-        prepared.form_factors.as_ref().unwrap(),
-    )
+    System::new(scene, prepared.mesh(), prepared.form_factors().unwrap())
 }
 
 #[test]
@@ -418,8 +414,8 @@ fn after_a_few_shots_the_ambient_brings_the_cornell_box_closer_to_its_solution()
         let display = state.display_radiosity();
         let mean_raw = rel(mean(raw, &system.areas), exact_mean);
         let mean_display = rel(mean(&display, &system.areas), exact_mean);
-        let surf_raw = surface_error(&prepared.mesh, &scene, raw, &converged.radiosity);
-        let surf_display = surface_error(&prepared.mesh, &scene, &display, &converged.radiosity);
+        let surf_raw = surface_error(prepared.mesh(), &scene, raw, &converged.radiosity);
+        let surf_display = surface_error(prepared.mesh(), &scene, &display, &converged.radiosity);
         eprintln!("{k:5} | {mean_raw:.4} {mean_display:.4} | {surf_raw:.4} {surf_display:.4}");
         // Measured: mean 0.449 → 0.284 after 1 shot, 0.246 → 0.116 after 10, 0.197 → 0.091
         // after 100; per surface 0.556 → 0.358 after 10, 0.437 → 0.262 after 100.

@@ -425,7 +425,7 @@ fn no_leaks((solved, image): &(Solved, Image)) {
                 let d = generator.direction(x, y);
                 let seen = solved
                     .prepared
-                    .rays
+                    .rays()
                     .closest_hit(camera.eye, d)
                     .is_some_and(|hit| hit.t >= (probe - camera.eye).length() - 2e-3);
                 if seen {
@@ -480,7 +480,7 @@ fn no_light_reaches_the_floor_beneath_a_box() {
         ..Default::default()
     };
     let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
-    let mesh = &solved.prepared.mesh;
+    let mesh = solved.prepared.mesh();
     let inside = |p: DVec3| (-0.3..=0.7).contains(&p.x) && (-0.4..=0.6).contains(&p.z);
     let strictly_inside =
         |p: DVec3| p.x > -0.3 + 1e-9 && p.x < 0.7 - 1e-9 && p.z > -0.4 + 1e-9 && p.z < 0.6 - 1e-9;
@@ -537,7 +537,7 @@ struct Comparison {
 fn solve_against_path_tracer(solved: &Solved) -> Vec<Comparison> {
     use radiosity::check::{BATCHES, CheckOptions, HEMISPHERE_RAYS};
     let scene = cornell();
-    let mesh = &solved.prepared.mesh;
+    let mesh = solved.prepared.mesh();
     let started = std::time::Instant::now();
     let options = CheckOptions {
         samples: None,

@@ -26,11 +26,7 @@ fn cornell_prepared(elements: usize) -> Prepared {
 fn iterative_solvers_agree_with_the_direct_solve_on_the_cornell_box() {
     let scene = radiosity::scene::builtin::cornell_box();
     let prepared = cornell_prepared(300);
-    let system = System::new(
-        &scene,
-        &prepared.mesh,
-        prepared.form_factors.as_ref().unwrap(),
-    );
+    let system = System::new(&scene, prepared.mesh(), prepared.form_factors().unwrap());
     let run = |solver| {
         solve(
             &system,
@@ -80,7 +76,7 @@ fn iterative_solvers_agree_with_the_direct_solve_on_the_cornell_box() {
         *gauss_seidel.report.residual_history.last().unwrap(),
         gauss_seidel.report.residual
     );
-    let per_surface = surface_radiosity(&prepared.mesh, &gauss_seidel.radiosity);
+    let per_surface = surface_radiosity(prepared.mesh(), &gauss_seidel.radiosity);
     let light = scene
         .surfaces
         .iter()
@@ -99,11 +95,7 @@ fn iterative_solvers_agree_with_the_direct_solve_on_the_cornell_box() {
 fn a_solver_that_runs_out_of_sweeps_says_so() {
     let scene = radiosity::scene::builtin::cornell_box();
     let prepared = cornell_prepared(100);
-    let system = System::new(
-        &scene,
-        &prepared.mesh,
-        prepared.form_factors.as_ref().unwrap(),
-    );
+    let system = System::new(&scene, prepared.mesh(), prepared.form_factors().unwrap());
     for solver in [SolverKind::Jacobi, SolverKind::GaussSeidel] {
         let err = solve(
             &system,
@@ -159,11 +151,7 @@ fn the_dense_matrix_is_refused_before_it_would_take_half_the_memory() {
 fn progressive_refinement_converges_to_the_gauss_seidel_solution() {
     let scene = radiosity::scene::builtin::cornell_box();
     let prepared = cornell_prepared(300);
-    let system = System::new(
-        &scene,
-        &prepared.mesh,
-        prepared.form_factors.as_ref().unwrap(),
-    );
+    let system = System::new(&scene, prepared.mesh(), prepared.form_factors().unwrap());
     let run = |solver| {
         solve(
             &system,
@@ -180,8 +168,8 @@ fn progressive_refinement_converges_to_the_gauss_seidel_solution() {
     let progressive = run(SolverKind::Progressive);
     assert!(progressive.report.residual <= 1e-6);
     assert_eq!(progressive.report.solver, "progressive");
-    let a = surface_radiosity(&prepared.mesh, &gs.radiosity);
-    let b = surface_radiosity(&prepared.mesh, &progressive.radiosity);
+    let a = surface_radiosity(prepared.mesh(), &gs.radiosity);
+    let b = surface_radiosity(prepared.mesh(), &progressive.radiosity);
     for (s, (x, y)) in a.iter().zip(&b).enumerate() {
         for c in 0..3 {
             let err = (x.front[c] - y.front[c]).abs() / x.front[c].max(1e-6);
@@ -194,5 +182,5 @@ fn progressive_refinement_converges_to_the_gauss_seidel_solution() {
         }
     }
     // The light shoots first: after n shots most of the light's power has left it.
-    assert!(progressive.report.iterations >= prepared.mesh.len());
+    assert!(progressive.report.iterations >= prepared.mesh().len());
 }

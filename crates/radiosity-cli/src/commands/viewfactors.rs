@@ -25,18 +25,13 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
     // Surface view factors are sums of the dense matrix's entries.
     opts.solve.solver = radiosity::solve::SolverKind::GaussSeidel;
     let bars = Bars::new(args.mesh.quiet);
-    let prepared = prepare(
-        &scene,
-        &opts,
-        Monitor {
-            progress: &bars,
-            cancel: None,
-        },
-    )?;
-    let Some(form_factors) = prepared.form_factors.as_ref() else {
-        unreachable!("prepared for a dense solver")
+    let monitor = Monitor {
+        progress: &bars,
+        cancel: None,
     };
-    let vf = surface_view_factors(&scene, &prepared.mesh, form_factors);
+    let mut prepared = prepare(&scene, &opts, monitor)?;
+    let dense = prepared.dense(&scene, monitor)?;
+    let vf = surface_view_factors(&scene, dense.mesh, dense.form_factors);
     let text = match format {
         FormatArg::Json => {
             let mut s = serde_json::to_string_pretty(&vf)?;
@@ -53,12 +48,12 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
                 text.as_bytes(),
             )?;
             if !args.mesh.quiet {
-                let ff = &form_factors.report;
+                let ff = &dense.form_factors.report;
                 eprintln!(
                     "wrote {} ({} surfaces from {} elements, {:.2} s)",
                     path.display(),
                     vf.surfaces.len(),
-                    prepared.mesh.len(),
+                    dense.mesh.len(),
                     ff.seconds
                 );
             }

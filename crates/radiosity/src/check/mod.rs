@@ -135,12 +135,12 @@ pub fn estimate(
     let prepared = &solved.prepared;
     let tracer = PathTracer::new(
         scene,
-        &prepared.mesh,
-        &prepared.rays,
-        &prepared.occluders,
+        prepared.mesh(),
+        prepared.rays(),
+        prepared.occluders(),
         options.seed,
     );
-    let surfaces = prepared.mesh.surface_elements.len();
+    let surfaces = prepared.mesh().surface_elements.len();
     let runs = if options.samples.is_some() { 1 } else { 2 };
     monitor
         .progress

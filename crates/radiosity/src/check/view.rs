@@ -94,9 +94,9 @@ pub fn render_view(
     scene.require_emitter()?;
     let tracer = PathTracer::new(
         scene,
-        &prepared.mesh,
-        &prepared.rays,
-        &prepared.occluders,
+        prepared.mesh(),
+        prepared.rays(),
+        prepared.occluders(),
         options.seed,
     );
     let generator = RayGenerator::new(camera, options.width, options.height);

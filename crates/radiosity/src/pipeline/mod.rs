@@ -44,24 +44,37 @@ pub struct StageTimes {
 
 /// A meshed scene with its ray caster and form factors: everything that depends on
 /// geometry only, so new reflectances or emissions re-run just the solve.
+///
+/// Its parts are read through methods: only the pipeline changes them (a solve may refine
+/// the mesh, and then the ray caster, occluders and matrix change with it).
 pub struct Prepared {
-    pub mesh: Mesh,
+    mesh: Mesh,
     /// Closest hits on the mesh, for rendering.
-    pub rays: RayCaster,
+    rays: RayCaster,
     /// Input polygons as occluders, for form factors.
-    pub occluders: Occluders,
-    /// The dense matrix, computed when the solver is a dense one (`None` for the
-    /// hierarchical solver, whose links depend on the radiosities and are made by the solve).
-    pub form_factors: Option<FormFactors>,
+    occluders: Occluders,
+    /// The dense matrix, once a dense solver needed it (`None` for the hierarchical solver,
+    /// whose links depend on the radiosities and are made by the solve).
+    form_factors: Option<FormFactors>,
     /// The solver the options resolve to for this mesh ([`SolverKind::Auto`] decided).
-    pub solver: SolverKind,
-    pub form_factor_options: FormFactorOptions,
-    pub hierarchical: HierarchicalOptions,
+    solver: SolverKind,
+    form_factor_options: FormFactorOptions,
+    hierarchical: HierarchicalOptions,
     /// The gradient rounds of adaptive subdivision still to run after the solve, and the
     /// smallest element area they may make (m²).
-    pub refine: RefineOptions,
-    pub smallest_area: f64,
-    pub times: StageTimes,
+    refine: RefineOptions,
+    smallest_area: f64,
+    times: StageTimes,
+}
+
+/// What a dense computation reads of a [`Prepared`] scene, borrowed together:
+/// [`Prepared::dense`].
+pub struct DenseParts<'a> {
+    pub mesh: &'a Mesh,
+    pub rays: &'a RayCaster,
+    pub occluders: &'a Occluders,
+    pub form_factors: &'a FormFactors,
+    pub times: &'a StageTimes,
 }
 
 /// A solved scene.
@@ -82,18 +95,46 @@ pub struct Solved {
 /// Meshes the scene, builds the BVH and, for a dense solver, computes the form factors.
 pub fn prepare(scene: &Scene, options: &PipelineOptions, monitor: Monitor<'_>) -> Result<Prepared> {
     // Refuse what cannot fit before spending time on it.
-    let estimated = options.mesh.estimated_elements(scene)?;
-    if options.solve.solver.resolve(estimated).is_dense() {
-        crate::formfactor::check_dense_fits(estimated, crate::memory::available_bytes())?;
+    check_before_prepare(options, options.mesh.estimated_elements(scene)?)?;
+    let t = Instant::now();
+    let mesh = Mesh::build(scene, &options.mesh)?;
+    prepare_built(scene, mesh, t, options, monitor)
+}
+
+/// [`prepare`] for a mesh already built from `scene` with `options.mesh` (as the Python
+/// `Mesh` holds one), so that it is not meshed twice.
+pub fn prepare_meshed(
+    scene: &Scene,
+    mesh: Mesh,
+    options: &PipelineOptions,
+    monitor: Monitor<'_>,
+) -> Result<Prepared> {
+    check_before_prepare(options, mesh.len())?;
+    prepare_built(scene, mesh, Instant::now(), options, monitor)
+}
+
+/// Refuses, before any work, options that are invalid or a mesh of `elements` that the
+/// solver they resolve to could not hold.
+fn check_before_prepare(options: &PipelineOptions, elements: usize) -> Result<()> {
+    if options.solve.solver.resolve(elements).is_dense() {
+        crate::formfactor::check_dense_fits(elements, crate::memory::available_bytes())?;
     } else {
-        crate::solve::hierarchical::check_fits(estimated, crate::memory::available_bytes())?;
+        crate::solve::hierarchical::check_fits(elements, crate::memory::available_bytes())?;
     }
     options.form_factors.validate()?;
     options.hierarchical.validate()?;
-    options.refine.validate()?;
+    options.refine.validate()
+}
+
+/// The rest of [`prepare`] once the mesh is built (`t`: when its meshing started).
+fn prepare_built(
+    scene: &Scene,
+    mut mesh: Mesh,
+    t: Instant,
+    options: &PipelineOptions,
+    monitor: Monitor<'_>,
+) -> Result<Prepared> {
     let mut times = StageTimes::default();
-    let t = Instant::now();
-    let mut mesh = Mesh::build(scene, &options.mesh)?;
     let smallest_area = options
         .refine
         .smallest_area(options.mesh.element_area(scene)?);
@@ -127,26 +168,73 @@ pub fn prepare(scene: &Scene, options: &PipelineOptions, monitor: Monitor<'_>) -
         times,
     };
     if solver.is_dense() {
-        prepared.compute_form_factors(scene, monitor)?;
+        prepared.dense(scene, monitor)?;
     }
     Ok(prepared)
 }
 
 impl Prepared {
-    /// Computes the dense matrix if it is not there yet.
-    fn compute_form_factors(&mut self, scene: &Scene, monitor: Monitor<'_>) -> Result<()> {
-        if self.form_factors.is_none() {
-            let ff = compute_form_factors(
-                scene,
-                &self.mesh,
-                &self.occluders,
-                &self.form_factor_options,
-                monitor,
-            )?;
-            self.times.form_factors += ff.report.seconds;
-            self.form_factors = Some(ff);
+    /// The mesh (after any refinement a solve made).
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+
+    /// Closest hits on the mesh, for rendering.
+    pub fn rays(&self) -> &RayCaster {
+        &self.rays
+    }
+
+    /// The input polygons as occluders, for form factors and shadow rays.
+    pub fn occluders(&self) -> &Occluders {
+        &self.occluders
+    }
+
+    /// The solver the options resolved to for this mesh (never [`SolverKind::Auto`]).
+    pub fn solver(&self) -> SolverKind {
+        self.solver
+    }
+
+    /// The dense matrix, if a dense solver has needed it (see [`Prepared::dense`]).
+    pub fn form_factors(&self) -> Option<&FormFactors> {
+        self.form_factors.as_ref()
+    }
+
+    /// The dense matrix with the geometry it belongs to, computing the matrix now if this
+    /// scene was prepared for the hierarchical solver (or refused, like [`prepare`], when it
+    /// does not fit in memory).
+    pub fn dense(&mut self, scene: &Scene, monitor: Monitor<'_>) -> Result<DenseParts<'_>> {
+        let ff = self.take_form_factors(scene, monitor)?;
+        let form_factors = self.form_factors.insert(ff);
+        Ok(DenseParts {
+            mesh: &self.mesh,
+            rays: &self.rays,
+            occluders: &self.occluders,
+            form_factors,
+            times: &self.times,
+        })
+    }
+
+    /// The dense matrix taken out (computed if it is not there), so that a solve can hold it
+    /// beside a shared borrow of the rest; the solve puts it back.
+    fn take_form_factors(&mut self, scene: &Scene, monitor: Monitor<'_>) -> Result<FormFactors> {
+        if let Some(ff) = self.form_factors.take() {
+            return Ok(ff);
         }
-        Ok(())
+        crate::formfactor::check_dense_fits(self.mesh.len(), crate::memory::available_bytes())?;
+        let ff = compute_form_factors(
+            scene,
+            &self.mesh,
+            &self.occluders,
+            &self.form_factor_options,
+            monitor,
+        )?;
+        self.times.form_factors += ff.report.seconds;
+        Ok(ff)
+    }
+
+    /// Wall times of the stages so far.
+    pub fn times(&self) -> &StageTimes {
+        &self.times
     }
 }
 
@@ -344,12 +432,9 @@ pub fn solve_prepared_progressive(
     scene.require_emitter()?;
     crate::solve::validate_progressive(options.solver, shots, frames.as_ref().map(|f| f.0))?;
     prepared.solver = SolverKind::Progressive;
-    crate::formfactor::check_dense_fits(prepared.mesh.len(), crate::memory::available_bytes())?;
-    prepared.compute_form_factors(scene, monitor)?;
-    let Some(form_factors) = prepared.form_factors.as_ref() else {
-        unreachable!("computed just above")
-    };
-    let system = System::new(scene, &prepared.mesh, form_factors);
+    // The matrix is out of `prepared` during the solve (the frames' hook sees the rest).
+    let form_factors = prepared.take_form_factors(scene, monitor)?;
+    let system = System::new(scene, &prepared.mesh, &form_factors);
     let (solution, state) = match frames {
         Some((every, hook)) => {
             let prepared = &prepared;
@@ -365,6 +450,7 @@ pub fn solve_prepared_progressive(
         None => solve_progressive_steps(&system, options, shots, None, monitor)?,
     };
     drop(system);
+    prepared.form_factors = Some(form_factors);
     prepared.times.solve = solution.report.seconds;
     let mut solved = Solved {
         prepared,
@@ -384,17 +470,16 @@ fn solve_dense(
     options: &SolveOptions,
     monitor: Monitor<'_>,
 ) -> Result<Solution> {
-    crate::formfactor::check_dense_fits(prepared.mesh.len(), crate::memory::available_bytes())?;
-    prepared.compute_form_factors(scene, monitor)?;
-    let Some(form_factors) = prepared.form_factors.as_ref() else {
-        unreachable!("computed just above")
-    };
-    let system = System::new(scene, &prepared.mesh, form_factors);
+    let form_factors = prepared.take_form_factors(scene, monitor)?;
+    let system = System::new(scene, &prepared.mesh, &form_factors);
     let options = SolveOptions {
         solver: prepared.solver,
         ..*options
     };
-    let solution = solve(&system, &options, monitor)?;
+    let solution = solve(&system, &options, monitor);
+    drop(system);
+    prepared.form_factors = Some(form_factors);
+    let solution = solution?;
     prepared.times.solve += solution.report.seconds;
     Ok(solution)
 }
@@ -410,6 +495,19 @@ pub fn solve_scene(
         .solve
         .validate(options.mesh.estimated_elements(scene)?)?;
     let prepared = prepare(scene, options, monitor)?;
+    solve_prepared(scene, prepared, &options.solve, monitor)
+}
+
+/// [`solve_scene`] on a mesh already built from `scene` with `options.mesh`.
+pub fn solve_meshed(
+    scene: &Scene,
+    mesh: Mesh,
+    options: &PipelineOptions,
+    monitor: Monitor<'_>,
+) -> Result<Solved> {
+    scene.require_emitter()?;
+    options.solve.validate(mesh.len())?;
+    let prepared = prepare_meshed(scene, mesh, options, monitor)?;
     solve_prepared(scene, prepared, &options.solve, monitor)
 }
 
@@ -569,5 +667,54 @@ impl Prepared {
             options,
             monitor,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::builtin::cornell_box;
+
+    fn options(solver: SolverKind) -> PipelineOptions {
+        PipelineOptions {
+            mesh: MeshOptions {
+                target_elements: 150,
+                ..Default::default()
+            },
+            solve: SolveOptions {
+                solver,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+    }
+
+    /// A mesh built once and handed in solves to the very same radiosities as meshing inside
+    /// the pipeline, for a dense and the hierarchical solver (both are deterministic).
+    #[test]
+    fn solving_a_given_mesh_equals_meshing_inside() {
+        let scene = cornell_box();
+        for solver in [SolverKind::GaussSeidel, SolverKind::Hierarchical] {
+            let options = options(solver);
+            let inside = solve_scene(&scene, &options, Monitor::none()).unwrap();
+            let mesh = Mesh::build(&scene, &options.mesh).unwrap();
+            let given = solve_meshed(&scene, mesh, &options, Monitor::none()).unwrap();
+            assert_eq!(inside.prepared.mesh().len(), given.prepared.mesh().len());
+            assert_eq!(inside.solution.radiosity, given.solution.radiosity, "{solver:?}");
+        }
+    }
+
+    /// The dense parts of a scene prepared for the hierarchical solver: the matrix is made on
+    /// demand, with a row per element, and kept.
+    #[test]
+    fn dense_parts_compute_the_matrix_on_demand() {
+        let scene = cornell_box();
+        let mut prepared =
+            prepare(&scene, &options(SolverKind::Hierarchical), Monitor::none()).unwrap();
+        assert!(prepared.form_factors().is_none());
+        let elements = prepared.mesh().len();
+        let dense = prepared.dense(&scene, Monitor::none()).unwrap();
+        assert_eq!(dense.form_factors.len(), elements);
+        assert!(prepared.form_factors().is_some());
     }
 }

@@ -75,13 +75,11 @@ pub fn run_case(
         },
         ..Default::default()
     };
-    let prepared = prepare(scene, &options, monitor)?;
-    let Some(ff) = prepared.form_factors.as_ref() else {
-        unreachable!("prepared for a dense solver")
-    };
-    let (mesh, rays) = (&prepared.mesh, &prepared.rays);
-    let (mesh_seconds, bvh_seconds) = (prepared.times.mesh, prepared.times.bvh);
-    let occlusion_rays_per_second = occlusion_rate(mesh, &prepared.occluders, 2_000_000);
+    let mut prepared = prepare(scene, &options, monitor)?;
+    let dense = prepared.dense(scene, monitor)?;
+    let (mesh, rays, ff) = (dense.mesh, dense.rays, dense.form_factors);
+    let (mesh_seconds, bvh_seconds) = (dense.times.mesh, dense.times.bvh);
+    let occlusion_rays_per_second = occlusion_rate(mesh, dense.occluders, 2_000_000);
     let system = System::new(scene, mesh, ff);
     let mut solvers = Vec::new();
     let mut gauss_seidel = None;
@@ -125,7 +123,7 @@ pub fn run_case(
         name: name.to_string(),
         elements: mesh.len(),
         triangles: mesh.triangles.len(),
-        occluder_triangles: prepared.occluders.len(),
+        occluder_triangles: dense.occluders.len(),
         mesh_seconds,
         bvh_seconds,
         form_factor_seconds: ff.report.seconds,
@@ -237,11 +235,11 @@ pub fn run_hierarchical_case(
     let t = Instant::now();
     let _image = solved.render(&scene.camera(None)?, render_options, monitor)?;
     let render_seconds = t.elapsed().as_secs_f64();
-    let times = solved.prepared.times;
+    let times = solved.prepared.times();
     let solve_seconds = solved.solution.report.seconds;
     Ok(HierarchicalCaseReport {
         name: name.to_string(),
-        elements: solved.prepared.mesh.len(),
+        elements: solved.prepared.mesh().len(),
         surfaces: scene.surfaces.len(),
         mesh_seconds: times.mesh,
         bvh_seconds: times.bvh,
