@@ -279,7 +279,7 @@ pub fn solve<'py>(
     // Adaptive subdivision (the quality preset's) or the hierarchical solver's subdivision
     // below the mesh solved a finer mesh than the one given: the solution's mesh is that one,
     // so that its rows are the rows of `radiosity`.
-    let mesh = if solved.prepared.mesh().elements.len() == inner.mesh.elements.len() {
+    let mesh = if solved.prepared().mesh().elements.len() == inner.mesh.elements.len() {
         mesh.clone().unbind()
     } else {
         Py::new(
@@ -287,7 +287,7 @@ pub fn solve<'py>(
             PyMesh {
                 scene: Arc::clone(&scene),
                 options: inner.options,
-                mesh: Arc::new(solved.prepared.mesh().clone()),
+                mesh: Arc::new(solved.prepared().mesh().clone()),
             },
         )?
     };
@@ -303,7 +303,7 @@ impl PySolution {
     /// Radiosity B of each element in W/m², shape (n_elements, 3) RGB, float64.
     #[getter]
     fn radiosity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows3(py, &self.solved.solution.radiosity)
+        rows3(py, &self.solved.solution().radiosity)
     }
 
     /// True when progressive refinement stopped at `shots` before the tolerance: `render()`
@@ -325,7 +325,7 @@ impl PySolution {
     #[getter]
     fn ambient<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.solved
-            .progressive
+            .progressive()
             .as_ref()
             .map(|state| PyArray1::from_vec(py, state.ambient.to_vec()))
     }
@@ -334,17 +334,19 @@ impl PySolution {
     /// what images show (`display_radiosity`).
     #[getter]
     fn vertex_radiosity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows3(py, &self.solved.vertex_radiosity)
+        rows3(py, self.solved.vertex_radiosity())
     }
 
     /// Area-averaged radiosity of the front of each surface in W/m², shape (n_surfaces, 3).
     #[getter]
     fn surface_radiosity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let rows: Vec<[f64; 3]> =
-            surface_radiosity(self.solved.prepared.mesh(), &self.solved.solution.radiosity)
-                .iter()
-                .map(|s| s.front)
-                .collect();
+        let rows: Vec<[f64; 3]> = surface_radiosity(
+            self.solved.prepared().mesh(),
+            &self.solved.solution().radiosity,
+        )
+        .iter()
+        .map(|s| s.front)
+        .collect();
         rows3(py, &rows)
     }
 
@@ -352,7 +354,7 @@ impl PySolution {
     #[getter]
     fn report(&self) -> PySolveReport {
         PySolveReport {
-            report: self.solved.solution.report.clone(),
+            report: self.solved.solution().report.clone(),
         }
     }
 
@@ -368,7 +370,7 @@ impl PySolution {
     /// Wall time of each stage in seconds: mesh, bvh, form_factors, solve.
     #[getter]
     fn times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let t = self.solved.prepared.times();
+        let t = self.solved.prepared().times();
         let dict = PyDict::new(py);
         dict.set_item("mesh", t.mesh)?;
         dict.set_item("bvh", t.bvh)?;
@@ -423,11 +425,11 @@ impl PySolution {
     }
 
     fn __repr__(&self) -> String {
-        let r = &self.solved.solution.report;
+        let r = &self.solved.solution().report;
         format!(
             "<radiosity.Solution of {:?}: {} elements, {} in {} iterations, residual {:.3e}>",
             self.scene.name,
-            self.solved.prepared.mesh().elements.len(),
+            self.solved.prepared().mesh().elements.len(),
             r.solver,
             r.iterations,
             r.residual

@@ -155,15 +155,15 @@ fn cornell_box_energy_balance() {
         ..Default::default()
     };
     let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
-    let mesh = solved.prepared.mesh();
-    let ff = solved.prepared.form_factors().unwrap();
+    let mesh = solved.prepared().mesh();
+    let ff = solved.prepared().form_factors().unwrap();
     for c in 0..3 {
         let (mut emitted, mut absorbed, mut escaped) = (0.0, 0.0, 0.0);
         for (i, e) in mesh.elements.iter().enumerate() {
             let m = scene.material_of(e.surface);
-            let b = solved.solution.radiosity[i][c];
+            let b = solved.solution().radiosity[i][c];
             let irradiance: f64 = (0..mesh.len())
-                .map(|j| ff.get(i, j) * solved.solution.radiosity[j][c])
+                .map(|j| ff.get(i, j) * solved.solution().radiosity[j][c])
                 .sum();
             emitted += e.area * m.emission[c];
             absorbed += e.area * (1.0 - m.reflectance[c]) * irradiance;

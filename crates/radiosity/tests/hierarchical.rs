@@ -62,22 +62,22 @@ fn agrees_with_gauss_seidel_on_the_cornell_box() {
         Monitor::none(),
     )
     .unwrap();
-    assert_eq!(hier.solution.report.solver, "hierarchical");
-    let report = hier.hierarchy.as_ref().unwrap();
-    let n = hier.prepared.mesh().len();
+    assert_eq!(hier.solution().report.solver, "hierarchical");
+    let report = hier.hierarchy().unwrap();
+    let n = hier.prepared().mesh().len();
     assert!(
         report.links < n * n / 2,
         "{} links for {n} elements",
         report.links
     );
-    let d = surface_radiosity(dense.prepared.mesh(), &dense.solution.radiosity);
-    let h = surface_radiosity(hier.prepared.mesh(), &hier.solution.radiosity);
+    let d = surface_radiosity(dense.prepared().mesh(), &dense.solution().radiosity);
+    let h = surface_radiosity(hier.prepared().mesh(), &hier.solution().radiosity);
     for (k, (a, b)) in h.iter().zip(&d).enumerate() {
         // The block sides hold a few dozen elements at this resolution; refined to the
         // leaves, where both solvers use the same contour factors with their own visibility
         // rays, their means still differed by up to 1.7 % (and moved by as much with the
         // number of rays), the large surfaces by under 0.2 %.
-        let tolerance = if hier.prepared.mesh().surface_elements[k].len() < 60 {
+        let tolerance = if hier.prepared().mesh().surface_elements[k].len() < 60 {
             0.03
         } else {
             0.01
@@ -107,7 +107,7 @@ fn white_furnace_holds() {
         )
         .unwrap();
         let exact = 1.0 / (1.0 - rho);
-        for (i, b) in solved.solution.radiosity.iter().enumerate() {
+        for (i, b) in solved.solution().radiosity.iter().enumerate() {
             let err = (b[0] - exact).abs() / exact;
             assert!(err < 5e-3, "ρ {rho}: element {i}: B = {} ({err:.2e})", b[0]);
         }
@@ -218,9 +218,9 @@ fn same_result_on_one_and_two_threads() {
             );
             let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
             (
-                solved.solution.radiosity,
-                solved.hierarchy.unwrap().links,
-                solved.solution.report.iterations,
+                solved.solution().radiosity.clone(),
+                solved.hierarchy().unwrap().links,
+                solved.solution().report.iterations,
             )
         })
     };
@@ -269,8 +269,8 @@ fn the_default_link_error_stays_within_its_measured_bound() {
         Monitor::none(),
     )
     .unwrap();
-    let d = surface_radiosity(dense.prepared.mesh(), &dense.solution.radiosity);
-    let h = surface_radiosity(hier.prepared.mesh(), &hier.solution.radiosity);
+    let d = surface_radiosity(dense.prepared().mesh(), &dense.solution().radiosity);
+    let h = surface_radiosity(hier.prepared().mesh(), &hier.solution().radiosity);
     let mut worst: f64 = 0.0;
     for (a, b) in h.iter().zip(&d) {
         for c in 0..3 {
@@ -279,8 +279,8 @@ fn the_default_link_error_stays_within_its_measured_bound() {
     }
     println!("worst per-surface difference at the default: {worst:.4}");
     assert!(worst < 0.03, "worst per-surface difference {worst:.4}");
-    let links = hier.hierarchy.unwrap().links;
-    let n = hier.prepared.mesh().len();
+    let links = hier.hierarchy().unwrap().links;
+    let n = hier.prepared().mesh().len();
     assert!(links < n * n / 8, "{links} links for {n} elements");
 }
 
@@ -326,8 +326,8 @@ fn a_speck_smaller_than_an_element_stays_one_cluster_and_keeps_the_furnace() {
         Monitor::none(),
     )
     .unwrap();
-    let report = solved.hierarchy.as_ref().unwrap();
-    let mesh = solved.prepared.mesh();
+    let report = solved.hierarchy().unwrap();
+    let mesh = solved.prepared().mesh();
     // Terminal clusters hold the speck and nothing else; not quite all of it, since the
     // median splits of the cluster tree may pair a speck triangle with a wall (then it is a
     // leaf under a big cluster, unsplittable anyway).
@@ -348,7 +348,7 @@ fn a_speck_smaller_than_an_element_stays_one_cluster_and_keeps_the_furnace() {
         Monitor::none(),
     )
     .unwrap();
-    let empty_links = empty.hierarchy.as_ref().unwrap().links;
+    let empty_links = empty.hierarchy().unwrap().links;
     let speck_sides = 800;
     assert!(
         report.links < empty_links + speck_sides * speck_sides / 16,
@@ -357,7 +357,7 @@ fn a_speck_smaller_than_an_element_stays_one_cluster_and_keeps_the_furnace() {
     );
     let exact = emission / (1.0 - rho);
     let (mut speck_power, mut speck_area_meshed) = (0.0, 0.0);
-    for (i, b) in solved.solution.radiosity.iter().enumerate() {
+    for (i, b) in solved.solution().radiosity.iter().enumerate() {
         let element = &mesh.elements[i];
         if element.surface.0 >= 6 {
             speck_power += b[0] * element.area;
@@ -481,11 +481,11 @@ struct Agreement {
 /// Dense Gauss-Seidel on the leaves a hierarchical solve ended with (its subdivision below
 /// the mesh included), at the tests' tolerance.
 fn dense_on_leaves_of(scene: &Scene, hier: &Solved) -> Vec<[f64; 3]> {
-    let mesh = hier.prepared.mesh();
+    let mesh = hier.prepared().mesh();
     let form_factors = compute_form_factors(
         scene,
         mesh,
-        hier.prepared.occluders(),
+        hier.prepared().occluders(),
         &FormFactorOptions::default(),
         Monitor::none(),
     )
@@ -513,8 +513,8 @@ fn agreement(scene: &Scene, elements: usize) -> Agreement {
             None => front,
         }
     };
-    let d = surface_radiosity(hier.prepared.mesh(), &dense_radiosity);
-    let h = surface_radiosity(hier.prepared.mesh(), &hier.solution.radiosity);
+    let d = surface_radiosity(hier.prepared().mesh(), &dense_radiosity);
+    let h = surface_radiosity(hier.prepared().mesh(), &hier.solution().radiosity);
     let total: f64 = d.iter().map(|s| s.area).sum();
     let (pd, ph): (f64, f64) = d
         .iter()
@@ -537,12 +537,12 @@ fn agreement(scene: &Scene, elements: usize) -> Agreement {
         worst_big,
         worst_name,
         power: ph / pd - 1.0,
-        hierarchy: hier.hierarchy.unwrap(),
+        hierarchy: hier.hierarchy().unwrap().clone(),
     };
     println!(
         "{}: {} elements ({} before subdivision), area-weighted {:.4}, worst big surface {:+.4} ({}), power {:+.4}, {} links, max share {:.3}, {} capped",
         scene.name,
-        hier.prepared.mesh().len(),
+        hier.prepared().mesh().len(),
         agreement.hierarchy.first_leaves,
         agreement.area_weighted,
         agreement.worst_big,
@@ -664,19 +664,21 @@ fn coincident_duplicates_cannot_make_the_iteration_gain_power() {
         Monitor::none(),
     )
     .unwrap();
-    let report = solved.hierarchy.as_ref().unwrap();
+    let report = solved.hierarchy().unwrap();
     println!(
         "{} sweeps, max share {:.3}, {} senders capped",
-        solved.solution.report.iterations, report.max_power_share, report.capped_senders
+        solved.solution().report.iterations,
+        report.max_power_share,
+        report.capped_senders
     );
     assert!(report.max_power_share > 1.0, "the duplicates over-share");
     assert!(report.capped_senders > 0);
-    assert!(solved.solution.report.residual <= 1e-6);
+    assert!(solved.solution().report.residual <= 1e-6);
     // What the surfaces absorb, Σ A (1 − ρ) G with G = (B − E)/ρ (lamps, ρ = 0, left out).
     // Coincident copies both absorb what reaches them, so this exceeds the emitted power
     // (measured 1.20 times it); the scales bound how much the reflected light can return,
     // not that double count.
-    let mesh = solved.prepared.mesh();
+    let mesh = solved.prepared().mesh();
     let reflectance = radiosity::mesh::reflectance::element_reflectances(&scene, mesh);
     let emission = radiosity::mesh::reflectance::element_emissions(&scene, mesh);
     for c in 0..3 {
@@ -684,7 +686,7 @@ fn coincident_duplicates_cannot_make_the_iteration_gain_power() {
         for (i, e) in mesh.elements.iter().enumerate() {
             emitted += e.area * emission[i][c];
             if reflectance[i][c] > 0.0 {
-                let g = (solved.solution.radiosity[i][c] - emission[i][c]) / reflectance[i][c];
+                let g = (solved.solution().radiosity[i][c] - emission[i][c]) / reflectance[i][c];
                 absorbed += e.area * (1.0 - reflectance[i][c]) * g;
             }
         }
@@ -727,10 +729,10 @@ fn halving_the_link_error_reduces_the_error_against_the_path_tracer() {
         let mut opts = with_subdivision(300, SolverKind::Hierarchical, link_error);
         opts.solve.tolerance = 1e-5;
         let solved = solve_scene(&scene, &opts, Monitor::none()).unwrap();
-        let report = solved.hierarchy.as_ref().unwrap();
+        let report = solved.hierarchy().unwrap();
         assert!(report.leaves > report.first_leaves, "{report:?}");
         assert!(report.leaves as f64 <= 2.0 * report.first_leaves as f64);
-        let surfaces = surface_radiosity(solved.prepared.mesh(), &solved.solution.radiosity);
+        let surfaces = surface_radiosity(solved.prepared().mesh(), &solved.solution().radiosity);
         let weighted: f64 = surfaces
             .iter()
             .zip(&reference)

@@ -154,7 +154,7 @@ fn solve_by_surface(scene: &Scene) -> BTreeMap<String, (f64, [f64; 3])> {
         ..Default::default()
     };
     let solved = solve_scene(scene, &options, Monitor::none()).unwrap();
-    let per_surface = surface_radiosity(solved.prepared.mesh(), &solved.solution.radiosity);
+    let per_surface = surface_radiosity(solved.prepared().mesh(), &solved.solution().radiosity);
     let mut out: BTreeMap<String, (f64, [f64; 3])> = BTreeMap::new();
     for (s, r) in scene.surfaces.iter().zip(per_surface) {
         let group = s.name.split('#').next().unwrap().to_string();

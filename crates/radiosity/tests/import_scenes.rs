@@ -36,7 +36,7 @@ fn cornell_obj_drops_its_duplicate_faces_and_solves() {
         scene.warnings
     );
     let solved = solve_scene(&scene, &small(), Monitor::none()).unwrap();
-    assert!(solved.solution.report.residual <= 1e-4);
+    assert!(solved.solution().report.residual <= 1e-4);
     // The light is a pure emitter of radiance (17, 12, 4): B = π·L.
     let light = scene
         .surfaces
@@ -107,12 +107,12 @@ fn json_lights_combine_with_an_included_mesh() {
     let solved = solve_scene(&scene, &small(), Monitor::none()).unwrap();
     // Energy goes somewhere: the room's surfaces are lit.
     let lit = solved
-        .solution
+        .solution()
         .radiosity
         .iter()
         .filter(|b| b[1] > 0.0)
         .count();
-    assert!(lit > solved.solution.radiosity.len() / 2);
+    assert!(lit > solved.solution().radiosity.len() / 2);
 }
 
 #[test]

@@ -424,7 +424,7 @@ fn no_leaks((solved, image): &(Solved, Image)) {
                 };
                 let d = generator.direction(x, y);
                 let seen = solved
-                    .prepared
+                    .prepared()
                     .rays()
                     .closest_hit(camera.eye, d)
                     .is_some_and(|hit| hit.t >= (probe - camera.eye).length() - 2e-3);
@@ -480,7 +480,7 @@ fn no_light_reaches_the_floor_beneath_a_box() {
         ..Default::default()
     };
     let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
-    let mesh = solved.prepared.mesh();
+    let mesh = solved.prepared().mesh();
     let inside = |p: DVec3| (-0.3..=0.7).contains(&p.x) && (-0.4..=0.6).contains(&p.z);
     let strictly_inside =
         |p: DVec3| p.x > -0.3 + 1e-9 && p.x < 0.7 - 1e-9 && p.z > -0.4 + 1e-9 && p.z < 0.6 - 1e-9;
@@ -500,7 +500,7 @@ fn no_light_reaches_the_floor_beneath_a_box() {
             all_in || !any_strictly_in,
             "element {id:?} straddles the contact"
         );
-        let b = solved.solution.radiosity[id.0 as usize];
+        let b = solved.solution().radiosity[id.0 as usize];
         if all_in {
             beneath += 1;
             assert_eq!(b, [0.0; 3], "light reached element {id:?} beneath the box");
@@ -537,7 +537,7 @@ struct Comparison {
 fn solve_against_path_tracer(solved: &Solved) -> Vec<Comparison> {
     use radiosity::check::{BATCHES, CheckOptions, HEMISPHERE_RAYS};
     let scene = cornell();
-    let mesh = solved.prepared.mesh();
+    let mesh = solved.prepared().mesh();
     let started = std::time::Instant::now();
     let options = CheckOptions {
         samples: None,
@@ -562,7 +562,10 @@ fn solve_against_path_tracer(solved: &Solved) -> Vec<Comparison> {
         for &id in ids {
             let e = mesh.element(id);
             // Luminance-like sum of channels: one number per surface.
-            solve_sum += e.area * solved.solution.radiosity[id.0 as usize].iter().sum::<f64>();
+            solve_sum += e.area
+                * solved.solution().radiosity[id.0 as usize]
+                    .iter()
+                    .sum::<f64>();
             area += e.area;
         }
         let solve = solve_sum / area;

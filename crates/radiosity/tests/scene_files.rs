@@ -61,7 +61,7 @@ fn a_two_sided_surface_reports_its_geometric_area_and_both_sides() {
         ..Default::default()
     };
     let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
-    let per_surface = surface_radiosity(solved.prepared.mesh(), &solved.solution.radiosity);
+    let per_surface = surface_radiosity(solved.prepared().mesh(), &solved.solution().radiosity);
     assert!((per_surface[0].area - 2.0).abs() < 1e-12);
     assert_eq!(per_surface[0].front, [3.0, 2.0, 1.0]);
     assert_eq!(per_surface[0].back, Some([3.0, 2.0, 1.0]));

@@ -132,9 +132,9 @@ pub fn solve_with_elements(
 
 /// What `--solver auto` chose and why, for the user.
 pub fn auto_choice(solved: &Solved) -> String {
-    let n = solved.prepared.mesh().len();
+    let n = solved.prepared().mesh().len();
     let limit = radiosity::solve::AUTO_DENSE_ELEMENTS;
-    if solved.prepared.solver() == SolverKind::Hierarchical {
+    if solved.prepared().solver() == SolverKind::Hierarchical {
         format!(
             "solver: hierarchical (auto: {n} elements is more than the {limit} a dense \
              form-factor matrix is used for)"
@@ -143,7 +143,7 @@ pub fn auto_choice(solved: &Solved) -> String {
         format!(
             "solver: {} (auto: {n} elements, at most {limit}, fit a dense form-factor matrix; \
              --solver hierarchical scales further)",
-            solved.prepared.solver().name()
+            solved.prepared().solver().name()
         )
     }
 }

@@ -114,15 +114,15 @@ fn render_and_write(
     let render_seconds = t.elapsed().as_secs_f64();
     write_image(output, &image, args.exposure)?;
     if !args.mesh.quiet {
-        if let Some(state) = solved.progressive.as_ref().filter(|s| !s.converged) {
+        if let Some(state) = solved.progressive().filter(|s| !s.converged) {
             eprintln!(
                 "note: {} is an intermediate state of progressive refinement, not the solution: \
                  {} shots, residual {:.1e} (tolerance {:.0e}); the {:.1} W not yet shot are shown \
                  as an ambient term of {:.3} W/m² (RGB mean, times each reflectance)",
                 output.display(),
                 state.shots,
-                solved.solution.report.residual,
-                solved.solution.report.tolerance,
+                solved.solution().report.residual,
+                solved.solution().report.tolerance,
                 state.unshot_power.iter().sum::<f64>() / 3.0,
                 state.ambient.iter().sum::<f64>() / 3.0,
             );

@@ -62,8 +62,8 @@ pub fn run(args: &SolveArgs) -> Result<()> {
 /// The solution document: `{"surfaces": [{"name", "area", "radiosity"}], "elements", "report"}`
 /// and more (form-factor report, stage times, units).
 pub fn solution_json(scene: &Scene, solved: &Solved) -> serde_json::Value {
-    let mesh = solved.prepared.mesh();
-    let per_surface = surface_radiosity(mesh, &solved.solution.radiosity);
+    let mesh = solved.prepared().mesh();
+    let per_surface = surface_radiosity(mesh, &solved.solution().radiosity);
     let surfaces: Vec<_> = scene
         .surfaces
         .iter()
@@ -78,23 +78,23 @@ pub fn solution_json(scene: &Scene, solved: &Solved) -> serde_json::Value {
         "units": { "area": "m^2", "radiosity": "W/m^2 (radiance is radiosity/pi)" },
         "surfaces": surfaces,
         "elements": mesh.len(),
-        "report": solved.solution.report,
-        "form_factors": solved.prepared.form_factors().map(|ff| &ff.report),
-        "hierarchy": solved.hierarchy,
-        "solver_choice": if solved.prepared.solver() == radiosity::solve::SolverKind::Hierarchical {
+        "report": solved.solution().report,
+        "form_factors": solved.prepared().form_factors().map(|ff| &ff.report),
+        "hierarchy": solved.hierarchy(),
+        "solver_choice": if solved.prepared().solver() == radiosity::solve::SolverKind::Hierarchical {
             "hierarchical"
         } else {
             "dense"
         },
-        "times": solved.prepared.times(),
+        "times": solved.prepared().times(),
         // Peak resident memory of the process so far (Linux VmHWM), for sizing runs.
         "peak_memory_bytes": radiosity::memory::peak_resident_bytes(),
     })
 }
 
 pub fn summary(solved: &Solved) -> String {
-    let r = &solved.solution.report;
-    let transport = match (solved.prepared.form_factors(), &solved.hierarchy) {
+    let r = &solved.solution().report;
+    let transport = match (solved.prepared().form_factors(), &solved.hierarchy()) {
         (Some(ff), _) => format!(
             "form factors {:.2} s ({:.1} M rays/s)",
             ff.report.seconds,
@@ -110,7 +110,7 @@ pub fn summary(solved: &Solved) -> String {
     };
     format!(
         "{} elements; {transport}; {} {} sweeps to residual {:.1e} in {:.2} s",
-        solved.prepared.mesh().len(),
+        solved.prepared().mesh().len(),
         r.solver,
         r.iterations,
         r.residual,
@@ -122,10 +122,10 @@ pub fn summary(solved: &Solved) -> String {
 /// radiosity (W/m²).
 fn elements_csv(scene: &Scene, solved: &Solved) -> String {
     use std::fmt::Write as _;
-    let mesh = solved.prepared.mesh();
+    let mesh = solved.prepared().mesh();
     let mut out = String::from("element,surface,side,area_m2,cx,cy,cz,nx,ny,nz,r,g,b\n");
     for (i, e) in mesh.elements.iter().enumerate() {
-        let b = solved.solution.radiosity[i];
+        let b = solved.solution().radiosity[i];
         let side = match e.side {
             radiosity::mesh::Side::Front => "front",
             radiosity::mesh::Side::Back => "back",

@@ -132,7 +132,7 @@ pub fn estimate(
 ) -> Result<Vec<Estimate>> {
     options.validate()?;
     scene.require_emitter()?;
-    let prepared = &solved.prepared;
+    let prepared = &solved.prepared();
     let tracer = PathTracer::new(
         scene,
         prepared.mesh(),

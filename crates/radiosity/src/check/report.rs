@@ -116,7 +116,7 @@ impl CheckReport {
         estimates: &[Estimate],
         seconds: f64,
     ) -> CheckReport {
-        let mesh = solved.prepared.mesh();
+        let mesh = solved.prepared().mesh();
         let mut surfaces = Vec::with_capacity(estimates.len());
         for (s, (ids, estimate)) in mesh.surface_elements.iter().zip(estimates).enumerate() {
             let (mut area, mut front_area, mut sum) = (0.0, 0.0, [0.0; 3]);
@@ -128,7 +128,10 @@ impl CheckReport {
                     crate::mesh::Side::Front => front_area += e.area,
                     crate::mesh::Side::Back => back = true,
                 }
-                for (sum, b) in sum.iter_mut().zip(solved.solution.radiosity[id.0 as usize]) {
+                for (sum, b) in sum
+                    .iter_mut()
+                    .zip(solved.solution().radiosity[id.0 as usize])
+                {
                     *sum += e.area * b;
                 }
             }

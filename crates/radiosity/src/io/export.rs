@@ -139,7 +139,7 @@ impl<'a> ExportMesh<'a> {
     /// Collects the solved mesh: every sheet's triangles, its vertices with their normals and
     /// radiance.
     pub fn new(scene: &'a Scene, solved: &Solved) -> ExportMesh<'a> {
-        let mesh = solved.prepared.mesh();
+        let mesh = solved.prepared().mesh();
         let mut surfaces_of: Vec<Vec<usize>> = vec![Vec::new(); scene.materials.len()];
         for (index, surface) in scene.surfaces.iter().enumerate() {
             surfaces_of[surface.material.0 as usize].push(index);
@@ -162,7 +162,7 @@ impl<'a> ExportMesh<'a> {
                 for &element in &mesh.surface_elements[surface] {
                     for_each_sheet_triangle(mesh, element, |triangle| {
                         let indices = triangle.map(|v| {
-                            out.vertex(mesh, &solved.vertex_radiosity, &mut exported, v, element)
+                            out.vertex(mesh, solved.vertex_radiosity(), &mut exported, v, element)
                         });
                         out.triangles.push(indices);
                     });
@@ -703,7 +703,7 @@ mod tests {
     fn every_sheet_triangle_is_exported_once_with_its_winding() {
         let (scene, solved) = solved_cornell();
         let export = ExportMesh::new(&scene, &solved);
-        let mesh = solved.prepared.mesh();
+        let mesh = solved.prepared().mesh();
         let sheet_triangles: usize = mesh.element_triangles.iter().map(|r| r.len()).sum();
         assert_eq!(export.triangle_count(), sheet_triangles);
         assert_eq!(export.vertex_count(), mesh.vertices.len());

@@ -450,7 +450,7 @@ mod furnace {
     fn the_field_of_a_furnace_is_its_closed_form_right_into_the_contact() {
         let (scene, solved) = furnace_with_a_block();
         let shaded = solved.shaded();
-        let occluders = solved.prepared.occluders();
+        let occluders = solved.prepared().occluders();
         let mut gather =
             GatherScene::new(&scene, shaded.mesh, shaded.element_radiosity, occluders, 0);
         gather
@@ -505,7 +505,7 @@ mod furnace {
         }
         let (scene, solved) = furnace_with_a_block();
         let shaded = solved.shaded();
-        let occluders = solved.prepared.occluders();
+        let occluders = solved.prepared().occluders();
         let mut gather =
             GatherScene::new(&scene, shaded.mesh, shaded.element_radiosity, occluders, 0);
         let recorder = Recorder(std::sync::Mutex::new(Vec::new()));

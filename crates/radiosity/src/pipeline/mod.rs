@@ -77,19 +77,53 @@ pub struct DenseParts<'a> {
     pub times: &'a StageTimes,
 }
 
-/// A solved scene.
+/// A solved scene, read through methods.
 pub struct Solved {
-    pub prepared: Prepared,
-    pub solution: Solution,
+    prepared: Prepared,
+    solution: Solution,
     /// Nodes, links and rays of a hierarchical solve.
-    pub hierarchy: Option<HierarchyReport>,
+    hierarchy: Option<HierarchyReport>,
     /// The end state of a stepped progressive solve ([`solve_prepared_progressive`]): its
     /// ambient term and display radiosity, which images and exports show in place of
     /// `solution.radiosity` if it stopped before the tolerance.
-    pub progressive: Option<ProgressiveState>,
+    progressive: Option<ProgressiveState>,
     /// Radiosity at each mesh vertex (METHOD.md's rules), W/m², of what is shown
     /// ([`Solved::shown_radiosity`]).
-    pub vertex_radiosity: Vec<[f64; 3]>,
+    vertex_radiosity: Vec<[f64; 3]>,
+}
+
+impl Solved {
+    /// The prepared scene the solution belongs to (its mesh is the solution's, after any
+    /// refinement the solve made).
+    pub fn prepared(&self) -> &Prepared {
+        &self.prepared
+    }
+
+    /// Radiosity per element and the solver's report.
+    pub fn solution(&self) -> &Solution {
+        &self.solution
+    }
+
+    /// Nodes, links and rays of a hierarchical solve (`None` for a dense one).
+    pub fn hierarchy(&self) -> Option<&HierarchyReport> {
+        self.hierarchy.as_ref()
+    }
+
+    /// The end state of a stepped progressive solve ([`solve_prepared_progressive`]).
+    pub fn progressive(&self) -> Option<&ProgressiveState> {
+        self.progressive.as_ref()
+    }
+
+    /// Radiosity at each mesh vertex (METHOD.md's rules), W/m², of what is shown
+    /// ([`Solved::shown_radiosity`]).
+    pub fn vertex_radiosity(&self) -> &[[f64; 3]] {
+        &self.vertex_radiosity
+    }
+
+    /// The prepared scene back, to solve again with new materials.
+    pub fn into_prepared(self) -> Prepared {
+        self.prepared
+    }
 }
 
 /// Meshes the scene, builds the BVH and, for a dense solver, computes the form factors.
@@ -700,7 +734,10 @@ mod tests {
             let mesh = Mesh::build(&scene, &options.mesh).unwrap();
             let given = solve_meshed(&scene, mesh, &options, Monitor::none()).unwrap();
             assert_eq!(inside.prepared.mesh().len(), given.prepared.mesh().len());
-            assert_eq!(inside.solution.radiosity, given.solution.radiosity, "{solver:?}");
+            assert_eq!(
+                inside.solution.radiosity, given.solution.radiosity,
+                "{solver:?}"
+            );
         }
     }
 

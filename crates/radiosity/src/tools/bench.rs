@@ -229,17 +229,17 @@ pub fn run_hierarchical_case(
         ..Default::default()
     };
     let solved = crate::pipeline::solve_scene(scene, &options, monitor)?;
-    let Some(h) = solved.hierarchy.clone() else {
+    let Some(h) = solved.hierarchy() else {
         unreachable!("solved hierarchically")
     };
     let t = Instant::now();
     let _image = solved.render(&scene.camera(None)?, render_options, monitor)?;
     let render_seconds = t.elapsed().as_secs_f64();
-    let times = solved.prepared.times();
-    let solve_seconds = solved.solution.report.seconds;
+    let times = solved.prepared().times();
+    let solve_seconds = solved.solution().report.seconds;
     Ok(HierarchicalCaseReport {
         name: name.to_string(),
-        elements: solved.prepared.mesh().len(),
+        elements: solved.prepared().mesh().len(),
         surfaces: scene.surfaces.len(),
         mesh_seconds: times.mesh,
         bvh_seconds: times.bvh,
@@ -252,7 +252,7 @@ pub fn run_hierarchical_case(
         cluster_links: h.cluster_links,
         clusters: h.clusters,
         refinement_passes: h.refinement_passes,
-        sweeps: solved.solution.report.iterations,
+        sweeps: solved.solution().report.iterations,
         visibility_rays: h.rays,
         visibility_rays_per_second: h.rays_per_second,
         link_bytes: h.link_bytes,
