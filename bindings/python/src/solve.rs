@@ -424,6 +424,14 @@ impl PySolution {
             .map_err(py_err(py))
     }
 
+    /// The solution document as JSON text, the same document `radiosity solve -o` writes:
+    /// per-surface area-averaged radiosity with the solve's reports.
+    fn to_json(&self, py: Python<'_>) -> PyResult<String> {
+        radiosity::io::solution_file::SolutionDocument::new(&self.scene, &self.solved)
+            .to_json()
+            .map_err(py_err(py))
+    }
+
     fn __repr__(&self) -> String {
         let r = &self.solved.solution().report;
         format!(

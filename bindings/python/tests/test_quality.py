@@ -89,3 +89,16 @@ def test_an_unknown_quality_names_the_accepted_ones() -> None:
     mesh = rad.load(CORNELL_JSON).mesh(elements=60)
     with pytest.raises(rad.OptionError, match=r'unknown quality "Draft"'):
         rad.solve(mesh, quality="Draft")
+
+
+def test_to_json_is_the_command_lines_solution_document(tmp_path: Path) -> None:
+    # One core type writes both: the same keys, and the same numbers for the same solve.
+    document = cli_solve(tmp_path, "--quality", "draft", "--seed", "3")
+    ours = json.loads(rad.solve(CORNELL_JSON, quality="draft", seed=3).to_json())
+    assert set(ours) == set(document)
+    for key in ("scene", "elements", "units", "solver_choice", "surfaces"):
+        assert ours[key] == document[key], key
+    timing = {"seconds"}
+    report = {k: v for k, v in ours["report"].items() if k not in timing}
+    assert report == {k: v for k, v in document["report"].items() if k not in timing}
+    assert set(ours["times"]) == set(document["times"])

@@ -169,6 +169,8 @@ class Solution:
         """Renders radiance L = B/π in W/(m²·sr), shape (height, width, 3), float32."""
     def export(self, path: str) -> None:
         """Writes the meshed, solved scene: `.glb`, `.gltf` or `.ply`, by extension."""
+    def to_json(self) -> str:
+        """The solution document as JSON, as `radiosity solve -o` writes it."""
 
 def load_scene(path: str, units: str | None = None) -> Scene:
     """Reads and validates a scene file."""

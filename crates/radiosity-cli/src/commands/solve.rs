@@ -5,10 +5,9 @@ use crate::args::SolveArgs;
 use crate::scene_arg;
 use anyhow::Result;
 use radiosity::check::CheckOptions;
+use radiosity::io::solution_file::SolutionDocument;
 use radiosity::pipeline::Solved;
 use radiosity::scene::Scene;
-use radiosity::solve::surface_radiosity;
-use serde_json::json;
 
 pub fn run(args: &SolveArgs) -> Result<()> {
     let check = args.check.then(|| CheckOptions {
@@ -32,14 +31,16 @@ pub fn run(args: &SolveArgs) -> Result<()> {
             csv.as_bytes(),
         )?;
     }
-    let mut document = solution_json(&scene, &solved);
+    let mut document = SolutionDocument::new(&scene, &solved);
     if let Some(options) = &check {
-        let report = super::check::run_check(&scene, &solved, options, args.mesh.quiet)?;
-        // A new key: the solution document's other keys are a contract and stay as they are.
-        document["check"] = serde_json::to_value(&report)?;
+        document.check = Some(super::check::run_check(
+            &scene,
+            &solved,
+            options,
+            args.mesh.quiet,
+        )?);
     }
-    let mut text = serde_json::to_string_pretty(&document)?;
-    text.push('\n');
+    let text = document.to_json()?;
     match &args.output {
         Some(path) => {
             radiosity::io::atomic::write_bytes_atomically(
@@ -57,39 +58,6 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// The solution document: `{"surfaces": [{"name", "area", "radiosity"}], "elements", "report"}`
-/// and more (form-factor report, stage times, units).
-pub fn solution_json(scene: &Scene, solved: &Solved) -> serde_json::Value {
-    let mesh = solved.prepared().mesh();
-    let per_surface = surface_radiosity(mesh, &solved.solution().radiosity);
-    let surfaces: Vec<_> = scene
-        .surfaces
-        .iter()
-        .zip(&per_surface)
-        .map(|(s, r)| match r.back {
-            Some(back) => json!({ "name": s.name, "area": r.area, "radiosity": r.front, "back_radiosity": back }),
-            None => json!({ "name": s.name, "area": r.area, "radiosity": r.front }),
-        })
-        .collect();
-    json!({
-        "scene": scene.name,
-        "units": { "area": "m^2", "radiosity": "W/m^2 (radiance is radiosity/pi)" },
-        "surfaces": surfaces,
-        "elements": mesh.len(),
-        "report": solved.solution().report,
-        "form_factors": solved.prepared().form_factors().map(|ff| &ff.report),
-        "hierarchy": solved.hierarchy(),
-        "solver_choice": if solved.prepared().solver() == radiosity::solve::SolverKind::Hierarchical {
-            "hierarchical"
-        } else {
-            "dense"
-        },
-        "times": solved.prepared().times(),
-        // Peak resident memory of the process so far (Linux VmHWM), for sizing runs.
-        "peak_memory_bytes": radiosity::memory::peak_resident_bytes(),
-    })
 }
 
 pub fn summary(solved: &Solved) -> String {

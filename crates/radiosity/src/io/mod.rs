@@ -5,3 +5,4 @@ pub mod export;
 pub mod image_file;
 pub mod import;
 pub mod scene_file;
+pub mod solution_file;

@@ -1,0 +1,122 @@
+//! The solution document: per-surface radiosity with the solve's reports, as `radiosity solve`
+//! writes it and Python's `Solution.to_json()` returns it. One type serves both, so that the
+//! two cannot drift apart; its keys are a contract (new ones may be added, none renamed).
+
+use crate::check::CheckReport;
+use crate::error::{Error, Result};
+use crate::formfactor::FormFactorReport;
+use crate::pipeline::{Solved, StageTimes};
+use crate::scene::Scene;
+use crate::solve::hierarchical::HierarchyReport;
+use crate::solve::{SolveReport, SolverKind, surface_radiosity};
+use serde::Serialize;
+
+/// The solution of one scene, ready to serialise ([`SolutionDocument::to_json`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct SolutionDocument<'a> {
+    /// The independent path-traced check of the solution (`solve --check`), if one was run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub check: Option<CheckReport>,
+    /// Elements of the mesh that was solved (after any refinement).
+    pub elements: usize,
+    /// What the dense form-factor stage did (`None` for the hierarchical solver).
+    pub form_factors: Option<&'a FormFactorReport>,
+    /// Nodes, links and rays of a hierarchical solve (`None` for a dense one).
+    pub hierarchy: Option<&'a HierarchyReport>,
+    /// Peak resident memory of the process so far (Linux `VmHWM`), in bytes, for sizing runs.
+    pub peak_memory_bytes: Option<u64>,
+    /// What the solver did: iterations, residuals, time.
+    pub report: &'a SolveReport,
+    /// The scene's short name.
+    pub scene: &'a str,
+    /// `"dense"` or `"hierarchical"`: which kind of solver the options resolved to.
+    pub solver_choice: &'static str,
+    /// Every surface of the scene, in the scene's order.
+    pub surfaces: Vec<SurfaceEntry<'a>>,
+    /// Wall time of each stage, in seconds.
+    pub times: &'a StageTimes,
+    /// The units of the numbers above.
+    pub units: Units,
+}
+
+/// One surface's area-averaged radiosity.
+#[derive(Clone, Debug, Serialize)]
+pub struct SurfaceEntry<'a> {
+    /// Geometric area of one side, m².
+    pub area: f64,
+    /// Mean radiosity of the back side of a two-sided surface, W/m² per channel (RGB).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub back_radiosity: Option<[f64; 3]>,
+    /// The surface's name in the scene.
+    pub name: &'a str,
+    /// Mean radiosity of the front side, W/m² per channel (RGB).
+    pub radiosity: [f64; 3],
+}
+
+/// The units the document's numbers are in.
+#[derive(Clone, Debug, Serialize)]
+pub struct Units {
+    /// `"m^2"`.
+    pub area: &'static str,
+    /// `"W/m^2 (radiance is radiosity/pi)"`.
+    pub radiosity: &'static str,
+}
+
+impl<'a> SolutionDocument<'a> {
+    /// The document of `solved`, a solution of `scene`, without a check.
+    pub fn new(scene: &'a Scene, solved: &'a Solved) -> SolutionDocument<'a> {
+        let mesh = solved.prepared().mesh();
+        let per_surface = surface_radiosity(mesh, &solved.solution().radiosity);
+        let surfaces = scene
+            .surfaces
+            .iter()
+            .zip(per_surface)
+            .map(|(s, r)| SurfaceEntry {
+                area: r.area,
+                back_radiosity: r.back,
+                name: &s.name,
+                radiosity: r.front,
+            })
+            .collect();
+        SolutionDocument {
+            check: None,
+            elements: mesh.len(),
+            form_factors: solved.prepared().form_factors().map(|ff| &ff.report),
+            hierarchy: solved.hierarchy(),
+            peak_memory_bytes: crate::memory::peak_resident_bytes(),
+            report: &solved.solution().report,
+            scene: &scene.name,
+            solver_choice: if solved.prepared().solver() == SolverKind::Hierarchical {
+                "hierarchical"
+            } else {
+                "dense"
+            },
+            surfaces,
+            times: solved.prepared().times(),
+            units: Units {
+                area: "m^2",
+                radiosity: "W/m^2 (radiance is radiosity/pi)",
+            },
+        }
+    }
+
+    /// Pretty-printed JSON with a final newline, every object's keys in alphabetical order
+    /// (as the command line has always written it).
+    pub fn to_json(&self) -> Result<String> {
+        // Through a `Value`, whose maps are sorted, so that nested reports' keys are too.
+        let value = serde_json::to_value(self).map_err(not_serialisable)?;
+        let mut text = serde_json::to_string_pretty(&value).map_err(not_serialisable)?;
+        text.push('\n');
+        Ok(text)
+    }
+}
+
+/// Serialising plain numbers, strings and maps with string keys does not fail (serde_json
+/// writes a non-finite float as null); this is here so that a change of the types cannot
+/// turn into a panic.
+fn not_serialisable(error: serde_json::Error) -> Error {
+    Error::InvalidOption {
+        problem: format!("the solution cannot be written as JSON: {error}"),
+        fix: "report this as a bug, with the scene".into(),
+    }
+}
