@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! # radiosity
 //!
 //! Diffuse global illumination by the radiosity method, following `METHOD.md`:

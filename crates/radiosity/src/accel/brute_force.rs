@@ -4,12 +4,14 @@ use super::{Hit, RayQuery, SEGMENT_EPSILON, Visibility};
 use crate::mesh::Mesh;
 use glam::DVec3;
 
+/// The reference ray caster: tests every triangle for every ray, in f64.
 pub struct BruteForce {
     triangles: Vec<[DVec3; 3]>,
     epsilon: f64,
 }
 
 impl BruteForce {
+    /// A caster over the triangles of `mesh`.
     pub fn new(mesh: &Mesh) -> BruteForce {
         let triangles = mesh
             .triangles

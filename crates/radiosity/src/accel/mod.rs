@@ -91,6 +91,7 @@ pub struct RayCaster {
 }
 
 impl RayCaster {
+    /// A ray caster over the triangles of `mesh`.
     pub fn new(mesh: &Mesh) -> RayCaster {
         let triangles = mesh
             .triangles
@@ -126,6 +127,9 @@ pub struct Occluders {
 }
 
 impl Occluders {
+    /// The occluders of `scene` as meshed in `mesh`: a surface's input polygon where it deviates
+    /// from its plane by at most 1e-9 of the scene's diagonal, the triangles of its front
+    /// elements where it deviates more.
     pub fn new(scene: &Scene, mesh: &Mesh) -> Occluders {
         let mut triangles = Vec::new();
         for (s, surface) in scene.surfaces.iter().enumerate() {
@@ -156,6 +160,7 @@ impl Occluders {
         self.bvh.len()
     }
 
+    /// True when there are no occluder triangles.
     pub fn is_empty(&self) -> bool {
         self.bvh.len() == 0
     }
@@ -199,9 +204,13 @@ impl Occluders {
 /// `tmin < t < tmax` along a unit `direction` from `origin`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SegmentRay {
+    /// Start of the ray, in BVH coordinates.
     pub origin: [f32; 3],
+    /// Unit direction of the ray, in BVH coordinates.
     pub direction: [f32; 3],
+    /// Start of the open interval tested, as a distance along `direction` in BVH units.
     pub tmin: f32,
+    /// End of the open interval tested, as a distance along `direction` in BVH units.
     pub tmax: f32,
 }
 

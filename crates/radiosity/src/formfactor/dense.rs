@@ -20,13 +20,16 @@ use std::time::Instant;
 pub struct FormFactors {
     n: usize,
     data: Vec<f32>,
+    /// What the stage that computed the matrix did.
     pub report: FormFactorReport,
 }
 
 impl FormFactors {
+    /// Elements: the matrix is n × n.
     pub fn len(&self) -> usize {
         self.n
     }
+    /// True for a matrix of no elements.
     pub fn is_empty(&self) -> bool {
         self.n == 0
     }
@@ -34,6 +37,7 @@ impl FormFactors {
     pub fn row(&self, i: usize) -> &[f32] {
         &self.data[i * self.n..(i + 1) * self.n]
     }
+    /// F_ij: the fraction of the power leaving element i that reaches element j.
     pub fn get(&self, i: usize, j: usize) -> f64 {
         f64::from(self.data[i * self.n + j])
     }
@@ -161,7 +165,8 @@ fn guard_memory(n: usize) -> Result<()> {
     check_dense_fits(n, crate::memory::available_bytes())
 }
 
-/// [`guard_memory`] with the available memory given (`None`: unknown, allow).
+/// Refuses a dense matrix for `n` elements that needs more than half of `available` bytes of
+/// memory (`None`: unknown, allow).
 pub fn check_dense_fits(n: usize, available: Option<u64>) -> Result<()> {
     crate::memory::refuse_beyond_half(
         || format!("the dense form-factor matrix for {n} elements"),

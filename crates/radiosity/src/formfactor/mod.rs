@@ -29,6 +29,8 @@ pub enum Estimator {
 }
 
 impl Estimator {
+    /// The estimator's name as the command line and the reports spell it: `contour` or
+    /// `monte-carlo`.
     pub fn name(self) -> &'static str {
         match self {
             Estimator::Contour => "contour",
@@ -40,6 +42,7 @@ impl Estimator {
 /// Settings of the form-factor stage.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FormFactorOptions {
+    /// Which estimator computes the factors.
     pub estimator: Estimator,
     /// Contour: the most visibility rays an element pair gets; pairs get rays in proportion
     /// to their form factor, at least one. Monte Carlo: sample pairs per element pair.
@@ -90,7 +93,9 @@ impl FormFactorOptions {
 /// What the form-factor stage did.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct FormFactorReport {
+    /// Estimator used: `contour` or `monte-carlo`.
     pub estimator: &'static str,
+    /// Elements: the matrix is `elements` × `elements`.
     pub elements: usize,
     /// Wall time in seconds.
     pub seconds: f64,
@@ -100,11 +105,14 @@ pub struct FormFactorReport {
     pub rays_per_second: f64,
     /// Smallest, largest and mean Σ_j F_ij (1 for every row of a closed scene).
     pub row_sum_min: f64,
+    /// Largest Σ_j F_ij over the rows.
     pub row_sum_max: f64,
+    /// Mean Σ_j F_ij over the rows.
     pub row_sum_mean: f64,
     /// Largest |A_i F_ij − A_j F_ji| / (A_i F_ij + A_j F_ji) over pairs with F > 1e-4, before
     /// reciprocity was enforced.
     pub reciprocity_error_max: f64,
+    /// Whether reciprocity was then enforced (it holds exactly when it was).
     pub reciprocity_enforced: bool,
     /// Bytes held by the matrix.
     pub matrix_bytes: u64,

@@ -11,9 +11,9 @@ pub struct SurfaceViewFactors {
     pub surfaces: Vec<String>,
     /// Areas in m² (both sides for a two-sided surface).
     pub areas: Vec<f64>,
-    /// matrix[i][j]: the fraction of the power leaving surface i that reaches surface j.
+    /// `matrix[i][j]`: the fraction of the power leaving surface i that reaches surface j.
     pub matrix: Vec<Vec<f64>>,
-    /// Σ_j matrix[i][j]: 1 for a surface that sees only other surfaces of a closed scene.
+    /// Σ_j `matrix[i][j]`: 1 for a surface that sees only other surfaces of a closed scene.
     pub row_sums: Vec<f64>,
 }
 

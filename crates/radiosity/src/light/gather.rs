@@ -82,6 +82,8 @@ impl FinalGather {
         }
     }
 
+    /// Refuses a gather with no shadow rays, or with more than [`MAX_GATHER_RAYS`] rays of any
+    /// kind per sample.
     pub fn validate(&self) -> Result<()> {
         if self.shadow_rays == 0
             || self.shadow_rays > MAX_GATHER_RAYS

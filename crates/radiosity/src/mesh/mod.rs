@@ -38,17 +38,22 @@ pub struct VertexId(pub u32);
 /// Which side of its surface an element belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Side {
+    /// The front sheet: the side the surface's normal points to.
     Front,
+    /// The back sheet of a two-sided surface, facing the other way.
     Back,
 }
 
 /// A patch of constant radiosity: a triangle or a quadrilateral.
 #[derive(Clone, Debug)]
 pub struct Element {
+    /// The surface the element is a piece of.
     pub surface: SurfaceId,
+    /// Which side of the surface the element belongs to.
     pub side: Side,
     /// Corner vertices, counter-clockwise about `normal`; the fourth is unused for triangles.
     pub corners: [VertexId; 4],
+    /// Corners used in `corners`: 3 for a triangle, 4 for a quadrilateral.
     pub corner_count: u8,
     /// Area in m².
     pub area: f64,
@@ -61,9 +66,11 @@ pub struct Element {
 }
 
 impl Element {
+    /// The element's corners: 3 or 4, counter-clockwise about `normal`.
     pub fn corners(&self) -> &[VertexId] {
         &self.corners[..self.corner_count as usize]
     }
+    /// True for a quadrilateral.
     pub fn is_quad(&self) -> bool {
         self.corner_count == 4
     }
@@ -75,7 +82,10 @@ impl Element {
 pub struct MeshTriangle {
     /// Vertices in front-side order (counter-clockwise about the front normal).
     pub vertices: [VertexId; 3],
+    /// The front element the triangle belongs to.
     pub front: ElementId,
+    /// The back element of a two-sided surface that sees the same triangle; `None` for a
+    /// one-sided surface.
     pub back: Option<ElementId>,
 }
 
@@ -140,6 +150,7 @@ impl MeshOptions {
 pub struct Mesh {
     /// Vertex positions in metres.
     pub vertices: Vec<DVec3>,
+    /// Elements, indexed by [`ElementId`].
     pub elements: Vec<Element>,
     /// Ray-traced triangles; each belongs to exactly one front element.
     pub triangles: Vec<MeshTriangle>,
@@ -220,14 +231,17 @@ impl Mesh {
         Ok(builder.finish(scene))
     }
 
+    /// The element of `id`.
     pub fn element(&self, id: ElementId) -> &Element {
         &self.elements[id.0 as usize]
     }
 
+    /// Elements in the mesh.
     pub fn len(&self) -> usize {
         self.elements.len()
     }
 
+    /// True when the mesh has no elements.
     pub fn is_empty(&self) -> bool {
         self.elements.is_empty()
     }

@@ -10,9 +10,11 @@ use glam::DVec3;
 /// A weighted point on an element: `weight` is the fraction of the element's area it stands for.
 #[derive(Clone, Copy, Debug)]
 pub struct QuadraturePoint {
+    /// Position in metres, on one of the element's ray-traced triangles.
     pub position: DVec3,
     /// Unit normal of the triangle the point lies on (the element's side).
     pub normal: DVec3,
+    /// Fraction of the element's area the point stands for.
     pub weight: f64,
 }
 

@@ -6,6 +6,7 @@
 //! seed across library versions and thread counts: every unit of parallel work (a form-factor
 //! row, a pixel row) gets its own stream derived from the seed and its index.
 
+/// A PCG-XSH-RR 64/32 generator: one stream of random numbers per seed and stream index.
 #[derive(Clone, Debug)]
 pub struct Pcg32 {
     state: u64,
@@ -27,6 +28,7 @@ impl Pcg32 {
         rng
     }
 
+    /// The next 32 random bits.
     pub fn next_u32(&mut self) -> u32 {
         let old = self.state;
         self.state = old.wrapping_mul(MULTIPLIER).wrapping_add(self.increment);
