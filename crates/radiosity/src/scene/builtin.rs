@@ -6,7 +6,9 @@ use crate::error::Result;
 
 /// A scene that ships with the engine.
 pub struct BuiltinScene {
+    /// Short name, by which [`builtin_scene`] finds it and `radiosity scenes` lists it.
     pub name: &'static str,
+    /// What the scene is, in one line.
     pub description: &'static str,
     json: &'static str,
 }

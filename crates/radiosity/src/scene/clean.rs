@@ -15,7 +15,11 @@ use std::collections::HashMap;
 /// What [`clean_polygons`] removed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CleanReport {
+    /// Polygons dropped as degenerate: not finite, or of area at most (1e-6 of the diagonal of
+    /// all the polygons' bounds)².
     pub degenerate: usize,
+    /// Polygons dropped as repeats of an earlier one: the same vertices (to 1e-6 of the diagonal)
+    /// in the same cyclic order.
     pub duplicate: usize,
     /// Back-to-back pairs merged into one two-sided face.
     pub back_to_back: usize,

@@ -69,7 +69,9 @@ fn default_units() -> String {
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum Spectrum {
+    /// The same value in every channel.
     Grey(f64),
+    /// Red, green and blue.
     Rgb([f64; 3]),
 }
 

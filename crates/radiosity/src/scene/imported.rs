@@ -9,14 +9,18 @@ use std::path::Path;
 pub struct Texture {
     /// Where it came from, for messages.
     pub source: String,
+    /// Width in pixels.
     pub width: usize,
+    /// Height in pixels.
     pub height: usize,
+    /// `width` × `height` pixels, row-major from the top-left.
     pub pixels: Vec<[f32; 3]>,
 }
 
 /// A material as a mesh file gives it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ImportedMaterial {
+    /// Name of the material in the file.
     pub name: String,
     /// Diffuse reflectance factor per channel, as in the file (OBJ `Kd`, glTF
     /// `baseColorFactor` RGB). Not clamped: it may be 1 or more.
@@ -54,8 +58,11 @@ pub struct ImportedPolygon {
 pub struct MeshDesc {
     /// The file, for messages.
     pub source: String,
+    /// Materials, indexed by [`ImportedPolygon::material`].
     pub materials: Vec<ImportedMaterial>,
+    /// Textures, indexed by [`ImportedMaterial::reflectance_texture`].
     pub textures: Vec<Texture>,
+    /// Faces, in file order.
     pub polygons: Vec<ImportedPolygon>,
     /// Things the user should know that did not stop the import (an unsupported map, a
     /// missing texture file, a material the file uses but does not define).
@@ -65,7 +72,9 @@ pub struct MeshDesc {
 /// Mesh file formats, chosen by extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MeshFormat {
+    /// Wavefront OBJ (`.obj`), with its MTL materials.
     Obj,
+    /// glTF 2.0 (`.gltf` or `.glb`).
     Gltf,
 }
 

@@ -31,6 +31,7 @@ pub struct MaterialId(pub u32);
 /// An ideal diffuse material.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
+    /// Name of the material.
     pub name: String,
     /// Diffuse reflectance ρ per RGB channel, in [0, 1).
     pub reflectance: [f64; 3],
@@ -39,6 +40,7 @@ pub struct Material {
 }
 
 impl Material {
+    /// True when the material emits in some channel.
     pub fn is_emitter(&self) -> bool {
         self.emission.iter().any(|&e| e > 0.0)
     }
@@ -47,7 +49,9 @@ impl Material {
 /// A planar polygon with a material.
 #[derive(Clone, Debug)]
 pub struct Surface {
+    /// Name of the surface.
     pub name: String,
+    /// The surface's material.
     pub material: MaterialId,
     /// Geometry in metres; the front is the side its normal points to.
     pub polygon: PlanarPolygon,
@@ -69,8 +73,11 @@ pub struct SurfaceTexture {
 /// A pinhole camera, in metres.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
+    /// Position of the eye.
     pub eye: DVec3,
+    /// The point the camera looks at.
     pub target: DVec3,
+    /// The direction that is up in the image (need not be perpendicular to the view).
     pub up: DVec3,
     /// Vertical field of view in degrees.
     pub fov_y_degrees: f64,
@@ -85,7 +92,9 @@ pub struct Scene {
     pub source: String,
     /// Metres per unit of the scene description (1000 mm = 1 m gives 0.001).
     pub metres_per_unit: f64,
+    /// Materials, indexed by [`MaterialId`].
     pub materials: Vec<Material>,
+    /// Surfaces, indexed by [`SurfaceId`].
     pub surfaces: Vec<Surface>,
     /// Cameras by name, in metres.
     pub cameras: BTreeMap<String, Camera>,
@@ -120,7 +129,8 @@ pub struct MeshIncludes<'a> {
 }
 
 /// Parses scene JSON. `name` is the scene's short name, `source` names it in messages.
-/// Mesh includes are not allowed (there is no file to be relative to): see [`load_scene`].
+/// Mesh includes are not allowed (there is no file to be relative to): see
+/// [`load_scene`](crate::io::scene_file::load_scene).
 pub fn parse_scene(json: &str, name: &str, source: &str) -> Result<Scene> {
     let desc = desc::parse_scene_desc(json, source)?;
     Scene::from_desc(&desc, name, source)
@@ -274,6 +284,7 @@ impl Scene {
         })
     }
 
+    /// The material of `surface`.
     pub fn material_of(&self, surface: SurfaceId) -> &Material {
         &self.materials[self.surfaces[surface.0 as usize].material.0 as usize]
     }

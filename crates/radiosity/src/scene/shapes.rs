@@ -34,7 +34,7 @@ fn scene(materials: Vec<(&str, MaterialDesc)>, surfaces: Vec<SurfaceDesc>) -> Sc
     }
 }
 
-/// Unit squares [0,1]² at z = 0 (facing +z, "a") and z = `distance` (facing −z, "b").
+/// Unit squares \[0,1\]² at z = 0 (facing +z, "a") and z = `distance` (facing −z, "b").
 pub fn opposed_squares(distance: f64) -> SceneDesc {
     scene(
         vec![("grey", grey(0.5, 1.0))],
@@ -58,7 +58,7 @@ pub fn opposed_squares(distance: f64) -> SceneDesc {
     )
 }
 
-/// Unit squares sharing the edge x ∈ [0,1], y = z = 0: "a" in z = 0 facing +z, "b" in y = 0
+/// Unit squares sharing the edge x ∈ \[0,1\], y = z = 0: "a" in z = 0 facing +z, "b" in y = 0
 /// facing +y.
 pub fn perpendicular_squares() -> SceneDesc {
     scene(
