@@ -34,6 +34,7 @@ impl Progress for NoProgress {
 pub struct CancelToken(Arc<AtomicBool>);
 
 impl CancelToken {
+    /// A token not yet cancelled.
     pub fn new() -> Self {
         Self::default()
     }
@@ -41,6 +42,7 @@ impl CancelToken {
     pub fn cancel(&self) {
         self.0.store(true, Ordering::Relaxed);
     }
+    /// True once [`CancelToken::cancel`] was called on this token or a clone of it.
     pub fn is_cancelled(&self) -> bool {
         self.0.load(Ordering::Relaxed)
     }
@@ -57,7 +59,9 @@ impl CancelToken {
 /// What the long stages need from their caller: where to report and when to stop.
 #[derive(Clone, Copy)]
 pub struct Monitor<'a> {
+    /// Where the stages report their progress.
     pub progress: &'a dyn Progress,
+    /// The token asked at each check whether to stop; `None`: never stop.
     pub cancel: Option<&'a CancelToken>,
 }
 
@@ -69,6 +73,7 @@ impl<'a> Monitor<'a> {
             cancel: None,
         }
     }
+    /// `Err(Cancelled)` once the token is cancelled; always `Ok` without a token.
     pub fn check(&self, stage: &'static str) -> crate::Result<()> {
         match self.cancel {
             Some(token) => token.check(stage),

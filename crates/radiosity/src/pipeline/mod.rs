@@ -25,9 +25,14 @@ use std::time::Instant;
 /// Settings of every stage up to the solution.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PipelineOptions {
+    /// Settings of meshing.
     pub mesh: MeshOptions,
+    /// Settings of the form-factor stage.
     pub form_factors: FormFactorOptions,
+    /// Settings of the solve, the choice of solver included.
     pub solve: SolveOptions,
+    /// Settings of the hierarchical solver, used when the solver is (or resolves to)
+    /// [`SolverKind::Hierarchical`].
     pub hierarchical: HierarchicalOptions,
     /// Adaptive subdivision (none by default).
     pub refine: RefineOptions,
@@ -36,9 +41,13 @@ pub struct PipelineOptions {
 /// Wall times of the stages, in seconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct StageTimes {
+    /// Meshing, adaptive refinement included.
     pub mesh: f64,
+    /// Building the ray caster and the occluders (again each time the mesh is refined).
     pub bvh: f64,
+    /// Form factors: the dense matrix, or a hierarchical solve's linking.
     pub form_factors: f64,
+    /// The solve, over all its rounds.
     pub solve: f64,
 }
 
@@ -70,10 +79,15 @@ pub struct Prepared {
 /// What a dense computation reads of a [`Prepared`] scene, borrowed together:
 /// [`Prepared::dense`].
 pub struct DenseParts<'a> {
+    /// The meshed scene.
     pub mesh: &'a Mesh,
+    /// Closest hits on the mesh, for rendering.
     pub rays: &'a RayCaster,
+    /// Input polygons as occluders, for form factors.
     pub occluders: &'a Occluders,
+    /// The dense form-factor matrix.
     pub form_factors: &'a FormFactors,
+    /// Wall times of the stages so far, in seconds.
     pub times: &'a StageTimes,
 }
 

@@ -17,6 +17,7 @@ pub struct RayGenerator {
 }
 
 impl RayGenerator {
+    /// Rays of `camera` for an image of `width` × `height` pixels.
     pub fn new(camera: &Camera, width: usize, height: usize) -> RayGenerator {
         let forward = (camera.target - camera.eye).normalize();
         // Right-handed: with forward +z and up +y, image right is −x (as in the Cornell box).
@@ -35,6 +36,7 @@ impl RayGenerator {
         }
     }
 
+    /// Where every ray starts: the camera's eye, in metres.
     pub fn eye(&self) -> DVec3 {
         self.eye
     }

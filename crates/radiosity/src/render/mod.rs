@@ -21,11 +21,16 @@ use rayon::prelude::*;
 /// Settings of a render.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderOptions {
+    /// Image width in pixels.
     pub width: usize,
+    /// Image height in pixels.
     pub height: usize,
     /// Stratified samples per pixel (rounded to a square), box-filtered.
     pub samples_per_pixel: usize,
+    /// How radiosity is interpolated across an element.
     pub shading: Shading,
+    /// Seed of all the render's random draws; the same seed gives the same image on any thread
+    /// count.
     pub seed: u64,
     /// Recompute the light arriving at each visible point from the solution (sharp shadows
     /// and contact darkening over coarse elements); `None` shows the interpolated solution.

@@ -79,9 +79,13 @@ fn nearest_interior(mesh: &Mesh, vb: VertexId) -> Option<VertexId> {
 
 /// What the renderer reads: the mesh, its radiosity per element and per vertex, and rays.
 pub struct Shaded<'a> {
+    /// The solved mesh.
     pub mesh: &'a Mesh,
+    /// Radiosity of each element, per channel, W/m² (indexed by [`ElementId`]).
     pub element_radiosity: &'a [[f64; 3]],
+    /// Radiosity at each mesh vertex, per channel, W/m² (indexed by [`VertexId`]).
     pub vertex_radiosity: &'a [[f64; 3]],
+    /// Closest hits on the mesh.
     pub rays: &'a dyn RayQuery,
 }
 

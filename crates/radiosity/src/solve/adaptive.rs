@@ -69,6 +69,8 @@ pub const MAX_REFINE_LEVELS: u32 = 8;
 const SHADOW_POINTS: usize = 4;
 
 impl RefineOptions {
+    /// Refuses more than [`MAX_REFINE_LEVELS`] rounds or levels, and a gradient threshold that is
+    /// not a positive number.
     pub fn validate(&self) -> Result<()> {
         let levels_ok = self.shadow_rounds <= MAX_REFINE_LEVELS
             && self.gradient_rounds <= MAX_REFINE_LEVELS

@@ -42,6 +42,7 @@ pub enum SolverKind {
 }
 
 impl SolverKind {
+    /// The solver's name as the command line and the reports spell it (`gauss-seidel`, ...).
     pub fn name(self) -> &'static str {
         match self {
             SolverKind::Jacobi => "jacobi",
@@ -76,6 +77,7 @@ pub const AUTO_DENSE_ELEMENTS: usize = 10_000;
 /// Settings of the solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolveOptions {
+    /// Which solver runs.
     pub solver: SolverKind,
     /// Stop when ‖E − M·B‖₂ / ‖E‖₂ ≤ tolerance in every channel.
     pub tolerance: f64,
@@ -118,6 +120,8 @@ impl SolveOptions {
 /// What the solve did.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SolveReport {
+    /// Name of the solver that ran (`jacobi`, `gauss-seidel`, `direct`, `progressive` or
+    /// `hierarchical`).
     pub solver: &'static str,
     /// Sweeps performed (0 for the direct solver, shots for progressive refinement).
     pub iterations: usize,
@@ -128,18 +132,22 @@ pub struct SolveReport {
     pub residual_history: Vec<f64>,
     /// Wall time in seconds.
     pub seconds: f64,
+    /// The tolerance asked for (relative residual).
     pub tolerance: f64,
 }
 
 /// Radiosity per element, in W/m² per RGB channel.
 #[derive(Clone, Debug)]
 pub struct Solution {
+    /// Radiosity of each element, indexed by [`ElementId`](crate::mesh::ElementId).
     pub radiosity: Vec<[f64; 3]>,
+    /// What the solve did.
     pub report: SolveReport,
 }
 
 /// The linear system: form factors with each element's reflectance and emission.
 pub struct System<'a> {
+    /// F_ij between the elements.
     pub form_factors: &'a FormFactors,
     /// A_i in m² (progressive refinement shoots by reciprocity, F_ji = F_ij A_i / A_j).
     pub areas: Vec<f64>,
@@ -162,10 +170,12 @@ impl<'a> System<'a> {
         }
     }
 
+    /// Elements, the unknowns of the system.
     pub fn len(&self) -> usize {
         self.emission.len()
     }
 
+    /// True for a system of no elements.
     pub fn is_empty(&self) -> bool {
         self.emission.is_empty()
     }

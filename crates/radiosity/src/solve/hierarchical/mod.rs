@@ -102,6 +102,10 @@ impl Default for HierarchicalOptions {
 }
 
 impl HierarchicalOptions {
+    /// Refuses a link error outside (0, 1), more subdivision rounds than
+    /// [`MAX_REFINE_LEVELS`](crate::solve::adaptive::MAX_REFINE_LEVELS), a subdivision growth
+    /// below 1 or above 1e6, and ray counts outside 1..=
+    /// [`MAX_RAYS_PER_PAIR`](crate::formfactor::MAX_RAYS_PER_PAIR).
     pub fn validate(&self) -> Result<()> {
         if !(self.link_error > 0.0 && self.link_error < 1.0) {
             return Err(Error::InvalidOption {
@@ -145,9 +149,13 @@ impl HierarchicalOptions {
 /// What the hierarchical solve built and cast.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct HierarchyReport {
+    /// Leaf nodes: the elements of the final mesh.
     pub leaves: usize,
+    /// Nodes of the hierarchy: leaves, pieces of flat surfaces and clusters.
     pub nodes: usize,
+    /// Cluster nodes: groups of elements of several sheets, facing in different directions.
     pub clusters: usize,
+    /// Links of the final hierarchy.
     pub links: usize,
     /// Links between two leaf elements.
     pub leaf_links: usize,
@@ -157,6 +165,7 @@ pub struct HierarchyReport {
     pub refinement_passes: usize,
     /// Visibility rays cast while linking.
     pub rays: u64,
+    /// Visibility rays per second of the linking's wall time.
     pub rays_per_second: f64,
     /// Wall time spent linking (form factors and visibility), seconds.
     pub link_seconds: f64,
@@ -164,11 +173,13 @@ pub struct HierarchyReport {
     pub iterate_seconds: f64,
     /// Bytes held by the links.
     pub link_bytes: u64,
+    /// The link error asked for ([`HierarchicalOptions::link_error`]).
     pub link_error: f64,
     /// Clusters no larger than the coarsest element, which are never split (the outermost
     /// ones), and the fraction of the scene's area under them: light that the elements of
     /// one such cluster exchange among themselves is not computed.
     pub terminal_clusters: usize,
+    /// Fraction of the scene's area under the terminal clusters (see `terminal_clusters`).
     pub terminal_area_fraction: f64,
     /// The largest share of an element's power that the final links return to it as
     /// reflected power, before the senders' scales (see `conserve`): above 1, the iteration
@@ -179,6 +190,7 @@ pub struct HierarchyReport {
     /// Elements of the mesh before subdivision below it, and the rounds that split some
     /// (`leaves` is the final count).
     pub first_leaves: usize,
+    /// Rounds of subdivision below the mesh that split some elements (see `first_leaves`).
     pub subdivision_rounds: usize,
 }
 
@@ -192,7 +204,9 @@ pub struct HierarchicalSolution {
     /// split (`Linker::leaf_excess`): above 1, the element is too coarse for the link error
     /// and the pipeline subdivides it (see [`HierarchicalOptions::subdivision_rounds`]).
     pub subdivision_excess: Vec<f64>,
+    /// What the solve did.
     pub report: SolveReport,
+    /// What the hierarchy built and cast.
     pub hierarchy: HierarchyReport,
 }
 
