@@ -47,6 +47,7 @@ pub const PILOT_POINTS: usize = 128;
 /// Bounds of the final run's points per batch, for surfaces so smooth or so noisy that the
 /// pilot asks for less or more (the upper bound caps the cost of a dark, noisy surface).
 pub const MIN_POINTS: usize = 128;
+/// Upper bound of the final run's points per batch (see [`MIN_POINTS`]).
 pub const MAX_POINTS: usize = 262_144;
 
 /// How many samples the check draws, and from which seed.
@@ -111,12 +112,16 @@ impl CheckOptions {
 /// sum, with standard errors, and the points per batch it came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
+    /// Mean radiosity over the batches, per channel (W/m²).
     pub mean: [f64; 3],
+    /// Standard error of `mean`, per channel (W/m²).
     pub standard_error: [f64; 3],
     /// Of the channel sum, from the batches' sums (the channels are correlated: they share
     /// paths, so their errors do not add in quadrature).
     pub sum: f64,
+    /// Standard error of `sum` (W/m²).
     pub sum_standard_error: f64,
+    /// Sample points in each of the [`BATCHES`] batches.
     pub points_per_batch: usize,
 }
 

@@ -19,11 +19,13 @@ pub const SCALAR: &str = "sum of the R, G and B channels, W/m^2";
 /// `radiosity check` and the `"check"` key of `radiosity solve --check`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct CheckReport {
+    /// Name of the scene.
     pub scene: String,
     /// The estimator, in words, with its references.
     pub method: &'static str,
     /// What the `*_sum` fields are.
     pub scalar: &'static str,
+    /// Seed of all the check's random draws.
     pub seed: u64,
     /// Batches per surface that each standard error comes from.
     pub batches: usize,
@@ -32,8 +34,11 @@ pub struct CheckReport {
     /// The relative standard error the pilot sized each surface for (`None` with fixed
     /// samples).
     pub target_relative_error: Option<f64>,
+    /// Elements of the solved mesh.
     pub elements: usize,
+    /// Every surface, in the scene's order.
     pub surfaces: Vec<SurfaceCheck>,
+    /// Totals over all surfaces.
     pub summary: CheckSummary,
 }
 
@@ -42,6 +47,7 @@ pub struct CheckReport {
 /// their difference.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SurfaceCheck {
+    /// Name of the surface.
     pub name: String,
     /// Geometric area, one side (m²), as `radiosity solve` reports it.
     pub area: f64,
@@ -49,11 +55,15 @@ pub struct SurfaceCheck {
     pub sides: usize,
     /// Area-averaged radiosity of the solution, per channel and summed.
     pub solved: [f64; 3],
+    /// Sum of `solved` over the channels.
     pub solved_sum: f64,
     /// The path tracer's estimate and its standard error, per channel and of the sum.
     pub estimate: [f64; 3],
+    /// Sum of `estimate` over the channels.
     pub estimate_sum: f64,
+    /// Standard error of `estimate`, per channel.
     pub standard_error: [f64; 3],
+    /// Standard error of `estimate_sum`.
     pub standard_error_sum: f64,
     /// (solved − estimate) / estimate of the sums; 0 when both are 0 (black or unlit), `None`
     /// (JSON null) when only the estimate is 0.
@@ -68,6 +78,7 @@ pub struct SurfaceCheck {
 /// The totals over all surfaces.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct CheckSummary {
+    /// Surfaces checked.
     pub surfaces: usize,
     /// Σ area·|relative difference| / Σ area over the surfaces with a positive estimate (the
     /// black and unlit ones, exactly 0 in both, would only dilute it).
@@ -89,16 +100,20 @@ pub struct CheckSummary {
     pub beyond_3_standard_errors: usize,
     /// Points drawn over all surfaces, the pilot's included, and the pilot's alone.
     pub samples: usize,
+    /// Points drawn by the pilot runs (0 with fixed samples).
     pub pilot_samples: usize,
     /// Wall time of the check (not the solve), seconds.
     pub seconds: f64,
 }
 
+/// One of the surfaces with the largest |relative difference| ([`CheckSummary::worst`]).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct WorstSurface {
+    /// Name of the surface.
     pub name: String,
     /// `None` (JSON null) where the estimate is exactly 0 and the solution is not.
     pub relative_difference: Option<f64>,
+    /// (solved − estimate) / standard error of the sums, as in [`SurfaceCheck::z`].
     pub z: Option<f64>,
 }
 

@@ -39,6 +39,7 @@ pub const ROULETTE_AFTER: usize = 3;
 pub const BATCHES: usize = 32;
 /// Stratified cosine-weighted rays, and shadow rays per light, at each point of a surface.
 pub const HEMISPHERE_RAYS: usize = 4;
+/// Shadow rays per light at each point of a surface (see [`HEMISPHERE_RAYS`]).
 pub const LIGHT_SAMPLES: usize = 4;
 
 /// Points between two looks at the cancel token within one batch.

@@ -36,6 +36,8 @@ const SALT: u64 = 0x7669_6577;
 /// own, so the decision is independent of the samples it adds to (the estimate stays
 /// unbiased), and a view that shows no light's edge gets the same pixels as without it.
 pub const EDGE_PILOT: usize = 16;
+/// Samples a pixel on a light's edge gets on top of its own, as a multiple of them (see
+/// [`EDGE_PILOT`]).
 pub const EDGE_FACTOR: usize = 16;
 
 /// Separates the edge pilots' streams from the samples' ("edge" in ASCII).
@@ -44,7 +46,9 @@ const EDGE_SALT: u64 = 0x6564_6765;
 /// Size, sampling and seed of a path-traced view.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct ViewOptions {
+    /// Image width in pixels.
     pub width: usize,
+    /// Image height in pixels.
     pub height: usize,
     /// Stratified camera rays per pixel (rounded to a square, as the renderer's), one path
     /// estimate of B at each point they meet.

@@ -21,36 +21,53 @@ use std::time::Instant;
 /// One solver's run in a benchmark case (`sweeps` counts shots for progressive refinement).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct SolverRun {
+    /// Name of the solver.
     pub solver: &'static str,
+    /// Sweeps until convergence (shots for progressive refinement).
     pub sweeps: usize,
+    /// Wall time of the solve, in seconds.
     pub seconds: f64,
+    /// Final relative residual, the largest over the channels.
     pub residual: f64,
 }
 
 /// The figures of one benchmark case.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct CaseReport {
+    /// Name of the case.
     pub name: String,
+    /// Elements of the mesh.
     pub elements: usize,
+    /// Ray-traced triangles of the mesh.
     pub triangles: usize,
     /// Triangles of the occluder BVH that form factors trace against.
     pub occluder_triangles: usize,
+    /// Wall time of meshing, in seconds.
     pub mesh_seconds: f64,
+    /// Wall time of building the ray caster and the occluders, in seconds.
     pub bvh_seconds: f64,
+    /// Wall time of the form factors, in seconds.
     pub form_factor_seconds: f64,
     /// Visibility rays cast by the form-factor stage, and their number per second of that
     /// stage (contour evaluation included).
     pub form_factor_rays: u64,
+    /// Visibility rays per second of the form-factor stage's wall time.
     pub form_factor_rays_per_second: f64,
     /// Occlusion rays per second of pure ray casting: random segments between element points.
     pub occlusion_rays_per_second: f64,
+    /// Jacobi, Gauss-Seidel and progressive refinement on the same system, in that order.
     pub solvers: Vec<SolverRun>,
+    /// Width of the render, in pixels.
     pub render_width: usize,
+    /// Height of the render, in pixels.
     pub render_height: usize,
+    /// Wall time of the vertex radiosity and the render, in seconds.
     pub render_seconds: f64,
     /// What `radiosity render` at this size costs: mesh + BVH + form factors + Gauss-Seidel
     /// solve + shading + render.
     pub pipeline_seconds: f64,
+    /// Peak resident memory of the process at the end of the case (Linux `VmHWM`), in bytes;
+    /// `None` (JSON null) where it is not known.
     pub peak_memory_bytes: Option<u64>,
 }
 
@@ -177,12 +194,15 @@ pub fn occlusion_rate(mesh: &Mesh, rays: &dyn Visibility, count: usize) -> f64 {
 /// The figures of one hierarchical benchmark case.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct HierarchicalCaseReport {
+    /// Name of the case.
     pub name: String,
     /// Leaf elements.
     pub elements: usize,
     /// Input polygons of the scene (what clustering starts from).
     pub surfaces: usize,
+    /// Wall time of meshing, in seconds.
     pub mesh_seconds: f64,
+    /// Wall time of building the ray caster and the occluders, in seconds.
     pub bvh_seconds: f64,
     /// Linking: form factors and visibility of every refinement pass.
     pub link_seconds: f64,
@@ -190,19 +210,32 @@ pub struct HierarchicalCaseReport {
     pub iterate_seconds: f64,
     /// The whole hierarchical solve (tree, linking, iteration).
     pub solve_seconds: f64,
+    /// Wall time of the render, in seconds.
     pub render_seconds: f64,
+    /// Links of the final hierarchy.
     pub links: usize,
+    /// Links between two leaf elements.
     pub leaf_links: usize,
+    /// Links with a cluster at one end or both.
     pub cluster_links: usize,
+    /// Cluster nodes of the hierarchy.
     pub clusters: usize,
+    /// Refinement passes that split at least one link, after the initial linking.
     pub refinement_passes: usize,
+    /// Sweeps of the iteration until convergence.
     pub sweeps: usize,
+    /// Visibility rays cast while linking.
     pub visibility_rays: u64,
+    /// Visibility rays per second of the linking's wall time.
     pub visibility_rays_per_second: f64,
+    /// Bytes held by the links.
     pub link_bytes: u64,
+    /// The link error asked for.
     pub link_error: f64,
     /// Mesh + BVH + hierarchical solve + render.
     pub pipeline_seconds: f64,
+    /// Peak resident memory of the process at the end of the case (Linux `VmHWM`), in bytes;
+    /// `None` (JSON null) where it is not known.
     pub peak_memory_bytes: Option<u64>,
 }
 
