@@ -1,13 +1,12 @@
 //! The OBJ/MTL importer on the third-party Cornell box, on small files written for these tests,
-//! on the holodeck (reference data outside the repository, skipped when absent) and on broken
-//! input.
+//! on the holodeck (`scenes/third-party/holodeck/`), on gzipped files and on broken input.
 #![allow(clippy::unwrap_used)] // tests may panic on failure
 
 use std::path::{Path, PathBuf};
 
 use radiosity::Error;
 use radiosity::io::import::obj::read_obj;
-use radiosity::io::import::{ImportedPolygon, MeshDesc};
+use radiosity::io::import::{ImportedPolygon, MeshDesc, MeshFormat, read_mesh_file};
 
 const CORNELL: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -20,7 +19,7 @@ const CORNELL_WHITE: &str = concat!(
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/obj");
 const HOLODECK: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/scenes/holodeck/holodeck.obj"
+    "/../../scenes/third-party/holodeck/holodeck.obj"
 );
 
 /// A fresh directory under the system temp dir, unique per test and process.
@@ -404,13 +403,6 @@ fn missing_library_and_undefined_materials_are_warnings() {
 #[test]
 fn holodeck() {
     let path = Path::new(HOLODECK);
-    if !path.exists() {
-        eprintln!(
-            "skipping: {} not found (reference data outside the repository)",
-            path.display()
-        );
-        return;
-    }
     let mesh = read_obj(path).unwrap();
     let quads = mesh
         .polygons
@@ -770,5 +762,109 @@ fn truncated_and_garbled_files_never_panic() {
         let result = read_text(&dir, "words.obj", text.as_bytes());
         check_result(&result, 6, &format!("words round {round}: {text:?}"));
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Gzips `from` into `to` (`gzip -9`, as the shipped `.obj.gz` is made).
+fn gzip(from: &Path, to: &Path) {
+    use std::io::Write;
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    encoder.write_all(&std::fs::read(from).unwrap()).unwrap();
+    std::fs::write(to, encoder.finish().unwrap()).unwrap();
+}
+
+/// What was read, with the `.gz` taken out of the file names it quotes.
+fn without_gz(mut mesh: MeshDesc) -> MeshDesc {
+    mesh.source = mesh.source.replace(".gz", "");
+    for w in &mut mesh.warnings {
+        *w = w.replace(".gz", "");
+    }
+    mesh
+}
+
+#[test]
+fn a_gzipped_obj_reads_as_the_plain_one_with_its_mtl_and_texture() {
+    // The textured test file with its MTL and texture next to it, plain and gzipped.
+    let dir = textured_copy("gzip", true);
+    let plain = dir.join("textured.obj");
+    let gzipped = dir.join("textured.obj.gz");
+    gzip(&plain, &gzipped);
+    assert_eq!(MeshFormat::of(&gzipped), Some(MeshFormat::Obj));
+    assert_eq!(MeshFormat::of(&dir.join("T.OBJ.GZ")), Some(MeshFormat::Obj));
+    let expected = read_mesh_file(&plain).unwrap();
+    let mesh = read_mesh_file(&gzipped).unwrap();
+    assert!(mesh.source.ends_with("textured.obj.gz"), "{}", mesh.source);
+    // The groups named after the file (faces before any `g`) do not get the `.gz` either.
+    assert_eq!(mesh.polygons, expected.polygons);
+    assert_eq!(mesh.materials, expected.materials);
+    assert_eq!(mesh.textures.len(), 1, "checker.png, found next to the .gz");
+    assert_eq!(without_gz(mesh), expected);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_gzipped_glb_reads_as_the_plain_one() {
+    let plain = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenes/third-party/living-room/living_room.glb"
+    ));
+    let dir = scratch_dir("gzip-glb");
+    let gzipped = dir.join("living_room.glb.gz");
+    gzip(plain, &gzipped);
+    assert_eq!(MeshFormat::of(&gzipped), Some(MeshFormat::Gltf));
+    let expected = read_mesh_file(plain).unwrap();
+    let mut mesh = read_mesh_file(&gzipped).unwrap();
+    assert!(!mesh.polygons.is_empty());
+    mesh.source = expected.source.clone();
+    for w in &mut mesh.warnings {
+        *w = w.replace(&gzipped.display().to_string(), &plain.display().to_string());
+    }
+    assert_eq!(mesh, expected);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_corrupt_gz_is_an_error_naming_the_file_and_the_problem() {
+    let dir = scratch_dir("gzip-corrupt");
+    let plain = Path::new(CORNELL);
+    let good = dir.join("good.obj.gz");
+    gzip(plain, &good);
+    let bytes = std::fs::read(&good).unwrap();
+    // Not gzip at all; cut short; a byte of the compressed data changed; the checksum wrong.
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 0x55;
+    let mut bad_crc = bytes.clone();
+    let crc = bytes.len() - 8;
+    bad_crc[crc] ^= 0xff;
+    let cases: [(&str, Vec<u8>, &[&str]); 5] = [
+        ("text.obj.gz", std::fs::read(plain).unwrap(), &["corrupt"]),
+        ("empty.obj.gz", Vec::new(), &["truncated"]),
+        ("cut.obj.gz", bytes[..bytes.len() / 2].to_vec(), &["truncated"]),
+        ("flipped.obj.gz", flipped, &["corrupt", "truncated"]),
+        ("crc.glb.gz", bad_crc, &["corrupt"]),
+    ];
+    for (name, bytes, problems) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let error = read_mesh_file(&path).unwrap_err();
+        let message = error.to_string();
+        match &error {
+            Error::InvalidScene {
+                file,
+                problem,
+                fix,
+                ..
+            } => {
+                assert_eq!(file, &path.display().to_string());
+                assert!(problem.contains("cannot be decompressed"), "{message}");
+                assert!(problems.iter().any(|p| problem.contains(p)), "{message}");
+                assert!(fix.contains("gzip"), "{message}");
+            }
+            other => panic!("{name}: expected InvalidScene, got {other:?}"),
+        }
+        assert!(message.contains(name), "{message}");
+    }
+    // The good one reads.
+    assert_eq!(read_mesh_file(&good).unwrap().polygons.len(), 18);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -72,12 +72,11 @@ const DEFAULT_MATERIAL: &str = "default";
 /// triangles beyond the memory available.
 pub fn read_gltf(path: &Path) -> Result<MeshDesc> {
     let file = path.display().to_string();
-    let bytes = fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        action: "reading the glTF file",
-        fix: "check that the path is right and that the file is readable",
-        source,
-    })?;
+    let bytes = super::read_mesh_bytes(
+        path,
+        "reading the glTF file",
+        |_| "check that the path is right and that the file is readable",
+    )?;
     let Gltf { document, blob } = parse(&bytes, &file)?;
     let base = path.parent().unwrap_or_else(|| Path::new("."));
     let buffers = load_buffers(&document, blob, base, &file)?;

@@ -1,6 +1,10 @@
 //! Mesh files in: OBJ/MTL and glTF 2.0, read into plain data ([`MeshDesc`]) that
 //! [`crate::scene`] validates like a JSON scene.
 //!
+//! A mesh file whose name ends in `.gz` is gunzipped as it is read, and its format is that of
+//! the name without `.gz` (`conference.obj.gz` is an OBJ). The files it refers to (an OBJ's
+//! `.mtl`, a `.gltf`'s buffers and images) are looked up next to it as usual, uncompressed.
+//!
 //! Importers only read: they apply the file's own transforms (glTF nodes, instancing) and
 //! decode textures, but keep raw material values (a reflectance of 1 or more is clamped later,
 //! with a warning, by the scene builder) and keep every polygon, degenerate or duplicate ones
@@ -79,9 +83,10 @@ pub enum MeshFormat {
 }
 
 impl MeshFormat {
-    /// The format of a path by its extension, if it is a mesh file.
+    /// The format of a path by its extension, if it is a mesh file; a final `.gz` is looked
+    /// through (`room.obj.gz` is an OBJ).
     pub fn of(path: &Path) -> Option<MeshFormat> {
-        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        let ext = without_gz(path).extension()?.to_str()?.to_ascii_lowercase();
         match ext.as_str() {
             "obj" => Some(MeshFormat::Obj),
             "gltf" | "glb" => Some(MeshFormat::Gltf),
@@ -97,7 +102,67 @@ pub fn read_mesh_file(path: &Path) -> Result<MeshDesc> {
         Some(MeshFormat::Gltf) => gltf::read_gltf(path),
         None => Err(Error::InvalidOption {
             problem: format!("{} is not a mesh file this engine reads", path.display()),
-            fix: "give an .obj (with its .mtl), .gltf or .glb file".into(),
+            fix: "give an .obj (with its .mtl), .gltf or .glb file, or one of them gzipped \
+                  (.obj.gz, .gltf.gz, .glb.gz)"
+                .into(),
         }),
     }
+}
+
+/// Whether a path names a gzipped file (its name ends in `.gz`, any case).
+fn is_gzip(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gz"))
+}
+
+/// The file name without a final `.gz` (`dir/room.obj.gz` gives `room.obj`), which decides the format
+/// and the names taken from the file name.
+pub(crate) fn without_gz(path: &Path) -> &Path {
+    match path.file_stem() {
+        Some(stem) if is_gzip(path) => Path::new(stem),
+        _ => path,
+    }
+}
+
+/// The bytes of a mesh file, gunzipped if its name ends in `.gz`.
+///
+/// # Errors
+/// [`Error::Io`] (with `action`, and `fix` of the I/O error) if the file cannot be read; [`Error::InvalidScene`],
+/// naming the file, if it ends in `.gz` but is not a complete gzip stream (a bad header, corrupt
+/// or truncated data, a wrong checksum).
+pub(crate) fn read_mesh_bytes(
+    path: &Path,
+    action: &'static str,
+    fix: impl Fn(&std::io::Error) -> &'static str,
+) -> Result<Vec<u8>> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        action,
+        fix: fix(&source),
+        source,
+    })?;
+    if !is_gzip(path) {
+        return Ok(bytes);
+    }
+    let mut text = Vec::new();
+    std::io::Read::read_to_end(
+        &mut flate2::read::MultiGzDecoder::new(bytes.as_slice()),
+        &mut text,
+    )
+    .map_err(|e| {
+        let what = match e.kind() {
+            std::io::ErrorKind::UnexpectedEof => "it is truncated (the gzip stream ends early)".into(),
+            _ => format!("its gzip data is corrupt ({e})"),
+        };
+        Error::InvalidScene {
+            file: path.display().to_string(),
+            element: "gzip compression".into(),
+            problem: format!("the name ends in .gz but the file cannot be decompressed: {what}"),
+            fix: "re-create it from the original file with `gzip -9 -n`, or give the \
+                  uncompressed file"
+                .into(),
+        }
+    })?;
+    Ok(text)
 }

@@ -103,12 +103,7 @@ const OTHER_MAPS: [&str; 5] = ["bump", "disp", "decal", "refl", "norm"];
 /// malformed statement (with its line and column) or has no faces at all.
 pub fn read_obj(path: &Path) -> Result<MeshDesc> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        action: "reading the OBJ file",
-        fix: read_fix(&source),
-        source,
-    })?;
+    let bytes = super::read_mesh_bytes(path, "reading the OBJ file", read_fix)?;
     let mut warnings = Vec::new();
     let text = decode_text(&bytes, &file, &mut warnings)?;
     let scan = scan_obj(&text, &file, &mut warnings)?;
@@ -145,7 +140,7 @@ pub fn read_obj(path: &Path) -> Result<MeshDesc> {
     add_undefined_materials(&mut library, &scan, &file, &read_libraries, &mut warnings);
 
     let models = run_tobj(&scan.normalized, &library, &file)?;
-    let stem = path
+    let stem = super::without_gz(path)
         .file_stem()
         .map_or_else(|| "obj".to_owned(), |s| s.to_string_lossy().into_owned());
     let mut assembler = Assembler {
