@@ -140,6 +140,27 @@ fn obj_units_scale_the_geometry() {
 }
 
 #[test]
+fn every_shipped_scene_loads_from_the_repository() {
+    // Every scene file under scenes/ reads with what the repository holds (the meshes they
+    // include are in scenes/third-party/, the conference room's OBJ gzipped).
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(repo("scenes")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "json") {
+            let scene = load_scene(&path)
+                .unwrap_or_else(|e| panic!("{} does not load: {e}", path.display()));
+            assert!(!scene.surfaces.is_empty(), "{}", path.display());
+            assert!(scene.has_emitter(), "{}", path.display());
+            names.push(path.file_name().unwrap().to_string_lossy().into_owned());
+        }
+    }
+    names.sort();
+    for name in ["conference-room.json", "living-room.json", "zdm2.json", "cornell.json"] {
+        assert!(names.iter().any(|n| n == name), "{name} not among {names:?}");
+    }
+}
+
+#[test]
 fn holodeck_loads_with_its_texture_and_warnings() {
     let scene = load_scene_with(
         &repo("scenes/third-party/holodeck/holodeck.obj"),
