@@ -332,7 +332,7 @@ impl PySolution {
             .map(|state| PyArray1::from_vec(py, state.ambient.to_vec()))
     }
 
-    /// Radiosity at each mesh vertex (METHOD.md's rules) in W/m², shape (n_vertices, 3), of
+    /// Radiosity at each mesh vertex (docs/method.md's rules) in W/m², shape (n_vertices, 3), of
     /// what images show (`display_radiosity`).
     #[getter]
     fn vertex_radiosity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {

@@ -1,11 +1,11 @@
 //! # radiosity
 //!
-//! Diffuse global illumination by the radiosity method, following `METHOD.md`:
+//! Diffuse global illumination by the radiosity method, following `docs/method.md`:
 //!
 //! ```text
 //! Scene ──> Mesh ──> FormFactors ──> Solution ──> vertex radiosity ──> Image
-//! (JSON)   (elements)  (F_ij, with    (B = E + ρ F B,    (METHOD.md's    (L = B/π)
-//!                      occlusion)      per channel)       rules)
+//! (JSON)   (elements)  (F_ij, with    (B = E + ρ F B,    (the method's   (L = B/π)
+//!                      occlusion)      per channel)       vertex rules)
 //! ```
 //!
 //! Each arrow is a function of its own, so a new camera re-renders without re-solving and

@@ -72,7 +72,7 @@ pub struct Solved {
     /// ambient term and display radiosity, which images and exports show in place of
     /// `solution.radiosity` if it stopped before the tolerance.
     pub progressive: Option<ProgressiveState>,
-    /// Radiosity at each mesh vertex (METHOD.md's rules), W/m², of what is shown
+    /// Radiosity at each mesh vertex (docs/method.md's rules), W/m², of what is shown
     /// ([`Solved::shown_radiosity`]).
     pub vertex_radiosity: Vec<[f64; 3]>,
 }
@@ -547,7 +547,7 @@ const MAX_CONTACT_NODES: usize = 1 << 18;
 impl Prepared {
     /// Renders any radiosity per element over this mesh (an intermediate state of a solve,
     /// [`crate::solve::Progressive::display_radiosity`]), as [`Solved::render_scene`] renders
-    /// a solution: vertex radiosity by METHOD.md's rules, then the final gather of `options`
+    /// a solution: vertex radiosity by docs/method.md's rules, then the final gather of `options`
     /// if it asks for one.
     pub fn render_radiosity(
         &self,

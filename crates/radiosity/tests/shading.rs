@@ -1,4 +1,4 @@
-//! METHOD.md's vertex rules, and the rendered image's radiance.
+//! docs/method.md's vertex rules, and the rendered image's radiance.
 
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)] // tests may panic on failure
 

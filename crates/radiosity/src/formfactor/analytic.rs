@@ -1,6 +1,6 @@
 //! Closed-form form factors.
 //!
-//! The point-to-polygon formula is Lambert's contour integral (see METHOD.md, and Baum,
+//! The point-to-polygon formula is Lambert's contour integral (see docs/method.md, and Baum,
 //! Rushmeier & Winget, "Improving radiosity solutions through the use of analytically
 //! determined form-factors", SIGGRAPH 1989): for a differential area at `x` with unit normal
 //! `n` and a polygon with vertices p_k,

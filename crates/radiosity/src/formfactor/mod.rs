@@ -1,6 +1,6 @@
 //! Form factors F_ij between elements, with occlusion.
 //!
-//! F_ij is the fraction of the power leaving element i that arrives at element j (METHOD.md).
+//! F_ij is the fraction of the power leaving element i that arrives at element j (docs/method.md).
 //! Two estimators fill a dense n × n matrix, one row per element, rows in parallel:
 //!
 //! - [`Estimator::Contour`] (the default and accurate baseline): Lambert's exact contour

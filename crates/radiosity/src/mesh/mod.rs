@@ -1,6 +1,6 @@
 //! Meshing: each surface is subdivided into elements (patches) of constant radiosity.
 //!
-//! Convex quadrilaterals become a structured grid of quads (the case METHOD.md's vertex rules
+//! Convex quadrilaterals become a structured grid of quads (the case docs/method.md's vertex rules
 //! are written for); every other polygon is triangulated and each triangle is split uniformly,
 //! with one split level per surface so that neighbouring triangles share their edge vertices.
 //! Either way the elements of a surface form a conforming mesh: no T-vertices.

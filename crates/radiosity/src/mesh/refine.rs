@@ -5,7 +5,7 @@
 //! triangles fanned from that midpoint (two for a triangle, three for a quad), so that it
 //! meets the finer elements vertex to vertex; with two or more it is marked too, and so on
 //! until nothing changes (the closure). The refined mesh therefore has no T-vertices, and the
-//! vertex rules of METHOD.md apply to it unchanged: its shading has no cracks.
+//! vertex rules of docs/method.md apply to it unchanged: its shading has no cracks.
 //!
 //! Vertices stay per sheet, so a split never crosses into another surface or the other side
 //! of a two-sided one; the back sheet is rebuilt from the refined front sheet.

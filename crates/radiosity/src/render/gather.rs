@@ -17,7 +17,7 @@
 //! - H_indirect, either
 //!   - interpolated from the solution: per element, H_ind = (B − E)/ρ − H_direct(element),
 //!     the solved reflected light less the direct part computed the same way as at pixels,
-//!     then spread to vertices by METHOD.md's rules (no rays per pixel: smooth and cheap),
+//!     then spread to vertices by docs/method.md's rules (no rays per pixel: smooth and cheap),
 //!     and within the contact band read from the contact field instead (smooth shading); or
 //!   - gathered: cosine-weighted rays over the hemisphere, each taking the reflected
 //!     radiosity of the point it hits, ρ · (H_direct + H_indirect) there (E being counted

@@ -1,6 +1,6 @@
 //! From element radiosity to vertex radiosity, for continuous (Gouraud-style) shading.
 //!
-//! METHOD.md's rules, per sheet (one side of one surface):
+//! docs/method.md's rules, per sheet (one side of one surface):
 //! - an interior vertex takes the plain average of the elements around it;
 //! - a boundary vertex v_b takes B_b with (B_b + B_I)/2 = mean of its elements, where v_I is
 //!   the nearest interior vertex among the corners of those elements; values are clamped at 0.

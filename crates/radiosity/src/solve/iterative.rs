@@ -1,4 +1,4 @@
-//! Jacobi and Gauss-Seidel, exactly as METHOD.md writes them:
+//! Jacobi and Gauss-Seidel, exactly as docs/method.md writes them:
 //! B_i = −Σ_{j≠i} (M_ij / M_ii) B_j + E_i / M_ii.
 
 use super::{SolveOptions, System};

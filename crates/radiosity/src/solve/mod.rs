@@ -1,5 +1,5 @@
 //! Solving the radiosity equation B_i = E_i + ρ_i Σ_j F_ij B_j, i.e. M·B = E with
-//! M_ii = 1 − ρ_i F_ii and M_ij = −ρ_i F_ij, per colour channel (METHOD.md).
+//! M_ii = 1 − ρ_i F_ii and M_ij = −ρ_i F_ij, per colour channel (docs/method.md).
 //!
 //! The iterative solvers stop when the relative residual ‖E − M·B‖₂ / ‖E‖₂ of every channel
 //! is at most the tolerance, starting from B = E.
