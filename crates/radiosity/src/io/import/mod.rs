@@ -116,8 +116,8 @@ fn is_gzip(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("gz"))
 }
 
-/// The file name without a final `.gz` (`dir/room.obj.gz` gives `room.obj`), which decides the format
-/// and the names taken from the file name.
+/// The file name without a final `.gz` (`dir/room.obj.gz` gives `room.obj`), which decides
+/// the format and the names taken from the file name.
 pub(crate) fn without_gz(path: &Path) -> &Path {
     match path.file_stem() {
         Some(stem) if is_gzip(path) => Path::new(stem),
@@ -128,9 +128,9 @@ pub(crate) fn without_gz(path: &Path) -> &Path {
 /// The bytes of a mesh file, gunzipped if its name ends in `.gz`.
 ///
 /// # Errors
-/// [`Error::Io`] (with `action`, and `fix` of the I/O error) if the file cannot be read; [`Error::InvalidScene`],
-/// naming the file, if it ends in `.gz` but is not a complete gzip stream (a bad header, corrupt
-/// or truncated data, a wrong checksum).
+/// [`Error::Io`] (with `action`, and `fix` of the I/O error) if the file cannot be read;
+/// [`Error::InvalidScene`], naming the file, if it ends in `.gz` but is not a complete gzip
+/// stream (a bad header, corrupt or truncated data, a wrong checksum).
 pub(crate) fn read_mesh_bytes(
     path: &Path,
     action: &'static str,
@@ -152,7 +152,9 @@ pub(crate) fn read_mesh_bytes(
     )
     .map_err(|e| {
         let what = match e.kind() {
-            std::io::ErrorKind::UnexpectedEof => "it is truncated (the gzip stream ends early)".into(),
+            std::io::ErrorKind::UnexpectedEof => {
+                "it is truncated (the gzip stream ends early)".into()
+            }
             _ => format!("its gzip data is corrupt ({e})"),
         };
         Error::InvalidScene {
