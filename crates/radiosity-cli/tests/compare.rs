@@ -12,35 +12,13 @@ use std::process::{Command, Output};
 
 mod common;
 
-use common::describe;
+use common::{Scratch, describe};
 
-/// A fresh directory, removed when dropped (also when the test fails).
-struct Scratch(tempfile::TempDir);
-
-impl Scratch {
-    fn new(name: &str) -> Scratch {
-        let dir = tempfile::Builder::new()
-            .prefix(&format!("radiosity-compare-test-{name}-"))
-            .tempdir()
-            .expect("create the test directory");
-        Scratch(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.path().join(name)
-    }
-
-    /// Writes `image` under `name` and returns its path.
-    fn image(&self, name: &str, image: &Image) -> PathBuf {
-        let path = self.path(name);
-        write_image(&path, image, 0.0).expect("write a test image");
-        path
-    }
-
-    /// The names in the directory, sorted, hidden ones included (temporary files show up).
-    fn entries(&self) -> Vec<String> {
-        common::entries(self.0.path())
-    }
+/// Writes `image` under `name` in `dir` (as EXR: the values exactly) and returns its path.
+fn write_exr(dir: &Scratch, name: &str, image: &Image) -> PathBuf {
+    let path = dir.path(name);
+    write_image(&path, image, 0.0).expect("write a test image");
+    path
 }
 
 fn compare_cmd(a: &Path, b: &Path, extra: &[&str]) -> Output {
@@ -85,8 +63,8 @@ fn assert_close(got: f64, want: f64, tolerance: f64, what: &str) {
 #[test]
 fn two_percent_brighter_everywhere() {
     let dir = Scratch::new("two-percent");
-    let b = dir.image("b.exr", &constant(12, 10, [0.5; 3]));
-    let a = dir.image("a.exr", &constant(12, 10, [0.5 * 1.02; 3]));
+    let b = write_exr(&dir, "b.exr", &constant(12, 10, [0.5; 3]));
+    let a = write_exr(&dir, "a.exr", &constant(12, 10, [0.5 * 1.02; 3]));
     let json = compare_json(&a, &b, &[]);
     // 0.51 is not exact in f32: within its rounding (6e-8 relative).
     for c in 0..3 {
@@ -130,8 +108,8 @@ fn zeroed_block_is_the_worst_tile_and_the_top_colour() {
             test.set(x, y, [0.0; 3]);
         }
     }
-    let b = dir.image("b.exr", &reference);
-    let a = dir.image("a.exr", &test);
+    let b = write_exr(&dir, "b.exr", &reference);
+    let a = write_exr(&dir, "a.exr", &test);
     let diff = dir.path("diff.png");
     let diff_arg = diff.to_string_lossy().into_owned();
     let json = compare_json(&a, &b, &["-o", &diff_arg, "--worst", "3"]);
@@ -182,8 +160,8 @@ fn zeroed_block_is_the_worst_tile_and_the_top_colour() {
 fn per_channel_differences() {
     let dir = Scratch::new("channels");
     let mean_b = [0.4f32, 0.3, 0.2];
-    let b = dir.image("b.exr", &constant(8, 8, mean_b));
-    let a = dir.image("a.exr", &constant(8, 8, [0.4 * 1.1, 0.3 * 0.95, 0.2]));
+    let b = write_exr(&dir, "b.exr", &constant(8, 8, mean_b));
+    let a = write_exr(&dir, "a.exr", &constant(8, 8, [0.4 * 1.1, 0.3 * 0.95, 0.2]));
     let json = compare_json(&a, &b, &[]);
     let want = [0.1, 0.05, 0.0];
     for c in 0..3 {
@@ -211,8 +189,8 @@ fn per_channel_differences() {
 #[test]
 fn size_mismatch_names_both_files() {
     let dir = Scratch::new("size");
-    let a = dir.image("render.exr", &constant(16, 8, [0.5; 3]));
-    let b = dir.image("reference.exr", &constant(16, 16, [0.5; 3]));
+    let a = write_exr(&dir, "render.exr", &constant(16, 8, [0.5; 3]));
+    let b = write_exr(&dir, "reference.exr", &constant(16, 16, [0.5; 3]));
     let out = compare_cmd(&a, &b, &[]);
     assert_eq!(out.status.code(), Some(1), "{}", describe(&out));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -228,7 +206,7 @@ fn size_mismatch_names_both_files() {
 #[test]
 fn missing_file_is_named() {
     let dir = Scratch::new("missing");
-    let b = dir.image("reference.exr", &constant(4, 4, [0.5; 3]));
+    let b = write_exr(&dir, "reference.exr", &constant(4, 4, [0.5; 3]));
     let missing = dir.path("no-such-render.exr");
     for (a, b) in [(&missing, &b), (&b, &missing)] {
         let out = compare_cmd(a, b, &[]);
@@ -241,7 +219,7 @@ fn missing_file_is_named() {
 #[test]
 fn non_png_output_fails_first_and_writes_nothing() {
     let dir = Scratch::new("jpg");
-    let b = dir.image("b.exr", &constant(4, 4, [0.5; 3]));
+    let b = write_exr(&dir, "b.exr", &constant(4, 4, [0.5; 3]));
     let diff = dir.path("diff.jpg");
     let diff_arg = diff.to_string_lossy().into_owned();
     // A missing A shows that the extension is checked before anything is read.
@@ -258,8 +236,8 @@ fn non_finite_pixel_is_named() {
     let dir = Scratch::new("nan");
     let mut bad = constant(6, 4, [0.5; 3]);
     bad.set(3, 2, [0.5, 0.5, f32::INFINITY]);
-    let a = dir.image("bad.exr", &bad);
-    let b = dir.image("b.exr", &constant(6, 4, [0.5; 3]));
+    let a = write_exr(&dir, "bad.exr", &bad);
+    let b = write_exr(&dir, "b.exr", &constant(6, 4, [0.5; 3]));
     let out = compare_cmd(&a, &b, &[]);
     assert_eq!(out.status.code(), Some(1), "{}", describe(&out));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -271,12 +249,8 @@ fn non_finite_pixel_is_named() {
 fn reference_render_against_itself() {
     let path = Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/reference/cornell_mitsuba_256.exr"
+        "/../radiosity/tests/data/reference/cornell_mitsuba_256.exr"
     ));
-    if !path.exists() {
-        eprintln!("skipped: {} is absent", path.display());
-        return;
-    }
     let json = compare_json(path, path, &[]);
     assert_eq!(json["width"], 256);
     assert_eq!(json["height"], 256);

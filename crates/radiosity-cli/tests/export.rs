@@ -17,7 +17,7 @@ use std::process::{Command, Output};
 
 mod common;
 
-use common::describe;
+use common::{Scratch, describe};
 /// The element target of every export here.
 const ELEMENTS: usize = 100;
 
@@ -27,28 +27,6 @@ const LIGHT_RADIANCE: [f32; 3] = [17.0, 12.0, 4.0];
 // ---------------------------------------------------------------------------------------------
 // Helpers
 // ---------------------------------------------------------------------------------------------
-
-/// A fresh directory, removed when dropped (also when the test fails).
-struct Scratch(tempfile::TempDir);
-
-impl Scratch {
-    fn new(name: &str) -> Scratch {
-        let dir = tempfile::Builder::new()
-            .prefix(&format!("radiosity-export-test-{name}-"))
-            .tempdir()
-            .expect("create the test directory");
-        Scratch(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.path().join(name)
-    }
-
-    /// The names in the directory, sorted, hidden ones included (temporary files show up).
-    fn entries(&self) -> Vec<String> {
-        common::entries(self.0.path())
-    }
-}
 
 /// Runs `radiosity export SCENE -o OUTPUT --quality draft --elements 100 EXTRA...` in `dir`:
 /// the draft preset's uniform mesh is the one `mesh_of` builds, so the files can be compared
@@ -66,7 +44,7 @@ fn export(dir: &Scratch, scene: &str, output: &str, extra: &[&str]) -> Output {
         ])
         .arg(ELEMENTS.to_string())
         .args(extra)
-        .current_dir(dir.0.path())
+        .current_dir(dir.dir())
         .output()
         .expect("start the radiosity binary")
 }

@@ -1,17 +1,17 @@
 //! `radiosity viewfactors` at its default settings meets its stated accuracy: within 0.1 % of
-//! the closed form for an unoccluded pair (../shared/reference/closed_forms.csv).
+//! the closed form for an unoccluded pair
+//! (`crates/radiosity/tests/data/reference/closed_forms.csv`).
 
 #![allow(clippy::unwrap_used)] // tests may panic on failure
 
+mod common;
+
+use common::Scratch;
 use std::process::Command;
 
 fn view_factor_a_to_b(scene_json: &str, tag: &str) -> f64 {
-    let dir = std::env::temp_dir().join(format!(
-        "radiosity-vf-defaults-{tag}-{}",
-        std::process::id()
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    let scene = dir.join("pair.json");
+    let dir = Scratch::new(&format!("vf-defaults-{tag}"));
+    let scene = dir.path("pair.json");
     std::fs::write(&scene, scene_json).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_radiosity"))
         .args(["viewfactors", "--format", "json", "-q"])
@@ -24,7 +24,6 @@ fn view_factor_a_to_b(scene_json: &str, tag: &str) -> f64 {
         String::from_utf8_lossy(&out.stderr)
     );
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
     doc["matrix"][0][1].as_f64().unwrap()
 }
 

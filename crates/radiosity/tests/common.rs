@@ -5,6 +5,33 @@
 use radiosity::formfactor::surfaces::{SurfaceViewFactors, surface_view_factors};
 use radiosity::prelude::*;
 use radiosity::scene::desc::SceneDesc;
+use std::path::{Path, PathBuf};
+
+/// A path inside the repository, from its root (`scenes/cornell.json`).
+pub fn repo(path: &str) -> PathBuf {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).join(path)
+}
+
+/// A fresh directory under the system temp dir (a [`tempfile::TempDir`]), removed when
+/// dropped, also when the test fails. It dereferences to its [`Path`].
+pub struct Scratch(tempfile::TempDir);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+/// A [`Scratch`] directory named after the test (`name`) for easier debugging.
+pub fn scratch_dir(name: &str) -> Scratch {
+    Scratch(
+        tempfile::Builder::new()
+            .prefix(&format!("radiosity-test-{name}-"))
+            .tempdir()
+            .expect("create a temporary directory"),
+    )
+}
 
 pub fn scene(desc: &SceneDesc) -> Scene {
     Scene::from_desc(desc, "test", "test scene").expect("test scenes are valid")

@@ -34,12 +34,6 @@ fn triangles(polygon: &[[f64; 3]]) -> Vec<[[f64; 3]; 3]> {
         .collect()
 }
 
-fn temp_dir() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("radiosity-equivalence-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 fn write_json(desc: &SceneDesc, dir: &Path) -> PathBuf {
     let mut surfaces = Vec::new();
     for s in &desc.surfaces {
@@ -173,7 +167,7 @@ fn solve_by_surface(scene: &Scene) -> BTreeMap<String, (f64, [f64; 3])> {
 #[test]
 fn json_obj_and_gltf_give_the_same_radiosity() {
     let desc = cornell_desc();
-    let dir = temp_dir();
+    let dir = common::scratch_dir("equivalence");
     let json_scene = load_scene(&write_json(&desc, &dir)).unwrap();
     let obj_scene = radiosity::io::scene_file::load_scene_with(
         &write_obj(&desc, &dir),
@@ -212,5 +206,4 @@ fn json_obj_and_gltf_give_the_same_radiosity() {
             }
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,11 +1,13 @@
 //! glTF 2.0 import: small files generated here (embedded base64 buffers, external `.bin`
-//! files and `.glb` containers), the two real glTF scenes of `/work/shared/scenes`, and
+//! files and `.glb` containers), the two real glTF scenes of `scenes/third-party/`, and
 //! damaged files that must give errors rather than panics.
 #![allow(clippy::unwrap_used)] // tests may panic on failure
 
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
 
+use std::path::{Path, PathBuf};
+
+use common::{base64, scratch_dir};
 use radiosity::error::Error;
 use radiosity::io::import::gltf::read_gltf;
 use radiosity::io::import::{ImportedPolygon, MeshDesc};
@@ -14,56 +16,6 @@ use serde_json::{Value, json};
 // ---------------------------------------------------------------------------------------------
 // Building test files
 // ---------------------------------------------------------------------------------------------
-
-/// A fresh directory under the system temp dir, unique per process and call, removed when
-/// dropped.
-struct Scratch(PathBuf);
-
-impl std::ops::Deref for Scratch {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn unique_dir(name: &str) -> Scratch {
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!(
-        "radiosity-import-gltf-{}-{name}-{n}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    Scratch(dir)
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            chunk.get(1).copied().unwrap_or(0),
-            chunk.get(2).copied().unwrap_or(0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for k in 0..4 {
-            if k <= chunk.len() {
-                out.push(ALPHABET[((n >> (18 - 6 * k)) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
-}
 
 /// Accumulates one binary buffer with its buffer views and accessors.
 #[derive(Default)]
@@ -304,7 +256,7 @@ fn read(path: &Path) -> MeshDesc {
 
 #[test]
 fn unit_quad_in_every_container() {
-    let dir = unique_dir("quad");
+    let dir = scratch_dir("quad");
     for container in ALL_CONTAINERS {
         let mut bin = Bin::default();
         let doc = quad_scene(&mut bin, json!([{ "name": "floor", "mesh": 0 }]));
@@ -336,7 +288,7 @@ fn unit_quad_in_every_container() {
 
 #[test]
 fn instancing_gives_one_copy_per_node() {
-    let dir = unique_dir("instances");
+    let dir = scratch_dir("instances");
     let mut bin = Bin::default();
     let doc = quad_scene(
         &mut bin,
@@ -388,7 +340,7 @@ fn instancing_gives_one_copy_per_node() {
 fn hierarchy_composes_matrix_and_trs_parent_first() {
     // Parent: rotation of 90° about +z, then translation (0, 0, 5). Child: a column-major
     // matrix scaling x by 3 and translating by (1, 0, 0). World = parent · child.
-    let dir = unique_dir("hierarchy");
+    let dir = scratch_dir("hierarchy");
     let mut bin = Bin::default();
     let mut doc = quad_scene(&mut bin, json!([]));
     let h = std::f64::consts::FRAC_1_SQRT_2;
@@ -416,7 +368,7 @@ fn hierarchy_composes_matrix_and_trs_parent_first() {
 
 #[test]
 fn group_falls_back_to_node_index() {
-    let dir = unique_dir("groups");
+    let dir = scratch_dir("groups");
     let mut bin = Bin::default();
     let mut doc = quad_scene(&mut bin, json!([{ "mesh": 0 }, { "mesh": 0, "name": "" }]));
     doc["meshes"][0]
@@ -434,7 +386,7 @@ fn mirroring_node_keeps_the_front_side() {
     // A quad facing +z and a triangle facing +x, both mirrored by scale (−1, 1, 1). Mirroring
     // x keeps the +z normal and turns the +x normal into −x; without the winding fix both
     // would come out reversed.
-    let dir = unique_dir("mirror");
+    let dir = scratch_dir("mirror");
     let mut bin = Bin::default();
     let mut doc = quad_scene(
         &mut bin,
@@ -477,7 +429,7 @@ fn mirroring_node_keeps_the_front_side() {
 #[test]
 fn strips_fans_and_unindexed_triangles() {
     // The unit quad three ways; every triangle must face +z, total area 1 each.
-    let dir = unique_dir("modes");
+    let dir = scratch_dir("modes");
     let mut bin = Bin::default();
     let positions = bin.positions(&QUAD);
     let strip = bin.indices(&[0, 1, 3, 2]);
@@ -558,7 +510,7 @@ fn add_sparse_triangle(bin: &mut Bin, doc: &mut Value) {
 
 #[test]
 fn sparse_accessors_substitute_values() {
-    let dir = unique_dir("sparse");
+    let dir = scratch_dir("sparse");
     let mut bin = Bin::default();
     let mut doc = quad_scene(&mut bin, json!([{ "name": "quad", "mesh": 0 }]));
     // Stored vertex 2 is junk; a sparse substitution (16-bit index) puts (1, 1, 0) back.
@@ -595,7 +547,7 @@ fn sparse_accessors_substitute_values() {
 
 #[test]
 fn emissive_strength_and_metallic_warning() {
-    let dir = unique_dir("materials");
+    let dir = scratch_dir("materials");
     let mut bin = Bin::default();
     let mut doc = quad_scene(&mut bin, json!([{ "name": "lamp", "mesh": 0 }]));
     doc["extensionsUsed"] = json!(["KHR_materials_emissive_strength", "KHR_lights_punctual"]);
@@ -653,7 +605,7 @@ fn emissive_strength_and_metallic_warning() {
 
 #[test]
 fn primitive_without_material_gets_default() {
-    let dir = unique_dir("default");
+    let dir = scratch_dir("default");
     let mut bin = Bin::default();
     let mut doc = quad_scene(&mut bin, json!([{ "name": "quad", "mesh": 0 }]));
     let triangle = bin.positions(&[[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]]);
@@ -770,7 +722,7 @@ fn check_uvs(desc: &MeshDesc) {
 
 #[test]
 fn base_color_texture_from_buffer_view_file_and_data_uri() {
-    let dir = unique_dir("texture");
+    let dir = scratch_dir("texture");
     // In the GLB's buffer.
     let mut bin = Bin::default();
     let doc = textured_quad(&mut bin, None, 0);
@@ -799,7 +751,7 @@ fn base_color_texture_from_buffer_view_file_and_data_uri() {
 
 #[test]
 fn broken_texture_is_a_warning() {
-    let dir = unique_dir("texture-missing");
+    let dir = scratch_dir("texture-missing");
     let mut bin = Bin::default();
     let doc = textured_quad(&mut bin, Some(json!({ "uri": "missing.png" })), 0);
     let path = write(&dir, "missing", doc, bin, Container::Embedded);
@@ -841,7 +793,7 @@ fn broken_texture_is_a_warning() {
 
 #[test]
 fn missing_file_is_an_io_error_naming_it() {
-    let path = unique_dir("missing").join("nowhere.glb");
+    let path = scratch_dir("missing").join("nowhere.glb");
     match read_gltf(&path) {
         Err(Error::Io { path: p, .. }) => assert_eq!(p, path),
         other => panic!("expected Error::Io, got {other:?}"),
@@ -852,7 +804,7 @@ fn missing_file_is_an_io_error_naming_it() {
 
 #[test]
 fn missing_buffer_file_names_both_files() {
-    let dir = unique_dir("missing-bin");
+    let dir = scratch_dir("missing-bin");
     let mut bin = Bin::default();
     let doc = quad_scene(&mut bin, json!([{ "mesh": 0 }]));
     let path = write(&dir, "lonely", doc, bin, Container::External);
@@ -879,7 +831,7 @@ fn missing_buffer_file_names_both_files() {
 
 #[test]
 fn bad_json_and_bad_data_name_the_file() {
-    let dir = unique_dir("bad");
+    let dir = scratch_dir("bad");
     let path = dir.join("broken.gltf");
     std::fs::write(
         &path,
@@ -951,7 +903,7 @@ fn bad_json_and_bad_data_name_the_file() {
 
 #[test]
 fn truncated_and_garbled_files_give_errors_not_panics() {
-    let dir = unique_dir("fuzz");
+    let dir = scratch_dir("fuzz");
     let mut bin = Bin::default();
     let doc = textured_quad(&mut bin, None, 0);
     let glb = std::fs::read(write(&dir, "whole", doc, bin, Container::Glb)).unwrap();
@@ -977,13 +929,8 @@ fn truncated_and_garbled_files_give_errors_not_panics() {
 
     // Every byte of the GLB replaced by a few values (header, JSON, chunk lengths, binary
     // data, the PNG): any result but a panic is fine.
-    let mut state = 0x2545_f491_u32;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 17;
-        state ^= state << 5;
-        state
-    };
+    let mut rng = radiosity::rng::Pcg32::new(0x2545_f491, 0);
+    let mut next = || rng.next_u32();
     for at in 0..glb.len() {
         for value in [0x00, 0xff, (next() & 0xff) as u8] {
             let mut garbled = glb.clone();
@@ -1040,7 +987,7 @@ fn hostile_json_values_give_errors_not_panics() {
     // view, a sparse accessor, a mirrored node), with every value replaced in turn by
     // something hostile or every object losing each key in turn. Any result but a panic is
     // fine; the unmodified document must import.
-    let dir = unique_dir("hostile");
+    let dir = scratch_dir("hostile");
     let mut bin = Bin::default();
     let mut doc = textured_quad(&mut bin, None, 0);
     add_sparse_triangle(&mut bin, &mut doc);
@@ -1121,21 +1068,21 @@ fn bounding_box(desc: &MeshDesc) -> ([f64; 3], [f64; 3]) {
     (lo, hi)
 }
 
-/// Reads a reference scene, or `None` (with a note) where the shared scenes are absent.
-fn reference_scene(path: &str) -> Option<MeshDesc> {
-    let path = Path::new(path);
-    if !path.exists() {
-        eprintln!("skipping: {} is not present", path.display());
-        return None;
-    }
-    Some(read(path))
+/// Reads one of the repository's third-party scenes (`scenes/third-party/`, byte-identical
+/// copies of the shared scene collection).
+fn third_party_scene(path: &str) -> MeshDesc {
+    read(
+        &Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../scenes/third-party"
+        ))
+        .join(path),
+    )
 }
 
 #[test]
 fn living_room_scene() {
-    let Some(desc) = reference_scene("/work/shared/scenes/living-room/living_room.glb") else {
-        return;
-    };
+    let desc = third_party_scene("living-room/living_room.glb");
     assert_eq!(desc.polygons.len(), 5088);
     assert!(desc.polygons.iter().all(|p| p.vertices.len() == 3));
     assert_eq!(desc.materials.len(), 7);
@@ -1157,9 +1104,7 @@ fn living_room_scene() {
 
 #[test]
 fn zdm2_scene() {
-    let Some(desc) = reference_scene("/work/shared/scenes/zdm2/zdm2.glb") else {
-        return;
-    };
+    let desc = third_party_scene("zdm2/zdm2.glb");
     assert_eq!(desc.polygons.len(), 58772);
     assert_eq!(desc.materials.len(), 1);
     assert_eq!(desc.materials[0].name, "default");

@@ -2,7 +2,12 @@
 //! on the holodeck (`scenes/third-party/holodeck/`), on gzipped files and on broken input.
 #![allow(clippy::unwrap_used)] // tests may panic on failure
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
+
+use common::{Scratch, scratch_dir};
+use radiosity::rng::Pcg32;
 
 use radiosity::Error;
 use radiosity::io::import::obj::read_obj;
@@ -21,17 +26,6 @@ const HOLODECK: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../../scenes/third-party/holodeck/holodeck.obj"
 );
-
-/// A fresh directory under the system temp dir, unique per test and process.
-fn scratch_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "radiosity-import-obj-{}-{name}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Newell's normal: twice the vector area of a planar polygon, pointing to its front.
 fn vector_area(vertices: &[[f64; 3]]) -> [f64; 3] {
@@ -220,7 +214,7 @@ fn write_checker(path: &Path) {
 }
 
 /// Copies the test OBJ and MTL to a scratch directory, with the texture if asked.
-fn textured_copy(name: &str, with_texture: bool) -> PathBuf {
+fn textured_copy(name: &str, with_texture: bool) -> Scratch {
     let dir = scratch_dir(name);
     for file in ["textured.obj", "textured.mtl"] {
         std::fs::copy(Path::new(DATA).join(file), dir.join(file)).unwrap();
@@ -331,7 +325,6 @@ fn polygons_uvs_materials_and_texture() {
     assert_eq!(w.len(), 7, "{w:#?}");
     assert!(w.iter().all(|m| m.ends_with('.')), "{w:#?}");
     assert!(!w.iter().any(|m| m.contains("checker.png")), "{w:#?}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -364,7 +357,6 @@ fn missing_texture_is_a_warning_naming_material_and_path() {
         "{:#?}",
         mesh.warnings
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -397,7 +389,6 @@ fn missing_library_and_undefined_materials_are_warnings() {
     assert!(mesh.polygons.iter().all(|p| p.group.starts_with("lonely")));
     assert_eq!(mesh.polygons[0].group, "lonely");
     assert_eq!(mesh.polygons[1].group, "lonely/blue");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -592,7 +583,6 @@ fn malformed_files_are_errors_that_name_file_and_line() {
             other => panic!("{text:?}: expected InvalidScene, got {other:?}"),
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -625,23 +615,11 @@ fn odd_but_valid_files_are_read() {
     ] {
         assert!(w.contains(part), "{part:?} not in\n{w}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A small deterministic generator for the fuzz tests.
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        self.0 >> 33
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
+/// A number below `n` from the crate's own generator, for the fuzz tests.
+fn below(rng: &mut Pcg32, n: usize) -> usize {
+    rng.below(u32::try_from(n).unwrap()) as usize
 }
 
 /// Every result of a broken file is an error or a mesh whose every polygon is well formed.
@@ -694,21 +672,21 @@ fn truncated_and_garbled_files_never_panic() {
     let obj = std::fs::read(Path::new(DATA).join("textured.obj")).unwrap();
     let mtl = std::fs::read(Path::new(DATA).join("textured.mtl")).unwrap();
     let alphabet = b"0123456789-/ .#\n\tvfgtnue\xff\x80";
-    let mut rng = Lcg(0x5eed);
+    let mut rng = Pcg32::new(0x5eed, 0);
     for round in 0..1500 {
         let mut bytes = if round % 3 == 0 {
             mtl.clone()
         } else {
             obj.clone()
         };
-        for _ in 0..1 + rng.below(8) {
-            let at = rng.below(bytes.len());
-            match rng.below(3) {
-                0 => bytes[at] = alphabet[rng.below(alphabet.len())],
+        for _ in 0..1 + below(&mut rng, 8) {
+            let at = below(&mut rng, bytes.len());
+            match below(&mut rng, 3) {
+                0 => bytes[at] = alphabet[below(&mut rng, alphabet.len())],
                 1 => {
                     bytes.remove(at);
                 }
-                _ => bytes.insert(at, alphabet[rng.below(alphabet.len())]),
+                _ => bytes.insert(at, alphabet[below(&mut rng, alphabet.len())]),
             }
         }
         let (obj_bytes, mtl_bytes) = if round % 3 == 0 {
@@ -752,9 +730,9 @@ fn truncated_and_garbled_files_never_panic() {
     ];
     for round in 0..3000 {
         let mut text = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n");
-        for _ in 0..1 + rng.below(6) {
-            for _ in 0..1 + rng.below(6) {
-                text.push_str(words[rng.below(words.len())]);
+        for _ in 0..1 + below(&mut rng, 6) {
+            for _ in 0..1 + below(&mut rng, 6) {
+                text.push_str(words[below(&mut rng, words.len())]);
                 text.push(' ');
             }
             text.push('\n');
@@ -762,7 +740,6 @@ fn truncated_and_garbled_files_never_panic() {
         let result = read_text(&dir, "words.obj", text.as_bytes());
         check_result(&result, 6, &format!("words round {round}: {text:?}"));
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Gzips `from` into `to` (`gzip -9`, as the shipped `.obj.gz` is made).
@@ -799,7 +776,6 @@ fn a_gzipped_obj_reads_as_the_plain_one_with_its_mtl_and_texture() {
     assert_eq!(mesh.materials, expected.materials);
     assert_eq!(mesh.textures.len(), 1, "checker.png, found next to the .gz");
     assert_eq!(without_gz(mesh), expected);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -820,7 +796,6 @@ fn a_gzipped_glb_reads_as_the_plain_one() {
         *w = w.replace(&gzipped.display().to_string(), &plain.display().to_string());
     }
     assert_eq!(mesh, expected);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -839,7 +814,11 @@ fn a_corrupt_gz_is_an_error_naming_the_file_and_the_problem() {
     let cases: [(&str, Vec<u8>, &[&str]); 5] = [
         ("text.obj.gz", std::fs::read(plain).unwrap(), &["corrupt"]),
         ("empty.obj.gz", Vec::new(), &["truncated"]),
-        ("cut.obj.gz", bytes[..bytes.len() / 2].to_vec(), &["truncated"]),
+        (
+            "cut.obj.gz",
+            bytes[..bytes.len() / 2].to_vec(),
+            &["truncated"],
+        ),
         ("flipped.obj.gz", flipped, &["corrupt", "truncated"]),
         ("crc.glb.gz", bad_crc, &["corrupt"]),
     ];
@@ -850,10 +829,7 @@ fn a_corrupt_gz_is_an_error_naming_the_file_and_the_problem() {
         let message = error.to_string();
         match &error {
             Error::InvalidScene {
-                file,
-                problem,
-                fix,
-                ..
+                file, problem, fix, ..
             } => {
                 assert_eq!(file, &path.display().to_string());
                 assert!(problem.contains("cannot be decompressed"), "{message}");
@@ -866,5 +842,4 @@ fn a_corrupt_gz_is_an_error_naming_the_file_and_the_problem() {
     }
     // The good one reads.
     assert_eq!(read_mesh_file(&good).unwrap().polygons.len(), 18);
-    let _ = std::fs::remove_dir_all(&dir);
 }

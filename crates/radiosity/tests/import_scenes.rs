@@ -1,17 +1,13 @@
-//! Real third-party scenes (scenes/third-party/, copied from ../shared/scenes with their
-//! licences): they load, their defects give warnings, and they solve.
+//! Real third-party scenes (scenes/third-party/, copied from the project's shared scene
+//! collection with their licences): they load, their defects give warnings, and they solve.
 
 #![allow(clippy::unwrap_used)] // tests may panic on failure
 
 mod common;
 
+use common::repo;
 use radiosity::io::scene_file::{LoadOptions, load_scene_with};
 use radiosity::prelude::*;
-use std::path::PathBuf;
-
-fn repo(path: &str) -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).join(path)
-}
 
 fn small() -> PipelineOptions {
     PipelineOptions {
@@ -155,8 +151,16 @@ fn every_shipped_scene_loads_from_the_repository() {
         }
     }
     names.sort();
-    for name in ["conference-room.json", "living-room.json", "zdm2.json", "cornell.json"] {
-        assert!(names.iter().any(|n| n == name), "{name} not among {names:?}");
+    for name in [
+        "conference-room.json",
+        "living-room.json",
+        "zdm2.json",
+        "cornell.json",
+    ] {
+        assert!(
+            names.iter().any(|n| n == name),
+            "{name} not among {names:?}"
+        );
     }
 }
 
@@ -181,8 +185,7 @@ fn holodeck_loads_with_its_texture_and_warnings() {
 
 #[test]
 fn a_model_included_twice_keeps_surface_names_unique() {
-    let dir = std::env::temp_dir().join(format!("radiosity-twice-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch_dir("twice");
     let obj = repo("scenes/third-party/cornell-box/CornellBox-Original.obj");
     let mtl = repo("scenes/third-party/cornell-box/CornellBox-Original.mtl");
     std::fs::copy(&obj, dir.join("box.obj")).unwrap();
@@ -198,15 +201,13 @@ fn a_model_included_twice_keeps_surface_names_unique() {
     names.dedup();
     assert_eq!(names.len(), count, "duplicate surface names");
     assert!(names.iter().any(|n| n.ends_with("~2")));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn a_concave_non_planar_face_is_triangulated_inside_its_outline() {
     // An L-shaped hexagon with one corner lifted out of the plane: split by ear clipping in
     // its best-fit plane, its triangles cover the L (area 3 when flat) and face +z.
-    let dir = std::env::temp_dir().join(format!("radiosity-ell-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch_dir("ell");
     let obj = "v 2 1 0\nv 1 1 0.3\nv 1 2 0\nv 0 2 0\nv 0 0 0\nv 2 0 0\nf 1 2 3 4 5 6\n";
     std::fs::write(dir.join("ell.obj"), obj).unwrap();
     let scene = load_scene(&dir.join("ell.obj")).unwrap();
@@ -226,13 +227,11 @@ fn a_concave_non_planar_face_is_triangulated_inside_its_outline() {
         scene.surfaces.iter().all(|s| s.polygon.normal.z > 0.5),
         "every triangle faces up"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn gltf_double_sided_materials_give_two_sided_surfaces() {
-    let dir = std::env::temp_dir().join(format!("radiosity-double-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch_dir("double");
     let floats: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
     let bytes: Vec<u8> = floats.iter().flat_map(|f| f.to_le_bytes()).collect();
     for (double, expected) in [(true, true), (false, false)] {
@@ -257,5 +256,4 @@ fn gltf_double_sided_materials_give_two_sided_surfaces() {
             "doubleSided {double}"
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

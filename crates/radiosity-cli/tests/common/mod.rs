@@ -3,8 +3,39 @@
 #![allow(dead_code)] // each test file uses a subset
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+/// A fresh directory under the system temp dir (a [`tempfile::TempDir`]), removed when
+/// dropped, also when the test fails.
+pub struct Scratch(tempfile::TempDir);
+
+impl Scratch {
+    /// A directory whose name starts with `radiosity-test-NAME-`, for easier debugging.
+    pub fn new(name: &str) -> Scratch {
+        Scratch(
+            tempfile::Builder::new()
+                .prefix(&format!("radiosity-test-{name}-"))
+                .tempdir()
+                .expect("create the test directory"),
+        )
+    }
+
+    /// The directory itself.
+    pub fn dir(&self) -> &Path {
+        self.0.path()
+    }
+
+    /// The path of `name` in the directory.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.dir().join(name)
+    }
+
+    /// The names in the directory, sorted, hidden ones included (temporary files show up).
+    pub fn entries(&self) -> Vec<String> {
+        entries(self.dir())
+    }
+}
 
 /// Runs `radiosity ARGS` with `dir` as the working directory.
 pub fn run_in(dir: &Path, args: &[&str]) -> Output {
