@@ -1,4 +1,4 @@
-//! View factors against closed forms (../shared/reference/closed_forms.csv), through the same
+//! View factors against closed forms (tests/data/reference/closed_forms.csv), through the same
 //! path `radiosity viewfactors` takes: element factors aggregated to whole surfaces.
 //!
 //! The contour estimator's stated accuracy is 0.1 % for unoccluded pairs and 1 % where a third

@@ -457,8 +457,12 @@ fn a_progressive_solve_with_nothing_left_to_shoot_stops_and_says_so() {
             assert_eq!(state.unshot_power(), [0.0; 3]);
             assert_eq!(state.step(1), 0);
         }
-        Ok(solution) => assert!(solution.report.residual <= 1e-8),
-        Err(other) => panic!("{other}"),
+        Ok(solution) => panic!(
+            "expected NotConverged below the residual floor, but the solve converged: \
+             residual {:.3e} after {} shots",
+            solution.report.residual, solution.report.iterations
+        ),
+        Err(other) => panic!("expected NotConverged, got: {other}"),
     }
 }
 

@@ -131,7 +131,7 @@ mod tests {
 
     #[test]
     fn closed_forms_match_the_reference_table() {
-        // ../shared/reference/closed_forms.csv
+        // crates/radiosity/tests/data/reference/closed_forms.csv
         assert!((opposed_rectangles(1.0, 1.0, 1.0) - 0.199824895698387).abs() < 1e-12);
         assert!((perpendicular_rectangles(1.0, 1.0, 1.0) - 0.200043776075403).abs() < 1e-12);
         assert_eq!(point_to_coaxial_disk(1.0, 1.0), 0.5);

@@ -1405,15 +1405,8 @@ mod tests {
     fn reference_exr_from_mitsuba() {
         let path = Path::new(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/cornell_mitsuba_256.exr"
+            "/tests/data/reference/cornell_mitsuba_256.exr"
         ));
-        if !path.exists() {
-            eprintln!(
-                "skipping: reference image {} not found (it lives outside the repository)",
-                path.display()
-            );
-            return;
-        }
         let image = read_image(path).expect("read the reference EXR");
         assert_eq!((image.width, image.height), (256, 256));
         let mean = image.mean();
