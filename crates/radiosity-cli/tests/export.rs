@@ -12,7 +12,7 @@ use radiosity::scene::builtin::cornell_box;
 use serde_json::Value;
 use std::fs;
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 mod common;
