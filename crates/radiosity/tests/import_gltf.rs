@@ -7,6 +7,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use approx::{abs_diff_eq, assert_abs_diff_eq};
 use common::{base64, scratch_dir};
 use radiosity::error::Error;
 use radiosity::io::import::gltf::read_gltf;
@@ -234,10 +235,6 @@ fn unit_normal(p: &ImportedPolygon) -> [f64; 3] {
     [n[0] / l, n[1] / l, n[2] / l]
 }
 
-fn close3(a: [f64; 3], b: [f64; 3], tol: f64) -> bool {
-    (0..3).all(|c| (a[c] - b[c]).abs() <= tol)
-}
-
 fn group_area(desc: &MeshDesc, group: &str) -> f64 {
     desc.polygons
         .iter()
@@ -275,7 +272,11 @@ fn unit_quad_in_every_container() {
             assert_eq!(polygon.group, "floor");
             assert_eq!(polygon.material, 0);
             assert_eq!(polygon.uvs, None, "no texture, so no UVs");
-            assert!(close3(unit_normal(polygon), [0.0, 0.0, 1.0], 1e-12));
+            assert_abs_diff_eq!(
+                unit_normal(polygon)[..],
+                [0.0, 0.0, 1.0][..],
+                epsilon = 1e-12
+            );
         }
         assert_eq!(desc.materials.len(), 1);
         assert_eq!(desc.materials[0].name, "grey");
@@ -330,7 +331,7 @@ fn instancing_gives_one_copy_per_node() {
         vec![[0.0, 0.0, 0.0], [2.0, 2.0, 0.0], [0.0, 2.0, 0.0]]
     );
     for p in &desc.polygons {
-        assert!(close3(unit_normal(p), [0.0, 0.0, 1.0], 1e-12));
+        assert_abs_diff_eq!(unit_normal(p)[..], [0.0, 0.0, 1.0][..], epsilon = 1e-12);
         assert_eq!(p.material, 0, "instances share the material");
     }
     assert_eq!(desc.materials.len(), 1);
@@ -357,12 +358,12 @@ fn hierarchy_composes_matrix_and_trs_parent_first() {
     assert!(desc.polygons.iter().all(|p| p.group == "quad mesh"));
     // Quad corner (1, 1, 0): child → (4, 1, 0); rotation → (−1, 4, 0); translation → (−1, 4, 5).
     let v = desc.polygons[0].vertices[2];
-    assert!(close3(v, [-1.0, 4.0, 5.0], 1e-6), "{v:?}");
+    assert_abs_diff_eq!(v[..], [-1.0, 4.0, 5.0][..], epsilon = 1e-6);
     let v = desc.polygons[0].vertices[0];
-    assert!(close3(v, [0.0, 1.0, 5.0], 1e-6), "{v:?}");
+    assert_abs_diff_eq!(v[..], [0.0, 1.0, 5.0][..], epsilon = 1e-6);
     assert!((group_area(&desc, "quad mesh") - 3.0).abs() < 1e-6);
     for p in &desc.polygons {
-        assert!(close3(unit_normal(p), [0.0, 0.0, 1.0], 1e-9));
+        assert_abs_diff_eq!(unit_normal(p)[..], [0.0, 0.0, 1.0][..], epsilon = 1e-9);
     }
 }
 
@@ -412,11 +413,31 @@ fn mirroring_node_keeps_the_front_side() {
         .iter()
         .filter(|p| p.group == "mirrored")
         .collect();
-    assert!(close3(unit_normal(plain[0]), [0.0, 0.0, 1.0], 1e-12));
-    assert!(close3(unit_normal(plain[2]), [1.0, 0.0, 0.0], 1e-12));
-    assert!(close3(unit_normal(mirrored[0]), [0.0, 0.0, 1.0], 1e-12));
-    assert!(close3(unit_normal(mirrored[1]), [0.0, 0.0, 1.0], 1e-12));
-    assert!(close3(unit_normal(mirrored[2]), [-1.0, 0.0, 0.0], 1e-12));
+    assert_abs_diff_eq!(
+        unit_normal(plain[0])[..],
+        [0.0, 0.0, 1.0][..],
+        epsilon = 1e-12
+    );
+    assert_abs_diff_eq!(
+        unit_normal(plain[2])[..],
+        [1.0, 0.0, 0.0][..],
+        epsilon = 1e-12
+    );
+    assert_abs_diff_eq!(
+        unit_normal(mirrored[0])[..],
+        [0.0, 0.0, 1.0][..],
+        epsilon = 1e-12
+    );
+    assert_abs_diff_eq!(
+        unit_normal(mirrored[1])[..],
+        [0.0, 0.0, 1.0][..],
+        epsilon = 1e-12
+    );
+    assert_abs_diff_eq!(
+        unit_normal(mirrored[2])[..],
+        [-1.0, 0.0, 0.0][..],
+        epsilon = 1e-12
+    );
     // The mirrored vertices are the plain ones with x negated (in reversed order).
     for (a, b) in plain.iter().zip(&mirrored) {
         let mut flipped: Vec<[f64; 3]> = a.vertices.iter().map(|v| [-v[0], v[1], v[2]]).collect();
@@ -463,7 +484,11 @@ fn strips_fans_and_unindexed_triangles() {
         assert_eq!(polygons.len(), 2, "{group}");
         assert!((group_area(&desc, group) - 1.0).abs() < 1e-12, "{group}");
         for p in polygons {
-            assert!(close3(unit_normal(p), [0.0, 0.0, 1.0], 1e-12), "{group}");
+            assert!(
+                abs_diff_eq!(unit_normal(p)[..], [0.0, 0.0, 1.0][..], epsilon = 1e-12),
+                "{group}: normal {:?}",
+                unit_normal(p)
+            );
         }
     }
     assert_eq!(desc.polygons.len(), 6, "the line primitive adds nothing");
@@ -716,7 +741,7 @@ fn check_uvs(desc: &MeshDesc) {
         for (v, uv) in p.vertices.iter().zip(uvs) {
             assert_eq!(*uv, [-v[0], v[1]], "vertex {v:?}");
         }
-        assert!(close3(unit_normal(p), [0.0, 0.0, 1.0], 1e-12));
+        assert_abs_diff_eq!(unit_normal(p)[..], [0.0, 0.0, 1.0][..], epsilon = 1e-12);
     }
 }
 
@@ -1097,8 +1122,8 @@ fn living_room_scene() {
     );
     assert!(desc.textures.is_empty());
     let (lo, hi) = bounding_box(&desc);
-    assert!(close3(lo, [-5.0, -1.5, -2.5], 0.01), "{lo:?}");
-    assert!(close3(hi, [5.0, 4.0, 12.0], 0.01), "{hi:?}");
+    assert_abs_diff_eq!(lo[..], [-5.0, -1.5, -2.5][..], epsilon = 0.01);
+    assert_abs_diff_eq!(hi[..], [5.0, 4.0, 12.0][..], epsilon = 0.01);
     eprintln!("living room warnings: {:?}", desc.warnings);
 }
 
@@ -1115,7 +1140,7 @@ fn zdm2_scene() {
             .all(|p| p.material == 0 && p.uvs.is_none())
     );
     let (lo, hi) = bounding_box(&desc);
-    assert!(close3(lo, [-33.88, -11.97, -29.29], 0.01), "{lo:?}");
-    assert!(close3(hi, [43.32, 23.98, 30.31], 0.01), "{hi:?}");
+    assert_abs_diff_eq!(lo[..], [-33.88, -11.97, -29.29][..], epsilon = 0.01);
+    assert_abs_diff_eq!(hi[..], [43.32, 23.98, 30.31][..], epsilon = 0.01);
     eprintln!("zdm2 warnings: {:?}", desc.warnings);
 }
