@@ -1,13 +1,17 @@
 //! The OBJ/MTL importer on the third-party Cornell box, on small files written for these tests,
-//! on the holodeck (reference data outside the repository, skipped when absent) and on broken
-//! input.
+//! on the holodeck (`scenes/third-party/holodeck/`), on gzipped files and on broken input.
 #![allow(clippy::unwrap_used)] // tests may panic on failure
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
+
+use common::{Scratch, scratch_dir};
+use radiosity::sampling::rng::Pcg32;
 
 use radiosity::Error;
 use radiosity::io::import::obj::read_obj;
-use radiosity::io::import::{ImportedPolygon, MeshDesc};
+use radiosity::io::import::{ImportedPolygon, MeshDesc, MeshFormat, read_mesh_file};
 
 const CORNELL: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -20,19 +24,8 @@ const CORNELL_WHITE: &str = concat!(
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/obj");
 const HOLODECK: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/scenes/holodeck/holodeck.obj"
+    "/../../scenes/third-party/holodeck/holodeck.obj"
 );
-
-/// A fresh directory under the system temp dir, unique per test and process.
-fn scratch_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "radiosity-import-obj-{}-{name}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Newell's normal: twice the vector area of a planar polygon, pointing to its front.
 fn vector_area(vertices: &[[f64; 3]]) -> [f64; 3] {
@@ -221,7 +214,7 @@ fn write_checker(path: &Path) {
 }
 
 /// Copies the test OBJ and MTL to a scratch directory, with the texture if asked.
-fn textured_copy(name: &str, with_texture: bool) -> PathBuf {
+fn textured_copy(name: &str, with_texture: bool) -> Scratch {
     let dir = scratch_dir(name);
     for file in ["textured.obj", "textured.mtl"] {
         std::fs::copy(Path::new(DATA).join(file), dir.join(file)).unwrap();
@@ -332,7 +325,6 @@ fn polygons_uvs_materials_and_texture() {
     assert_eq!(w.len(), 7, "{w:#?}");
     assert!(w.iter().all(|m| m.ends_with('.')), "{w:#?}");
     assert!(!w.iter().any(|m| m.contains("checker.png")), "{w:#?}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -365,7 +357,6 @@ fn missing_texture_is_a_warning_naming_material_and_path() {
         "{:#?}",
         mesh.warnings
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -398,19 +389,11 @@ fn missing_library_and_undefined_materials_are_warnings() {
     assert!(mesh.polygons.iter().all(|p| p.group.starts_with("lonely")));
     assert_eq!(mesh.polygons[0].group, "lonely");
     assert_eq!(mesh.polygons[1].group, "lonely/blue");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn holodeck() {
     let path = Path::new(HOLODECK);
-    if !path.exists() {
-        eprintln!(
-            "skipping: {} not found (reference data outside the repository)",
-            path.display()
-        );
-        return;
-    }
     let mesh = read_obj(path).unwrap();
     let quads = mesh
         .polygons
@@ -600,7 +583,6 @@ fn malformed_files_are_errors_that_name_file_and_line() {
             other => panic!("{text:?}: expected InvalidScene, got {other:?}"),
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -633,23 +615,11 @@ fn odd_but_valid_files_are_read() {
     ] {
         assert!(w.contains(part), "{part:?} not in\n{w}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A small deterministic generator for the fuzz tests.
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        self.0 >> 33
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
+/// A number below `n` from the crate's own generator, for the fuzz tests.
+fn below(rng: &mut Pcg32, n: usize) -> usize {
+    rng.below(u32::try_from(n).unwrap()) as usize
 }
 
 /// Every result of a broken file is an error or a mesh whose every polygon is well formed.
@@ -702,21 +672,21 @@ fn truncated_and_garbled_files_never_panic() {
     let obj = std::fs::read(Path::new(DATA).join("textured.obj")).unwrap();
     let mtl = std::fs::read(Path::new(DATA).join("textured.mtl")).unwrap();
     let alphabet = b"0123456789-/ .#\n\tvfgtnue\xff\x80";
-    let mut rng = Lcg(0x5eed);
+    let mut rng = Pcg32::new(0x5eed, 0);
     for round in 0..1500 {
         let mut bytes = if round % 3 == 0 {
             mtl.clone()
         } else {
             obj.clone()
         };
-        for _ in 0..1 + rng.below(8) {
-            let at = rng.below(bytes.len());
-            match rng.below(3) {
-                0 => bytes[at] = alphabet[rng.below(alphabet.len())],
+        for _ in 0..1 + below(&mut rng, 8) {
+            let at = below(&mut rng, bytes.len());
+            match below(&mut rng, 3) {
+                0 => bytes[at] = alphabet[below(&mut rng, alphabet.len())],
                 1 => {
                     bytes.remove(at);
                 }
-                _ => bytes.insert(at, alphabet[rng.below(alphabet.len())]),
+                _ => bytes.insert(at, alphabet[below(&mut rng, alphabet.len())]),
             }
         }
         let (obj_bytes, mtl_bytes) = if round % 3 == 0 {
@@ -760,9 +730,9 @@ fn truncated_and_garbled_files_never_panic() {
     ];
     for round in 0..3000 {
         let mut text = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n");
-        for _ in 0..1 + rng.below(6) {
-            for _ in 0..1 + rng.below(6) {
-                text.push_str(words[rng.below(words.len())]);
+        for _ in 0..1 + below(&mut rng, 6) {
+            for _ in 0..1 + below(&mut rng, 6) {
+                text.push_str(words[below(&mut rng, words.len())]);
                 text.push(' ');
             }
             text.push('\n');
@@ -770,5 +740,106 @@ fn truncated_and_garbled_files_never_panic() {
         let result = read_text(&dir, "words.obj", text.as_bytes());
         check_result(&result, 6, &format!("words round {round}: {text:?}"));
     }
-    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Gzips `from` into `to` (`gzip -9`, as the shipped `.obj.gz` is made).
+fn gzip(from: &Path, to: &Path) {
+    use std::io::Write;
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    encoder.write_all(&std::fs::read(from).unwrap()).unwrap();
+    std::fs::write(to, encoder.finish().unwrap()).unwrap();
+}
+
+/// What was read, with the `.gz` taken out of the file names it quotes.
+fn without_gz(mut mesh: MeshDesc) -> MeshDesc {
+    mesh.source = mesh.source.replace(".gz", "");
+    for w in &mut mesh.warnings {
+        *w = w.replace(".gz", "");
+    }
+    mesh
+}
+
+#[test]
+fn a_gzipped_obj_reads_as_the_plain_one_with_its_mtl_and_texture() {
+    // The textured test file with its MTL and texture next to it, plain and gzipped.
+    let dir = textured_copy("gzip", true);
+    let plain = dir.join("textured.obj");
+    let gzipped = dir.join("textured.obj.gz");
+    gzip(&plain, &gzipped);
+    assert_eq!(MeshFormat::of(&gzipped), Some(MeshFormat::Obj));
+    assert_eq!(MeshFormat::of(&dir.join("T.OBJ.GZ")), Some(MeshFormat::Obj));
+    let expected = read_mesh_file(&plain).unwrap();
+    let mesh = read_mesh_file(&gzipped).unwrap();
+    assert!(mesh.source.ends_with("textured.obj.gz"), "{}", mesh.source);
+    // The groups named after the file (faces before any `g`) do not get the `.gz` either.
+    assert_eq!(mesh.polygons, expected.polygons);
+    assert_eq!(mesh.materials, expected.materials);
+    assert_eq!(mesh.textures.len(), 1, "checker.png, found next to the .gz");
+    assert_eq!(without_gz(mesh), expected);
+}
+
+#[test]
+fn a_gzipped_glb_reads_as_the_plain_one() {
+    let plain = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenes/third-party/living-room/living_room.glb"
+    ));
+    let dir = scratch_dir("gzip-glb");
+    let gzipped = dir.join("living_room.glb.gz");
+    gzip(plain, &gzipped);
+    assert_eq!(MeshFormat::of(&gzipped), Some(MeshFormat::Gltf));
+    let expected = read_mesh_file(plain).unwrap();
+    let mut mesh = read_mesh_file(&gzipped).unwrap();
+    assert!(!mesh.polygons.is_empty());
+    mesh.source = expected.source.clone();
+    for w in &mut mesh.warnings {
+        *w = w.replace(&gzipped.display().to_string(), &plain.display().to_string());
+    }
+    assert_eq!(mesh, expected);
+}
+
+#[test]
+fn a_corrupt_gz_is_an_error_naming_the_file_and_the_problem() {
+    let dir = scratch_dir("gzip-corrupt");
+    let plain = Path::new(CORNELL);
+    let good = dir.join("good.obj.gz");
+    gzip(plain, &good);
+    let bytes = std::fs::read(&good).unwrap();
+    // Not gzip at all; cut short; a byte of the compressed data changed; the checksum wrong.
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 0x55;
+    let mut bad_crc = bytes.clone();
+    let crc = bytes.len() - 8;
+    bad_crc[crc] ^= 0xff;
+    let cases: [(&str, Vec<u8>, &[&str]); 5] = [
+        ("text.obj.gz", std::fs::read(plain).unwrap(), &["corrupt"]),
+        ("empty.obj.gz", Vec::new(), &["truncated"]),
+        (
+            "cut.obj.gz",
+            bytes[..bytes.len() / 2].to_vec(),
+            &["truncated"],
+        ),
+        ("flipped.obj.gz", flipped, &["corrupt", "truncated"]),
+        ("crc.glb.gz", bad_crc, &["corrupt"]),
+    ];
+    for (name, bytes, problems) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let error = read_mesh_file(&path).unwrap_err();
+        let message = error.to_string();
+        match &error {
+            Error::InvalidScene {
+                file, problem, fix, ..
+            } => {
+                assert_eq!(file, &path.display().to_string());
+                assert!(problem.contains("cannot be decompressed"), "{message}");
+                assert!(problems.iter().any(|p| problem.contains(p)), "{message}");
+                assert!(fix.contains("gzip"), "{message}");
+            }
+            other => panic!("{name}: expected InvalidScene, got {other:?}"),
+        }
+        assert!(message.contains(name), "{message}");
+    }
+    // The good one reads.
+    assert_eq!(read_mesh_file(&good).unwrap().polygons.len(), 18);
 }

@@ -1,6 +1,6 @@
 //! Closed-form form factors.
 //!
-//! The point-to-polygon formula is Lambert's contour integral (see METHOD.md, and Baum,
+//! The point-to-polygon formula is Lambert's contour integral (see docs/method.md, and Baum,
 //! Rushmeier & Winget, "Improving radiosity solutions through the use of analytically
 //! determined form-factors", SIGGRAPH 1989): for a differential area at `x` with unit normal
 //! `n` and a polygon with vertices p_k,
@@ -131,7 +131,7 @@ mod tests {
 
     #[test]
     fn closed_forms_match_the_reference_table() {
-        // ../shared/reference/closed_forms.csv
+        // crates/radiosity/tests/data/reference/closed_forms.csv
         assert!((opposed_rectangles(1.0, 1.0, 1.0) - 0.199824895698387).abs() < 1e-12);
         assert!((perpendicular_rectangles(1.0, 1.0, 1.0) - 0.200043776075403).abs() < 1e-12);
         assert_eq!(point_to_coaxial_disk(1.0, 1.0), 0.5);

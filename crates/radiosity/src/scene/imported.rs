@@ -79,13 +79,30 @@ pub enum MeshFormat {
 }
 
 impl MeshFormat {
-    /// The format of a path by its extension, if it is a mesh file.
+    /// The format of a path by its extension, if it is a mesh file; a final `.gz` is looked
+    /// through (`room.obj.gz` is an OBJ).
     pub fn of(path: &Path) -> Option<MeshFormat> {
-        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        let ext = without_gz(path).extension()?.to_str()?.to_ascii_lowercase();
         match ext.as_str() {
             "obj" => Some(MeshFormat::Obj),
             "gltf" | "glb" => Some(MeshFormat::Gltf),
             _ => None,
         }
+    }
+}
+
+/// Whether a path names a gzipped file (its name ends in `.gz`, any case).
+pub(crate) fn is_gzip(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gz"))
+}
+
+/// The file name without a final `.gz` (`dir/room.obj.gz` gives `room.obj`), which decides
+/// the format and the names taken from the file name.
+pub fn without_gz(path: &Path) -> &Path {
+    match path.file_stem() {
+        Some(stem) if is_gzip(path) => Path::new(stem),
+        _ => path,
     }
 }
