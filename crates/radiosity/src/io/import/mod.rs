@@ -20,10 +20,10 @@ use std::path::Path;
 // scene stage (which validates them like a JSON scene); they are re-exported here so that an
 // importer's users find them beside it.
 pub use crate::scene::clean;
+use crate::scene::imported::is_gzip;
 pub use crate::scene::imported::{
     ImportedMaterial, ImportedPolygon, MeshDesc, MeshFormat, Texture, without_gz,
 };
-use crate::scene::imported::is_gzip;
 
 /// Reads a mesh file of any supported format.
 pub fn read_mesh_file(path: &Path) -> Result<MeshDesc> {

@@ -296,23 +296,19 @@ impl FacetLight {
     };
 
     fn add(&mut self, normal: DVec3, light: [f64; 3]) {
-        let k = match self.normal[..self.count]
-            .iter()
-            .position(|&n| same_normal(n, normal))
-        {
+        let k = match self.slot(normal) {
             Some(k) => k,
-            None => {
-                debug_assert!(
-                    self.count < MAX_FACETS,
-                    "a cluster's facets hold its children's"
-                );
-                if self.count == MAX_FACETS {
-                    return;
-                }
+            None if self.count < MAX_FACETS => {
                 self.normal[self.count] = normal;
                 self.count += 1;
                 self.count - 1
             }
+            // Facets are told apart within a tolerance, which does not chain: normals a
+            // hair apart can make a child's facets differ from its cluster's, so that more
+            // than MAX_FACETS arrive (the conference room does this). Their light goes to
+            // the nearest normal rather than being dropped: no power is lost, and the angle
+            // between them is a few tolerances.
+            None => self.nearest(normal),
         };
         for (sum, add) in self.light[k].iter_mut().zip(light) {
             *sum += add;
@@ -321,13 +317,31 @@ impl FacetLight {
 
     /// The irradiance these facets hand to a flat node of normal `n`.
     fn at(&self, n: DVec3) -> [f64; 3] {
-        match self.normal[..self.count]
-            .iter()
-            .position(|&m| same_normal(m, n))
-        {
+        match self.slot(n) {
             Some(k) => self.light[k],
+            // Every normal below the topmost such cluster is one of its facets, up to the
+            // tolerance's failure to chain ([`FacetLight::add`]): then the nearest is the one.
+            None if self.count > 0 => self.light[self.nearest(n)],
             None => [0.0; 3],
         }
+    }
+
+    /// The facet whose normal is `n`'s, if any.
+    fn slot(&self, n: DVec3) -> Option<usize> {
+        self.normal[..self.count]
+            .iter()
+            .position(|&m| same_normal(m, n))
+    }
+
+    /// The facet whose normal is nearest `n` (there is at least one).
+    fn nearest(&self, n: DVec3) -> usize {
+        let mut best = 0;
+        for k in 1..self.count {
+            if self.normal[k].dot(n) > self.normal[best].dot(n) {
+                best = k;
+            }
+        }
+        best
     }
 }
 
@@ -436,5 +450,35 @@ impl PushPull<'_> {
         ];
         nodes[0] = b;
         b
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Unit normals 10⁻⁴ rad apart (each its own facet: the tolerance is about 4.5·10⁻⁵ rad).
+    fn normal(k: usize) -> DVec3 {
+        DVec3::new(1e-4 * k as f64, 0.0, 1.0).normalize()
+    }
+
+    /// More distinct normals than a cluster has facets: their light is all kept, none lost,
+    /// and each normal reads back light (the nearest facet's).
+    #[test]
+    fn facet_light_beyond_its_capacity_keeps_all_the_power() {
+        let mut lit = FacetLight::NONE;
+        let n = MAX_FACETS + 3;
+        for k in 0..n {
+            lit.add(normal(k), [1.0, 2.0, 3.0]);
+        }
+        assert_eq!(lit.count, MAX_FACETS);
+        let total: f64 = lit.light[..lit.count].iter().map(|l| l[0]).sum();
+        assert_eq!(total, n as f64);
+        for k in 0..n {
+            assert!(lit.at(normal(k))[2] >= 3.0, "normal {k}");
+        }
+        // A normal far from all of them still reads its nearest (there is no other owner).
+        assert!(lit.at(DVec3::X)[0] > 0.0);
+        assert_eq!(FacetLight::NONE.at(DVec3::Z), [0.0; 3]);
     }
 }
