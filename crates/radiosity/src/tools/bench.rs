@@ -99,12 +99,8 @@ pub fn run_case(
     let occlusion_rays_per_second = occlusion_rate(mesh, dense.occluders, 2_000_000);
     let system = System::new(scene, mesh, ff);
     let mut solvers = Vec::new();
-    let mut gauss_seidel = None;
-    for solver in [
-        SolverKind::Jacobi,
-        SolverKind::GaussSeidel,
-        SolverKind::Progressive,
-    ] {
+    // Gauss-Seidel's solution is the one rendered: solve it last, keep it.
+    let mut solve_with = |solver: SolverKind| -> Result<crate::solve::Solution> {
         let solution = solve(
             &system,
             &SolveOptions {
@@ -119,13 +115,11 @@ pub fn run_case(
             seconds: solution.report.seconds,
             residual: solution.report.residual,
         });
-        if solver == SolverKind::GaussSeidel {
-            gauss_seidel = Some(solution);
-        }
-    }
-    let Some(solution) = gauss_seidel else {
-        unreachable!("Gauss-Seidel ran above")
+        Ok(solution)
     };
+    solve_with(SolverKind::Jacobi)?;
+    let solution = solve_with(SolverKind::GaussSeidel)?;
+    solve_with(SolverKind::Progressive)?;
     let t = Instant::now();
     let vertex = vertex_radiosity(mesh, &solution.radiosity);
     let shaded = Shaded {
