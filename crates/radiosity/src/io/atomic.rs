@@ -3,20 +3,16 @@
 //! A render can fail (or be cancelled, or the disk can fill up) half-way through writing an image
 //! or a report. If we wrote straight to the destination, the user would be left with a truncated
 //! file that looks like a result. Instead every output is written to a temporary file in the same
-//! directory, flushed and synced to disk, and only then renamed over the destination. A rename
-//! within one directory is atomic on the file systems we care about, so the destination holds
-//! either the previous content (or nothing) or the complete new content, never a mixture.
+//! directory (made by the `tempfile` crate), flushed and synced to disk, and only then renamed
+//! over the destination (`tempfile`'s `persist`). A rename within one directory is atomic on the
+//! file systems we care about, so the destination holds either the previous content (or nothing)
+//! or the complete new content, never a mixture.
 
-use std::fs::{self, File, OpenOptions};
+use std::fs::File;
 use std::io::{self, BufWriter, ErrorKind, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::Path;
 
 use crate::error::{Error, Result};
-
-/// Distinguishes temporary files of concurrent writes from one process (threads writing several
-/// outputs at once into one directory must not share a temporary file).
-static COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// Longest part of the destination's file name kept in the temporary name, so that the temporary
 /// name stays under the usual 255-byte file-name limit even for long destination names.
@@ -46,41 +42,25 @@ pub fn write_error(path: &Path, action: &'static str, source: io::Error) -> Erro
     }
 }
 
-/// Removes the temporary file when dropped, unless it was renamed into place.
-///
-/// Doing the clean-up in `Drop` means the temporary file also goes away when the write closure
-/// panics, not only when it returns an error.
-struct TempFile {
-    path: PathBuf,
-    keep: bool,
-}
-
-impl Drop for TempFile {
-    fn drop(&mut self) {
-        if !self.keep {
-            // Best effort: the original error is what the user needs to see.
-            let _ = fs::remove_file(&self.path);
-        }
+/// The directory the temporary file goes in: the destination's own, so that the final rename
+/// does not cross file systems (which would not be atomic, and fails outright on most systems).
+fn temp_dir(path: &Path) -> &Path {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
     }
 }
 
-/// The temporary path next to `path`: `.{filename}.tmp-{pid}-{counter}`.
-///
-/// Same directory, so that the final rename does not cross file systems (which would not be
-/// atomic, and fails outright on most systems); hidden (leading dot), so a directory listing
-/// during a long write does not show it as a result.
-fn temp_path(path: &Path, file_name: &std::ffi::OsStr) -> PathBuf {
+/// The start of the temporary file's name, `.{filename}.tmp-` (`tempfile` appends random
+/// characters): hidden (leading dot), so a directory listing during a long write does not show
+/// it as a result, and recognisable, should a crash ever leave one behind.
+fn temp_prefix(file_name: &std::ffi::OsStr) -> String {
     let name = file_name.to_string_lossy();
     let mut end = name.len().min(MAX_NAME_IN_TEMP);
     while !name.is_char_boundary(end) {
         end -= 1;
     }
-    let counter = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let temp_name = format!(".{}.tmp-{}-{}", &name[..end], std::process::id(), counter);
-    match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir.join(temp_name),
-        _ => PathBuf::from(temp_name),
-    }
+    format!(".{}.tmp-", &name[..end])
 }
 
 /// Writes a file atomically: `write` fills a buffered temporary file next to `path`, which is then
@@ -89,9 +69,13 @@ fn temp_path(path: &Path, file_name: &std::ffi::OsStr) -> PathBuf {
 /// `action` says what is being written ("writing the image") and appears in error messages.
 /// On any error (from `write`, from flushing, syncing or renaming) the temporary file is removed
 /// and `path` is left untouched: a previous file there stays as it was, and a missing one stays
-/// missing. Errors from `write` are returned as they are; the closure should report its own I/O
-/// failures with [`write_error`] naming `path`. Errors of the machinery itself are
-/// [`Error::Io`] naming `path` (the destination the user asked for, not the temporary name).
+/// missing. The temporary file is also removed when `write` panics. Errors from `write` are
+/// returned as they are; the closure should report its own I/O failures with [`write_error`]
+/// naming `path`. Errors of the machinery itself are [`Error::Io`] naming `path` (the destination
+/// the user asked for, not the temporary name).
+///
+/// The new file gets the permissions a plain `File::create` would give it (0o666 less the
+/// umask on Unix), not the owner-only ones `tempfile` uses by default.
 ///
 /// If `path` is a symbolic link, the link itself is replaced by the new file.
 pub fn write_atomically(
@@ -114,18 +98,23 @@ pub fn write_atomically(
             io::Error::new(ErrorKind::IsADirectory, "the path is a directory"),
         ));
     }
-    let temp_path = temp_path(path, file_name);
+    let dir = temp_dir(path);
 
-    // `create_new` so that we never truncate someone else's file, should the name ever collide.
-    let file = OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&temp_path)
-        .map_err(|e| write_error(path, action, e))?;
-    let mut temp = TempFile {
-        path: temp_path,
-        keep: false,
-    };
+    let prefix = temp_prefix(file_name);
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).rand_bytes(8);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    // `tempfile` creates the file with `create_new` (so it never truncates someone else's file)
+    // and removes it when the `TempPath` is dropped: on every early return below, and on a
+    // panic in `write`.
+    let (file, temp_path) = builder
+        .tempfile_in(dir)
+        .map_err(|e| write_error(path, action, e))?
+        .into_parts();
 
     let mut writer = BufWriter::new(file);
     write(&mut writer)?;
@@ -138,21 +127,17 @@ pub fn write_atomically(
     file.sync_all().map_err(|e| write_error(path, action, e))?;
     drop(file);
 
-    fs::rename(&temp.path, path).map_err(|e| write_error(path, action, e))?;
-    temp.keep = true;
+    // On failure `persist` hands the `TempPath` back inside the error; dropping it removes the
+    // temporary file.
+    temp_path
+        .persist(path)
+        .map_err(|e| write_error(path, action, e.error))?;
 
     // Make the rename itself durable. Not possible everywhere (directories cannot be opened as
     // files on Windows), and the data is complete either way, so failures are ignored.
     #[cfg(unix)]
-    if let Some(dir) = path.parent() {
-        let dir = if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        };
-        if let Ok(dir) = File::open(dir) {
-            let _ = dir.sync_all();
-        }
+    if let Ok(dir) = File::open(dir) {
+        let _ = dir.sync_all();
     }
     Ok(())
 }
@@ -169,6 +154,8 @@ pub fn write_bytes_atomically(path: &Path, action: &'static str, bytes: &[u8]) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::fs;
+    use std::path::PathBuf;
 
     /// A fresh, empty directory for one test (tests run in parallel).
     fn scratch_dir(name: &str) -> PathBuf {
@@ -300,16 +287,46 @@ mod tests {
     #[test]
     fn relative_path_in_current_directory() {
         // Only checks the temporary name: a bare file name has an empty parent.
-        let temp = temp_path(Path::new("out.png"), std::ffi::OsStr::new("out.png"));
-        assert_eq!(temp.parent(), Some(Path::new("")));
-        let name = temp.to_string_lossy().into_owned();
+        assert_eq!(temp_dir(Path::new("out.png")), Path::new("."));
+        let name = temp_prefix(std::ffi::OsStr::new("out.png"));
         assert!(name.starts_with(".out.png.tmp-"), "{name}");
     }
 
     #[test]
     fn long_names_are_shortened_in_the_temporary() {
         let long = "é".repeat(120) + ".png";
-        let temp = temp_path(Path::new(&long), std::ffi::OsStr::new(&long));
-        assert!(temp.to_string_lossy().len() < 255);
+        let prefix = temp_prefix(std::ffi::OsStr::new(&long));
+        // `tempfile` adds 8 random characters.
+        assert!(prefix.len() + 8 < 255);
+    }
+
+    #[test]
+    fn the_temporary_is_hidden_next_to_the_destination() {
+        let dir = scratch_dir("hidden");
+        let path = dir.join("out.txt");
+        write_atomically(&path, "writing the test file", |w| {
+            let names = entries(&dir);
+            assert_eq!(names.len(), 1, "{names:?}");
+            assert!(names[0].starts_with(".out.txt.tmp-"), "{names:?}");
+            w.write_all(b"x")
+                .map_err(|e| write_error(&path, "writing the test file", e))
+        })
+        .expect("write");
+        assert_eq!(entries(&dir), vec!["out.txt".to_string()]);
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn permissions_are_those_of_a_plain_create() {
+        use std::os::unix::fs::PermissionsExt as _;
+        let dir = scratch_dir("mode");
+        let plain = dir.join("plain.txt");
+        fs::write(&plain, b"x").expect("write plainly");
+        let path = dir.join("out.txt");
+        write_bytes_atomically(&path, "writing the test file", b"x").expect("write");
+        let mode = |p: &Path| fs::metadata(p).expect("metadata").permissions().mode() & 0o777;
+        assert_eq!(mode(&path), mode(&plain));
+        let _ = fs::remove_dir_all(&dir);
     }
 }
