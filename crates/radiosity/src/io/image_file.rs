@@ -13,7 +13,7 @@
 //! or malformed file gives an [`Error::Image`] naming the file, never a panic, and sizes in headers
 //! are checked before anything is allocated for them.
 
-use std::io::{Cursor, Write};
+use std::io::{Cursor, Read as _, Write};
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -361,7 +361,8 @@ fn write_pfm(image: &Image, writer: &mut impl Write) -> std::io::Result<()> {
 /// - PNG: 8 or 16 bits, any colour type (grey is copied, alpha is ignored), decoded from sRGB to
 ///   linear; gamma or colour-profile chunks are ignored;
 /// - Radiance HDR: `32-bit_rle_rgbe` pixels, flat or run-length encoded, any orientation without
-///   transposition; divided by the header's `EXPOSURE` to give the original radiance.
+///   transposition; divided by the header's `EXPOSURE` to give the original radiance. The
+///   header is read here, the pixels by the `image` crate's decoder.
 ///
 /// Missing or unreadable files are [`Error::Io`]; files that cannot be decoded are
 /// [`Error::Image`], both naming the file.
@@ -747,126 +748,53 @@ fn decode_hdr(bytes: &[u8]) -> std::result::Result<Image, String> {
     };
     let count = checked_size(width, height)?;
 
-    // Grows with the data actually decoded, so a lying header cannot make us allocate much more
-    // than the file could hold (a run-length pixel takes at least about 1/32 byte).
-    let mut pixels: Vec<[f32; 3]> =
-        Vec::with_capacity(count.min(bytes.len().saturating_mul(32) + 1));
-    let mut scanline = vec![[0u8; 4]; width];
-    for row in 0..height {
-        read_hdr_scanline(bytes, &mut pos, &mut scanline)
-            .map_err(|e| format!("scanline {row} of {height}: {e}"))?;
+    // The pixels are decoded by the `image` crate. Its decoder reads only the standard
+    // orientation and folds EXPOSURE into f32, so the header above is ours (orientation, the
+    // exposure in f64, messages that say what to do) and the decoder is handed a plain header
+    // for the same size, followed by the file's pixel data.
+    let plain_header = format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {height} +X {width}\n");
+    let data = bytes.get(pos..).unwrap_or_default();
+    let reader = Cursor::new(plain_header.into_bytes()).chain(data);
+    let decoder = ::image::codecs::hdr::HdrDecoder::new(reader)
+        .map_err(|e| format!("the pixel data cannot be decoded ({e})"))?;
+    // The decoder writes RGB f32 samples in native byte order, which is the layout of
+    // `[f32; 3]` pixels: decode straight into the image, with no second buffer.
+    let mut pixels = vec![[0.0f32; 3]; count];
+    {
+        use ::image::ImageDecoder as _;
+        if decoder.color_type() != ::image::ColorType::Rgb32F
+            || decoder.total_bytes() != (count * 12) as u64
+        {
+            return Err("the decoder would return pixels that are not RGB floats".into());
+        }
+        decoder
+            .read_image(bytemuck::cast_slice_mut(&mut pixels))
+            .map_err(|e| format!("the pixel data cannot be decoded ({e})"))?;
+    }
+    // The decoder's values are the exact RGBE values (c · 2^(e−136), representable in f32), so
+    // scaling them in f64 and rounding once gives the same result as converting in f64 directly.
+    if exposure != 1.0 {
         let scale = 1.0 / exposure;
-        let convert = |rgbe: &[u8; 4]| {
-            if rgbe[3] == 0 {
-                return [0.0; 3];
-            }
-            let f = 2f64.powi(i32::from(rgbe[3]) - (128 + 8)) * scale;
-            [
-                (f64::from(rgbe[0]) * f) as f32,
-                (f64::from(rgbe[1]) * f) as f32,
-                (f64::from(rgbe[2]) * f) as f32,
-            ]
-        };
-        if left_right {
-            pixels.extend(scanline.iter().map(convert));
-        } else {
-            pixels.extend(scanline.iter().rev().map(convert));
+        for value in pixels.iter_mut().flatten() {
+            *value = (f64::from(*value) * scale) as f32;
+        }
+    }
+    if !left_right {
+        for row in pixels.chunks_exact_mut(width) {
+            row.reverse();
         }
     }
     if !top_down {
-        let mut flipped = Vec::with_capacity(pixels.len());
-        for row in pixels.chunks_exact(width).rev() {
-            flipped.extend_from_slice(row);
+        for y in 0..height / 2 {
+            let (upper, lower) = pixels.split_at_mut((height - 1 - y) * width);
+            upper[y * width..(y + 1) * width].swap_with_slice(&mut lower[..width]);
         }
-        pixels = flipped;
     }
     Ok(Image {
         width,
         height,
         pixels,
     })
-}
-
-/// Reads one RGBE scanline: "new" run-length encoding (per channel, marked by `2 2 hi lo`),
-/// or flat pixels with the "old" run-length encoding (`1 1 1 n` repeats the previous pixel).
-fn read_hdr_scanline(
-    bytes: &[u8],
-    pos: &mut usize,
-    scanline: &mut [[u8; 4]],
-) -> std::result::Result<(), String> {
-    let width = scanline.len();
-    let new_rle = match bytes.get(*pos..*pos + 4) {
-        Some(&[2, 2, hi, lo]) if (8..0x8000).contains(&width) && hi & 0x80 == 0 => {
-            let encoded = usize::from(hi) << 8 | usize::from(lo);
-            if encoded != width {
-                return Err(format!(
-                    "the scanline says it is {encoded} pixels wide, the header says {width}"
-                ));
-            }
-            true
-        }
-        _ => false,
-    };
-    let mut next = || -> std::result::Result<u8, String> {
-        let b = bytes.get(*pos).copied().ok_or("the file is truncated")?;
-        *pos += 1;
-        Ok(b)
-    };
-    if new_rle {
-        for _ in 0..4 {
-            next()?;
-        }
-        for channel in 0..4 {
-            let mut x = 0;
-            while x < width {
-                let code = usize::from(next()?);
-                if code > 128 {
-                    let run = code - 128;
-                    let value = next()?;
-                    if x + run > width {
-                        return Err("a run goes past the end of the scanline".into());
-                    }
-                    for pixel in &mut scanline[x..x + run] {
-                        pixel[channel] = value;
-                    }
-                    x += run;
-                } else {
-                    if x + code > width {
-                        return Err("a run goes past the end of the scanline".into());
-                    }
-                    for pixel in &mut scanline[x..x + code] {
-                        pixel[channel] = next()?;
-                    }
-                    x += code;
-                }
-            }
-        }
-    } else {
-        let mut x = 0;
-        let mut shift = 0u32;
-        while x < width {
-            let pixel = [next()?, next()?, next()?, next()?];
-            if pixel[0] == 1 && pixel[1] == 1 && pixel[2] == 1 {
-                // Old-style run: repeat the previous pixel; consecutive runs count in base 256.
-                if x == 0 {
-                    return Err("a run starts a scanline, with no pixel to repeat".into());
-                }
-                let run = usize::from(pixel[3])
-                    .checked_shl(shift)
-                    .filter(|&run| run <= width - x)
-                    .ok_or("a run goes past the end of the scanline")?;
-                let previous = scanline[x - 1];
-                scanline[x..x + run].fill(previous);
-                x += run;
-                shift += 8;
-            } else {
-                scanline[x] = pixel;
-                x += 1;
-                shift = 0;
-            }
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -1268,6 +1196,79 @@ mod tests {
         for len in 0..bytes.len() {
             std::fs::write(&path, &bytes[..len]).expect("write");
             assert!(read_image(&path).is_err(), "truncated to {len} bytes");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The decoded values are the RGBE formula evaluated in f64 and rounded once to f32 (what
+    /// this reader computed before it used the `image` crate's decoder), for run-length and
+    /// flat scanlines, every exponent, and an exposure that is not a power of two.
+    #[test]
+    fn hdr_pixels_match_the_rgbe_formula() {
+        let dir = scratch_dir("hdr-formula");
+        let (width, height) = (300usize, 40usize);
+        let mut state = 0x2545_f491_u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state >> 8) as u8
+        };
+        let mut rgbe = vec![[0u8; 4]; width * height];
+        for (i, p) in rgbe.iter_mut().enumerate() {
+            *p = [next(), next(), next(), (i % 256) as u8];
+            // Runs, so that the run-length paths are taken.
+            if i % 50 > 30 {
+                *p = [7, 8, 9, 130];
+            }
+        }
+        // Flat rows (the odd ones) must not start with (2, 2, x, _): it reads as a run-length
+        // marker.
+        for row in (1..height).step_by(2) {
+            if rgbe[row * width][..2] == [2, 2] {
+                rgbe[row * width][0] = 3;
+            }
+        }
+        let exposure = 0.7f64;
+        for (name, resolution) in [("down.hdr", "-Y 40 +X 300"), ("up.hdr", "+Y 40 -X 300")] {
+            let mut bytes = format!(
+                "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\nEXPOSURE={exposure}\n\n{resolution}\n"
+            )
+            .into_bytes();
+            for (row, pixels) in rgbe.chunks_exact(width).enumerate() {
+                if row % 2 == 0 {
+                    bytes.extend(rle_scanline(pixels));
+                } else {
+                    bytes.extend(pixels.iter().flatten());
+                }
+            }
+            let path = dir.join(name);
+            std::fs::write(&path, &bytes).expect("write");
+            let image = read_image(&path).expect("read HDR");
+            assert_eq!((image.width, image.height), (width, height));
+            let flip = name == "up.hdr";
+            for y in 0..height {
+                for x in 0..width {
+                    let (fx, fy) = if flip {
+                        (width - 1 - x, height - 1 - y)
+                    } else {
+                        (x, y)
+                    };
+                    let p = rgbe[fy * width + fx];
+                    let expected = if p[3] == 0 {
+                        [0.0f32; 3]
+                    } else {
+                        let f = 2f64.powi(i32::from(p[3]) - 136) * (1.0 / exposure);
+                        [0, 1, 2].map(|c| (f64::from(p[c]) * f) as f32)
+                    };
+                    let got = image.get(x, y);
+                    assert_eq!(
+                        got.map(f32::to_bits),
+                        expected.map(f32::to_bits),
+                        "{name} ({x}, {y}): {got:?} vs {expected:?}"
+                    );
+                }
+            }
         }
         let _ = std::fs::remove_dir_all(&dir);
     }
