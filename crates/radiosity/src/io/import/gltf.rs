@@ -397,54 +397,49 @@ fn uri_scheme(uri: &str) -> Option<&str> {
     (valid && scheme.len() > 1).then_some(scheme)
 }
 
-/// Decodes `%XX` escapes; a `%` not followed by two hex digits is kept as it is.
+/// Decodes `%XX` escapes; a `%` not followed by two hex digits is kept as it is (the
+/// `urlencoding` crate's `decode_binary`).
 fn percent_decode(text: &str) -> Vec<u8> {
-    let bytes = text.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let hex = |b: u8| (b as char).to_digit(16);
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let high = bytes.get(i + 1).copied().and_then(hex);
-            let low = bytes.get(i + 2).copied().and_then(hex);
-            if let (Some(high), Some(low)) = (high, low) {
-                out.push((high * 16 + low) as u8);
-                i += 3;
-                continue;
-            }
-        }
-        out.push(bytes[i]);
-        i += 1;
-    }
-    out
+    urlencoding::decode_binary(text.as_bytes()).into_owned()
 }
 
 /// Decodes base64 (standard or URL-safe alphabet, padding optional, whitespace ignored).
 /// Returns `None` on any other character.
+///
+/// The `base64` crate decodes; what it is handed is first brought to its standard alphabet
+/// without padding: whitespace dropped, `-` and `_` read as `+` and `/`, nothing read from the
+/// first `=` on, and a single character left over at the end (6 bits, no whole byte) dropped.
 fn decode_base64(text: &str) -> Option<Vec<u8>> {
-    let mut out = Vec::with_capacity(text.len() / 4 * 3 + 3);
-    let mut acc: u32 = 0;
-    let mut bits = 0u32;
-    for &c in text.as_bytes() {
-        let value = match c {
-            b'A'..=b'Z' => c - b'A',
-            b'a'..=b'z' => c - b'a' + 26,
-            b'0'..=b'9' => c - b'0' + 52,
-            b'+' | b'-' => 62,
-            b'/' | b'_' => 63,
-            b'=' => break,
-            b' ' | b'\t' | b'\r' | b'\n' => continue,
-            _ => return None,
-        };
-        acc = (acc << 6) | u32::from(value);
-        bits += 6;
-        if bits >= 8 {
-            bits -= 8;
-            out.push((acc >> bits) as u8);
-            acc &= (1 << bits) - 1;
+    let body = text.split_once('=').map_or(text, |(body, _)| body);
+    let needs_mapping = body
+        .bytes()
+        .any(|b| matches!(b, b'-' | b'_' | b' ' | b'\t' | b'\r' | b'\n'));
+    let mut standard: std::borrow::Cow<'_, [u8]> = if needs_mapping {
+        body.bytes()
+            .filter(|b| !matches!(b, b' ' | b'\t' | b'\r' | b'\n'))
+            .map(|b| match b {
+                b'-' => b'+',
+                b'_' => b'/',
+                other => other,
+            })
+            .collect::<Vec<u8>>()
+            .into()
+    } else {
+        body.as_bytes().into()
+    };
+    if standard.len() % 4 == 1 {
+        let last = standard[standard.len() - 1];
+        if !(last.is_ascii_alphanumeric() || last == b'+' || last == b'/') {
+            return None;
         }
+        let keep = standard.len() - 1;
+        standard.to_mut().truncate(keep);
     }
-    Some(out)
+    base64::decode_config(
+        &standard,
+        base64::STANDARD_NO_PAD.decode_allow_trailing_bits(true),
+    )
+    .ok()
 }
 
 /// Loads every buffer: the GLB's BIN chunk, data URIs, or files next to the glTF file.
@@ -1361,5 +1356,45 @@ fn assemble(mode: Mode, indices: &[usize]) -> Vec<[usize; 3]> {
             None => Vec::new(),
         },
         _ => Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{decode_base64, percent_decode};
+
+    #[test]
+    fn base64_is_lenient_as_before() {
+        let d = |s: &str| decode_base64(s);
+        assert_eq!(d("aGVsbG8="), Some(b"hello".to_vec()));
+        assert_eq!(d("aGVsbG8"), Some(b"hello".to_vec()));
+        assert_eq!(d("aGVs\r\n bG8=\n"), Some(b"hello".to_vec()));
+        assert_eq!(d(""), Some(Vec::new()));
+        // Both alphabets, mixed.
+        assert_eq!(d("-_+/"), Some(vec![0xfb, 0xff, 0xbf]));
+        // Nothing is read from the first '=' on, not even characters that are not base64.
+        assert_eq!(d("aGk=!!!"), Some(b"hi".to_vec()));
+        assert_eq!(d("aGk=aGk="), Some(b"hi".to_vec()));
+        // Trailing bits that do not make a byte are dropped, a lone last character too.
+        assert_eq!(d("aGl"), Some(b"hi".to_vec()));
+        assert_eq!(d("aGkB"), Some(vec![b'h', b'i', 0x01]));
+        assert_eq!(d("aGlsZ"), Some(b"hil".to_vec()));
+        // Anything else is an error, also as the lone last character.
+        assert_eq!(d("aGk*"), None);
+        assert_eq!(d("aGlsb"), Some(b"hil".to_vec()));
+        assert_eq!(d("aGls!"), None);
+        assert_eq!(d("aé"), None);
+    }
+
+    #[test]
+    fn percent_decoding_keeps_what_is_not_an_escape() {
+        assert_eq!(percent_decode("a%20b"), b"a b");
+        assert_eq!(percent_decode("%C3%A9"), "é".as_bytes());
+        assert_eq!(percent_decode("100%"), b"100%");
+        assert_eq!(percent_decode("%4"), b"%4");
+        assert_eq!(percent_decode("%zz%41"), b"%zzA");
+        assert_eq!(percent_decode("%4z"), b"%4z");
+        assert_eq!(percent_decode("a+b"), b"a+b");
+        assert_eq!(percent_decode("%ff"), [0xff]);
     }
 }
