@@ -55,12 +55,6 @@ const RADIANCE_ATTRIBUTE: &str = "RADIANCE";
 /// be stored clamped.
 const EMISSIVE_STRENGTH: &str = "KHR_materials_emissive_strength";
 
-/// GLB chunk types and magic, from the glTF 2.0 specification (little-endian ASCII).
-const GLB_MAGIC: u32 = 0x4654_6C67; // "glTF"
-const GLB_VERSION: u32 = 2;
-const CHUNK_JSON: u32 = 0x4E4F_534A; // "JSON"
-const CHUNK_BIN: u32 = 0x004E_4942; // "BIN\0"
-
 /// Bytes of one vertex attribute (three f32) and of one triangle (three u32).
 const VEC3_BYTES: usize = 12;
 
@@ -646,32 +640,36 @@ fn relative_uri(path: &Path) -> Result<String> {
     Ok(uri)
 }
 
-/// Wraps the JSON and the buffer in the GLB container: a 12-byte header, the JSON chunk padded
-/// with spaces and the BIN chunk padded with zeros, each to a multiple of 4 bytes.
+/// Wraps the JSON and the buffer in the GLB container (the `gltf` crate's [`gltf::binary::Glb`]):
+/// a 12-byte header, the JSON chunk padded with spaces and the BIN chunk padded with zeros,
+/// each to a multiple of 4 bytes.
 fn glb_container(path: &Path, json: &[u8], bin: &[u8]) -> Result<Vec<u8>> {
     let pad = |n: usize| n.div_ceil(4) * 4;
     let total = 12 + 8 + pad(json.len()) + 8 + pad(bin.len());
-    let too_large = || Error::InvalidOption {
-        problem: format!(
-            "{}: the export would be {total} bytes, more than a GLB file can hold (4 GiB)",
-            path.display()
-        ),
-        fix: "export to .gltf (its buffer is a separate file) or ask for fewer elements".into(),
+    // The crate stores the lengths with `as u32`: check that they fit first.
+    let Ok(length) = u32::try_from(total) else {
+        return Err(Error::InvalidOption {
+            problem: format!(
+                "{}: the export would be {total} bytes, more than a GLB file can hold (4 GiB)",
+                path.display()
+            ),
+            fix: "export to .gltf (its buffer is a separate file) or ask for fewer elements"
+                .into(),
+        });
     };
-    let length = |n: usize| u32::try_from(n).map_err(|_| too_large());
-    let mut glb = Vec::with_capacity(total);
-    for word in [GLB_MAGIC, GLB_VERSION, length(total)?] {
-        glb.extend_from_slice(&word.to_le_bytes());
-    }
-    glb.extend_from_slice(&length(pad(json.len()))?.to_le_bytes());
-    glb.extend_from_slice(&CHUNK_JSON.to_le_bytes());
-    glb.extend_from_slice(json);
-    glb.resize(glb.len() + pad(json.len()) - json.len(), b' ');
-    glb.extend_from_slice(&length(pad(bin.len()))?.to_le_bytes());
-    glb.extend_from_slice(&CHUNK_BIN.to_le_bytes());
-    glb.extend_from_slice(bin);
-    glb.resize(glb.len() + pad(bin.len()) - bin.len(), 0);
-    Ok(glb)
+    let glb = gltf::binary::Glb {
+        // `to_vec` writes the header from the chunks; filled in for completeness.
+        header: gltf::binary::Header {
+            magic: *b"glTF",
+            version: 2,
+            length,
+        },
+        json: json.into(),
+        bin: Some(bin.into()),
+    };
+    // Writing into a `Vec` cannot fail; reported like a write error should it ever.
+    glb.to_vec()
+        .map_err(|e| write_error(path, "writing the GLB file", io::Error::other(e)))
 }
 
 #[cfg(test)]
