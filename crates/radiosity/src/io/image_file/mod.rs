@@ -13,118 +13,23 @@
 //! or malformed file gives an [`Error::Image`] naming the file, never a panic, and sizes in headers
 //! are checked before anything is allocated for them.
 
-use std::io::{Cursor, Read as _, Write};
+mod exr;
+mod film;
+mod hdr;
+mod pfm;
+mod png;
+
 use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::io::atomic::{write_atomically, write_error};
 
+pub use film::Image;
+pub use png::{linear_to_srgb, srgb_to_linear, tone_map_srgb8};
+
 /// Largest image (in pixels) that the readers accept: 2^28 pixels, e.g. 16384 x 16384, which
 /// needs 3 GiB as `f32` RGB. Guards against headers that claim absurd sizes.
 const MAX_PIXELS: usize = 1 << 28;
-
-/// Longest Radiance HDR header we read before deciding the file is not one (real headers are a
-/// few hundred bytes).
-const MAX_HDR_HEADER: usize = 1 << 16;
-
-/// A linear-light RGB image, row-major from the top-left, radiance in W/(m²·sr) per channel.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Image {
-    pub width: usize,
-    pub height: usize,
-    /// `width * height` pixels, row by row from the top-left.
-    pub pixels: Vec<[f32; 3]>,
-}
-
-impl Image {
-    /// A black image.
-    ///
-    /// # Panics
-    /// If `width * height` overflows `usize` (a programming error: sizes from files are checked
-    /// before they get here).
-    pub fn new(width: usize, height: usize) -> Image {
-        let count = width
-            .checked_mul(height)
-            .expect("image size overflows usize");
-        Image {
-            width,
-            height,
-            pixels: vec![[0.0; 3]; count],
-        }
-    }
-
-    /// Index of pixel (x, y), checking both coordinates: an `x` past the row end must not
-    /// silently address a pixel of the next row.
-    fn index(&self, x: usize, y: usize) -> usize {
-        assert!(
-            x < self.width && y < self.height,
-            "pixel ({x}, {y}) is outside the {}x{} image",
-            self.width,
-            self.height
-        );
-        y * self.width + x
-    }
-
-    /// The pixel at column `x`, row `y` (row 0 is the top).
-    ///
-    /// # Panics
-    /// If (x, y) is outside the image.
-    pub fn get(&self, x: usize, y: usize) -> [f32; 3] {
-        self.pixels[self.index(x, y)]
-    }
-
-    /// Sets the pixel at column `x`, row `y` (row 0 is the top).
-    ///
-    /// # Panics
-    /// If (x, y) is outside the image.
-    pub fn set(&mut self, x: usize, y: usize, rgb: [f32; 3]) {
-        let index = self.index(x, y);
-        self.pixels[index] = rgb;
-    }
-
-    /// Mean of each channel over all pixels, summed in `f64` so that large images do not lose
-    /// precision. An empty image has mean zero.
-    pub fn mean(&self) -> [f64; 3] {
-        if self.pixels.is_empty() {
-            return [0.0; 3];
-        }
-        let mut sum = [0.0f64; 3];
-        for p in &self.pixels {
-            for c in 0..3 {
-                sum[c] += f64::from(p[c]);
-            }
-        }
-        let n = self.pixels.len() as f64;
-        [sum[0] / n, sum[1] / n, sum[2] / n]
-    }
-
-    /// Checks that the public fields agree, so that encoders never index out of bounds.
-    fn check_consistent(&self, path: &Path) -> Result<()> {
-        if self.width == 0 || self.height == 0 {
-            return Err(Error::Image {
-                path: path.to_path_buf(),
-                message: format!(
-                    "cannot write an image of zero size ({}x{}); give a width and height of at \
-                     least 1",
-                    self.width, self.height
-                ),
-            });
-        }
-        if self.width.checked_mul(self.height) != Some(self.pixels.len()) {
-            return Err(Error::Image {
-                path: path.to_path_buf(),
-                message: format!(
-                    "the image claims {}x{} pixels but holds {}; this is a bug in the program \
-                     that built the image",
-                    self.width,
-                    self.height,
-                    self.pixels.len()
-                ),
-            });
-        }
-        Ok(())
-    }
-}
 
 /// Output encodings, chosen by file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -181,59 +86,6 @@ pub fn format_from_path(path: &Path) -> Result<ImageFormat> {
     }
 }
 
-/// The sRGB transfer curve (IEC 61966-2-1), linear to encoded, for `x` in [0, 1].
-///
-/// Values outside [0, 1] follow the same formula (the linear segment below zero); callers that
-/// need a display value clamp first.
-pub fn linear_to_srgb(x: f32) -> f32 {
-    if x <= 0.003_130_8 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// The inverse sRGB transfer curve (IEC 61966-2-1), encoded to linear, for `x` in [0, 1].
-pub fn srgb_to_linear(x: f32) -> f32 {
-    if x <= 0.040_45 {
-        x / 12.92
-    } else {
-        ((x + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// Tone mapping for 8-bit output: scale by 2^exposure, clamp to [0,1], sRGB transfer curve
-/// (IEC 61966-2-1 piecewise), round to nearest.
-///
-/// Returns interleaved RGB8, three bytes per pixel. Non-finite values (NaN, infinities: a bug
-/// upstream, or a division by a zero area) become 0 rather than white, so they stand out as black
-/// specks instead of looking like light.
-pub fn tone_map_srgb8(image: &Image, exposure: f32) -> Vec<u8> {
-    let scale = exposure.exp2();
-    let mut out = Vec::with_capacity(image.pixels.len() * 3);
-    for pixel in &image.pixels {
-        for &value in pixel {
-            out.push(tone_map_value(value, scale));
-        }
-    }
-    out
-}
-
-/// One channel of [`tone_map_srgb8`].
-fn tone_map_value(value: f32, scale: f32) -> u8 {
-    if !value.is_finite() {
-        return 0;
-    }
-    let scaled = value * scale;
-    // NaN only from 0 * inf (an absurd exposure); treat as black like other non-finite input.
-    if scaled.is_nan() {
-        return 0;
-    }
-    let encoded = linear_to_srgb(scaled.clamp(0.0, 1.0));
-    // `as` saturates, and `encoded` is within [0, 1] up to rounding anyway.
-    (encoded * 255.0).round() as u8
-}
-
 /// Writes `image` to `path` in the format given by the extension:
 /// PNG (tone-mapped sRGB 8-bit RGB, exposure applied), OpenEXR (linear `f32` RGB, exposure NOT
 /// applied, ZIP compressed, lossless) or PFM (linear `f32`, exposure not applied).
@@ -246,35 +98,16 @@ pub fn write_image(path: &Path, image: &Image, exposure: f32) -> Result<()> {
     image.check_consistent(path)?;
     const ACTION: &str = "writing the image";
     match format {
-        ImageFormat::Png => {
-            let width = u32::try_from(image.width);
-            let height = u32::try_from(image.height);
-            let (Ok(width), Ok(height)) = (width, height) else {
-                return Err(too_large_to_write(path, image, format));
-            };
-            let bytes = tone_map_srgb8(image, exposure);
-            write_atomically(path, ACTION, |writer| {
-                use ::image::ImageEncoder as _;
-                ::image::codecs::png::PngEncoder::new(&mut *writer)
-                    .write_image(&bytes, width, height, ::image::ExtendedColorType::Rgb8)
-                    .map_err(|e| match e {
-                        ::image::ImageError::IoError(io) => write_error(path, ACTION, io),
-                        other => Error::Image {
-                            path: path.to_path_buf(),
-                            message: format!("could not encode the PNG: {other}"),
-                        },
-                    })
-            })
-        }
+        ImageFormat::Png => png::write_png(path, image, exposure, ACTION),
         ImageFormat::Exr => {
             // OpenEXR stores sizes as i32.
             if i32::try_from(image.width).is_err() || i32::try_from(image.height).is_err() {
                 return Err(too_large_to_write(path, image, format));
             }
-            write_atomically(path, ACTION, |writer| write_exr(path, image, writer))
+            write_atomically(path, ACTION, |writer| exr::write_exr(path, image, writer))
         }
         ImageFormat::Pfm => write_atomically(path, ACTION, |writer| {
-            write_pfm(image, writer).map_err(|e| write_error(path, ACTION, e))
+            pfm::write_pfm(image, writer).map_err(|e| write_error(path, ACTION, e))
         }),
         ImageFormat::Hdr => Err(Error::InvalidOption {
             problem: format!(
@@ -296,59 +129,6 @@ fn too_large_to_write(path: &Path, image: &Image, format: ImageFormat) -> Error 
             format.name()
         ),
     }
-}
-
-/// Encodes OpenEXR into `writer`: one layer, channels R, G, B as `f32`, ZIP (lossless).
-fn write_exr(
-    path: &Path,
-    image: &Image,
-    writer: &mut std::io::BufWriter<std::fs::File>,
-) -> Result<()> {
-    use exr::prelude::{
-        Encoding, Layer, LayerAttributes, SpecificChannels, Text, Vec2, WritableImage as _,
-    };
-    let width = image.width;
-    let channels = SpecificChannels::rgb(|position: Vec2<usize>| {
-        let [r, g, b] = image.pixels[position.y() * width + position.x()];
-        (r, g, b)
-    });
-    let attributes = LayerAttributes {
-        software_name: Some(Text::from("radiosity")),
-        ..LayerAttributes::default()
-    };
-    let layer = Layer::new(
-        (image.width, image.height),
-        attributes,
-        Encoding::SMALL_LOSSLESS,
-        channels,
-    );
-    exr::prelude::Image::from_layer(layer)
-        .write()
-        .to_buffered(&mut *writer)
-        .map_err(|e| match e {
-            exr::error::Error::Io(io) => write_error(path, "writing the image", io),
-            other => Error::Image {
-                path: path.to_path_buf(),
-                message: format!("could not encode the OpenEXR image: {other}"),
-            },
-        })
-}
-
-/// Encodes PFM into `writer`: colour (`PF`), little-endian (negative scale), rows bottom-to-top
-/// as the format requires.
-fn write_pfm(image: &Image, writer: &mut impl Write) -> std::io::Result<()> {
-    write!(writer, "PF\n{} {}\n-1.0\n", image.width, image.height)?;
-    let mut row_bytes = Vec::with_capacity(image.width * 12);
-    for row in image.pixels.chunks_exact(image.width).rev() {
-        row_bytes.clear();
-        for pixel in row {
-            for value in pixel {
-                row_bytes.extend_from_slice(&value.to_le_bytes());
-            }
-        }
-        writer.write_all(&row_bytes)?;
-    }
-    Ok(())
 }
 
 /// Reads an image into linear RGB, the format chosen by the extension:
@@ -383,10 +163,10 @@ pub fn read_image(path: &Path) -> Result<Image> {
         }
     })?;
     let decoded = match format {
-        ImageFormat::Png => decode_png(&bytes),
-        ImageFormat::Exr => decode_exr(&bytes),
-        ImageFormat::Pfm => decode_pfm(&bytes),
-        ImageFormat::Hdr => decode_hdr(&bytes),
+        ImageFormat::Png => png::decode_png(&bytes),
+        ImageFormat::Exr => exr::decode_exr(&bytes),
+        ImageFormat::Pfm => pfm::decode_pfm(&bytes),
+        ImageFormat::Hdr => hdr::decode_hdr(&bytes),
     };
     decoded.map_err(|problem| {
         let hint = match sniff(&bytes) {
@@ -433,368 +213,6 @@ fn checked_size(width: usize, height: usize) -> std::result::Result<usize, Strin
              reads"
         )),
     }
-}
-
-/// PNG decoding via the `image` crate (which applies its default memory limits).
-fn decode_png(bytes: &[u8]) -> std::result::Result<Image, String> {
-    use ::image::DynamicImage as D;
-    let decoded = ::image::ImageReader::with_format(Cursor::new(bytes), ::image::ImageFormat::Png)
-        .decode()
-        .map_err(|e| e.to_string())?;
-    let (width, height) = (decoded.width() as usize, decoded.height() as usize);
-    let count = checked_size(width, height)?;
-    let mut image = Image::new(width, height);
-    let sixteen_bits = matches!(
-        decoded,
-        D::ImageLuma16(_) | D::ImageLumaA16(_) | D::ImageRgb16(_) | D::ImageRgba16(_)
-    );
-    if sixteen_bits {
-        let rgb = decoded.into_rgb16();
-        let samples = rgb.as_raw();
-        if samples.len() != count * 3 {
-            return Err("the decoder returned the wrong number of samples".into());
-        }
-        for (pixel, s) in image.pixels.iter_mut().zip(samples.chunks_exact(3)) {
-            let linear = |v: u16| srgb_to_linear(f32::from(v) / 65535.0);
-            *pixel = [linear(s[0]), linear(s[1]), linear(s[2])];
-        }
-    } else {
-        // A table: 256 entries instead of a `powf` per sample.
-        let table: Vec<f32> = (0..=255u8)
-            .map(|v| srgb_to_linear(f32::from(v) / 255.0))
-            .collect();
-        let rgb = decoded.into_rgb8();
-        let samples = rgb.as_raw();
-        if samples.len() != count * 3 {
-            return Err("the decoder returned the wrong number of samples".into());
-        }
-        for (pixel, s) in image.pixels.iter_mut().zip(samples.chunks_exact(3)) {
-            *pixel = [s[0], s[1], s[2]].map(|v| table[usize::from(v)]);
-        }
-    }
-    Ok(image)
-}
-
-/// OpenEXR decoding via the `exr` crate.
-fn decode_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
-    use exr::prelude::{ReadChannels as _, ReadLayers as _, Vec2};
-
-    // Read the headers first: to check sizes before the pixel buffer is allocated, and to say
-    // which channels there are when none of the layers has R, G and B.
-    let meta = exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false)
-        .map_err(|e| e.to_string())?;
-    let has = |header: &exr::meta::header::Header, name: &str| {
-        header.channels.list.iter().any(|c| c.name == *name)
-    };
-    let Some(header) = meta
-        .headers
-        .iter()
-        .find(|h| !h.deep && has(h, "R") && has(h, "G") && has(h, "B"))
-    else {
-        let found: Vec<String> = meta
-            .headers
-            .iter()
-            .flat_map(|h| h.channels.list.iter().map(|c| c.name.to_string()))
-            .collect();
-        return Err(format!(
-            "no layer has R, G and B channels (channels found: {})",
-            if found.is_empty() {
-                "none".to_string()
-            } else {
-                found.join(", ")
-            }
-        ));
-    };
-    checked_size(header.layer_size.x(), header.layer_size.y())?;
-    let display = header.shared_attributes.display_window;
-    checked_size(display.size.x(), display.size.y())?;
-
-    let read = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .rgb_channels(
-            |resolution, _| Image::new(resolution.width(), resolution.height()),
-            |image: &mut Image, position: Vec2<usize>, (r, g, b): (f32, f32, f32)| {
-                let index = position.y() * image.width + position.x();
-                // Defensive: the crate only hands out positions inside the layer.
-                if position.x() < image.width
-                    && let Some(pixel) = image.pixels.get_mut(index)
-                {
-                    *pixel = [r, g, b];
-                }
-            },
-        )
-        .first_valid_layer()
-        .all_attributes()
-        .from_buffered(Cursor::new(bytes))
-        .map_err(|e| e.to_string())?;
-
-    let data = read.layer_data.channel_data.pixels;
-    let data_origin = read.layer_data.attributes.layer_position;
-    let display = read.attributes.display_window;
-    if data_origin == display.position
-        && data.width == display.size.x()
-        && data.height == display.size.y()
-    {
-        return Ok(data);
-    }
-    // Place the data window in the display window: the image the user sees.
-    checked_size(display.size.x(), display.size.y())?;
-    let mut image = Image::new(display.size.x(), display.size.y());
-    let offset_x = i64::from(data_origin.x()) - i64::from(display.position.x());
-    let offset_y = i64::from(data_origin.y()) - i64::from(display.position.y());
-    for y in 0..data.height {
-        let Ok(target_y) = usize::try_from(y as i64 + offset_y) else {
-            continue;
-        };
-        if target_y >= image.height {
-            continue;
-        }
-        for x in 0..data.width {
-            let Ok(target_x) = usize::try_from(x as i64 + offset_x) else {
-                continue;
-            };
-            if target_x < image.width {
-                image.pixels[target_y * image.width + target_x] = data.pixels[y * data.width + x];
-            }
-        }
-    }
-    Ok(image)
-}
-
-/// Reads one whitespace-delimited ASCII token of a PFM header, skipping whitespace before it.
-fn pfm_token<'a>(bytes: &'a [u8], pos: &mut usize) -> std::result::Result<&'a str, String> {
-    while bytes.get(*pos).is_some_and(u8::is_ascii_whitespace) {
-        *pos += 1;
-    }
-    let start = *pos;
-    while bytes.get(*pos).is_some_and(|b| !b.is_ascii_whitespace()) {
-        *pos += 1;
-        if *pos - start > 64 {
-            return Err("the header is malformed (a field is too long)".into());
-        }
-    }
-    if start == *pos {
-        return Err("the header is truncated".into());
-    }
-    std::str::from_utf8(&bytes[start..*pos]).map_err(|_| "the header is not ASCII text".into())
-}
-
-/// PFM decoding: `PF`/`Pf`, width, height, scale (negative: little-endian), one whitespace byte,
-/// then rows bottom-to-top.
-fn decode_pfm(bytes: &[u8]) -> std::result::Result<Image, String> {
-    let channels = match bytes.get(0..2) {
-        Some(b"PF") => 3,
-        Some(b"Pf") => 1,
-        _ => return Err("the file does not start with \"PF\" or \"Pf\"".into()),
-    };
-    if !bytes.get(2).is_some_and(u8::is_ascii_whitespace) {
-        return Err("the file does not start with \"PF\" or \"Pf\" and a line break".into());
-    }
-    let mut pos = 2;
-    let parse_size = |token: &str, what: &str| {
-        token
-            .parse::<usize>()
-            .map_err(|_| format!("the {what} \"{token}\" in the header is not a whole number"))
-    };
-    let width = parse_size(pfm_token(bytes, &mut pos)?, "width")?;
-    let height = parse_size(pfm_token(bytes, &mut pos)?, "height")?;
-    let scale_token = pfm_token(bytes, &mut pos)?;
-    let scale: f32 = scale_token
-        .parse()
-        .map_err(|_| format!("the scale \"{scale_token}\" in the header is not a number"))?;
-    if scale == 0.0 || !scale.is_finite() {
-        return Err(format!(
-            "the scale {scale_token} in the header must be a non-zero number (its sign gives the \
-             byte order)"
-        ));
-    }
-    let little_endian = scale < 0.0;
-    let count = checked_size(width, height)?;
-    // One whitespace byte ends the header (the token reader stopped at it, or at the end).
-    if bytes.get(pos).is_none() {
-        return Err("the file ends after the header, without pixel data".into());
-    }
-    pos += 1;
-    let expected = count * channels * 4;
-    let mut data = &bytes[pos..];
-    // Tolerate a header written with Windows line ends ("\r\n" after the scale).
-    if data.len() == expected + 1 && bytes[pos - 1] == b'\r' && data[0] == b'\n' {
-        data = &data[1..];
-    }
-    if data.len() != expected {
-        return Err(format!(
-            "the header says {width}x{height} with {channels} channel(s), which is {expected} \
-             bytes of pixel data, but the file has {}{}",
-            data.len(),
-            if data.len() < expected {
-                " (truncated?)"
-            } else {
-                ""
-            }
-        ));
-    }
-    let read = |chunk: &[u8]| {
-        let b = [chunk[0], chunk[1], chunk[2], chunk[3]];
-        if little_endian {
-            f32::from_le_bytes(b)
-        } else {
-            f32::from_be_bytes(b)
-        }
-    };
-    let mut image = Image::new(width, height);
-    let row_bytes = width * channels * 4;
-    // File row 0 is the bottom of the picture.
-    for (file_row, row) in data.chunks_exact(row_bytes).enumerate() {
-        let y = height - 1 - file_row;
-        let out = &mut image.pixels[y * width..(y + 1) * width];
-        if channels == 3 {
-            for (pixel, sample) in out.iter_mut().zip(row.chunks_exact(12)) {
-                *pixel = [
-                    read(&sample[0..4]),
-                    read(&sample[4..8]),
-                    read(&sample[8..12]),
-                ];
-            }
-        } else {
-            for (pixel, sample) in out.iter_mut().zip(row.chunks_exact(4)) {
-                let v = read(sample);
-                *pixel = [v, v, v];
-            }
-        }
-    }
-    Ok(image)
-}
-
-/// The next `\n`-terminated line of a Radiance header, without the terminator.
-fn hdr_line<'a>(bytes: &'a [u8], pos: &mut usize) -> std::result::Result<&'a [u8], String> {
-    let rest = bytes.get(*pos..).unwrap_or_default();
-    let Some(end) = rest.iter().position(|&b| b == b'\n') else {
-        return Err("the header is truncated".into());
-    };
-    *pos += end + 1;
-    if *pos > MAX_HDR_HEADER {
-        return Err("the header is too long (no empty line ends it)".into());
-    }
-    let line = &rest[..end];
-    Ok(line.strip_suffix(b"\r").unwrap_or(line))
-}
-
-/// Radiance HDR decoding.
-fn decode_hdr(bytes: &[u8]) -> std::result::Result<Image, String> {
-    if !bytes.starts_with(b"#?") {
-        return Err("the file does not start with \"#?\" (like #?RADIANCE)".into());
-    }
-    let mut pos = 0;
-    hdr_line(bytes, &mut pos)?;
-    let mut exposure = 1.0f64;
-    loop {
-        let line = hdr_line(bytes, &mut pos)?;
-        if line.is_empty() {
-            break;
-        }
-        let text = String::from_utf8_lossy(line);
-        let text = text.trim();
-        if let Some(format) = text.strip_prefix("FORMAT=") {
-            match format.trim() {
-                "32-bit_rle_rgbe" => {}
-                "32-bit_rle_xyze" => {
-                    return Err("the pixels are CIE XYZ (32-bit_rle_xyze), only RGB is \
-                                supported; convert the file to RGB"
-                        .into());
-                }
-                other => return Err(format!("unknown pixel format \"{other}\"")),
-            }
-        } else if let Some(value) = text.strip_prefix("EXPOSURE=") {
-            // Several EXPOSURE lines multiply; each says the pixels were scaled by that much.
-            match value.trim().parse::<f64>() {
-                Ok(e) if e.is_finite() && e > 0.0 => exposure *= e,
-                _ => {
-                    return Err(format!(
-                        "the header line \"{text}\" has an invalid exposure"
-                    ));
-                }
-            }
-        }
-        // Other lines (comments, SOFTWARE=, PRIMARIES=, ...) do not change the values we read;
-        // the primaries are assumed to be the renderer's RGB.
-    }
-    let resolution = String::from_utf8_lossy(hdr_line(bytes, &mut pos)?).into_owned();
-    let fields: Vec<&str> = resolution.split_whitespace().collect();
-    let [y_dir, height, x_dir, width] = fields[..] else {
-        return Err(format!(
-            "the resolution line \"{resolution}\" is not like \"-Y 512 +X 768\""
-        ));
-    };
-    let parse = |s: &str| {
-        s.parse::<usize>()
-            .map_err(|_| format!("the resolution line \"{resolution}\" has a bad size \"{s}\""))
-    };
-    let (height, width) = (parse(height)?, parse(width)?);
-    let top_down = match y_dir {
-        "-Y" => true,
-        "+Y" => false,
-        "-X" | "+X" => {
-            return Err("the image is stored transposed (X before Y), which is not \
-                        supported; convert it to the standard -Y +X orientation"
-                .into());
-        }
-        _ => return Err(format!("the resolution line \"{resolution}\" is malformed")),
-    };
-    let left_right = match x_dir {
-        "+X" => true,
-        "-X" => false,
-        _ => return Err(format!("the resolution line \"{resolution}\" is malformed")),
-    };
-    let count = checked_size(width, height)?;
-
-    // The pixels are decoded by the `image` crate. Its decoder reads only the standard
-    // orientation and folds EXPOSURE into f32, so the header above is ours (orientation, the
-    // exposure in f64, messages that say what to do) and the decoder is handed a plain header
-    // for the same size, followed by the file's pixel data.
-    let plain_header = format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {height} +X {width}\n");
-    let data = bytes.get(pos..).unwrap_or_default();
-    let reader = Cursor::new(plain_header.into_bytes()).chain(data);
-    let decoder = ::image::codecs::hdr::HdrDecoder::new(reader)
-        .map_err(|e| format!("the pixel data cannot be decoded ({e})"))?;
-    // The decoder writes RGB f32 samples in native byte order, which is the layout of
-    // `[f32; 3]` pixels: decode straight into the image, with no second buffer.
-    let mut pixels = vec![[0.0f32; 3]; count];
-    {
-        use ::image::ImageDecoder as _;
-        if decoder.color_type() != ::image::ColorType::Rgb32F
-            || decoder.total_bytes() != (count * 12) as u64
-        {
-            return Err("the decoder would return pixels that are not RGB floats".into());
-        }
-        decoder
-            .read_image(bytemuck::cast_slice_mut(&mut pixels))
-            .map_err(|e| format!("the pixel data cannot be decoded ({e})"))?;
-    }
-    // The decoder's values are the exact RGBE values (c · 2^(e−136), representable in f32), so
-    // scaling them in f64 and rounding once gives the same result as converting in f64 directly.
-    if exposure != 1.0 {
-        let scale = 1.0 / exposure;
-        for value in pixels.iter_mut().flatten() {
-            *value = (f64::from(*value) * scale) as f32;
-        }
-    }
-    if !left_right {
-        for row in pixels.chunks_exact_mut(width) {
-            row.reverse();
-        }
-    }
-    if !top_down {
-        for y in 0..height / 2 {
-            let (upper, lower) = pixels.split_at_mut((height - 1 - y) * width);
-            upper[y * width..(y + 1) * width].swap_with_slice(&mut lower[..width]);
-        }
-    }
-    Ok(Image {
-        width,
-        height,
-        pixels,
-    })
 }
 
 #[cfg(test)]
@@ -1025,7 +443,7 @@ mod tests {
 
     #[test]
     fn exr_f16_and_display_window_are_read() {
-        use exr::prelude::{
+        use ::exr::prelude::{
             Encoding, Layer, LayerAttributes, SpecificChannels, Vec2, WritableImage as _, f16,
         };
         let dir = scratch_dir("exr16");
@@ -1040,7 +458,7 @@ mod tests {
             ..LayerAttributes::default()
         };
         let layer = Layer::new((3, 2), attributes, Encoding::UNCOMPRESSED, channels);
-        let mut file = exr::prelude::Image::from_layer(layer);
+        let mut file = ::exr::prelude::Image::from_layer(layer);
         file.attributes.display_window.position = Vec2(0, 0);
         file.attributes.display_window.size = Vec2(4, 4);
         file.write().to_file(&path).expect("write test EXR");
@@ -1056,8 +474,8 @@ mod tests {
 
     #[test]
     fn exr_without_rgb_names_the_channels() {
-        use exr::prelude::WritableImage as _;
-        use exr::prelude::{Encoding, Layer, LayerAttributes, SpecificChannels, Vec2};
+        use ::exr::prelude::WritableImage as _;
+        use ::exr::prelude::{Encoding, Layer, LayerAttributes, SpecificChannels, Vec2};
         let dir = scratch_dir("exr-y");
         let path = dir.join("luma.exr");
         let channels = SpecificChannels::build()
@@ -1069,7 +487,7 @@ mod tests {
             Encoding::UNCOMPRESSED,
             channels,
         );
-        exr::prelude::Image::from_layer(layer)
+        ::exr::prelude::Image::from_layer(layer)
             .write()
             .to_file(&path)
             .expect("write test EXR");
