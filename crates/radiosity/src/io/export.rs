@@ -653,8 +653,7 @@ fn glb_container(path: &Path, json: &[u8], bin: &[u8]) -> Result<Vec<u8>> {
                 "{}: the export would be {total} bytes, more than a GLB file can hold (4 GiB)",
                 path.display()
             ),
-            fix: "export to .gltf (its buffer is a separate file) or ask for fewer elements"
-                .into(),
+            fix: "export to .gltf (its buffer is a separate file) or ask for fewer elements".into(),
         });
     };
     let glb = gltf::binary::Glb {
