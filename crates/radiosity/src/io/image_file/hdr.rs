@@ -109,8 +109,14 @@ pub(super) fn decode_hdr(bytes: &[u8]) -> std::result::Result<Image, String> {
         {
             return Err("the decoder would return pixels that are not RGB floats".into());
         }
-        decoder
-            .read_image(bytemuck::cast_slice_mut(&mut pixels))
+        // The crate's old-style run-length decoder multiplies run lengths without checking
+        // (image 0.25.10, `rl_mult *= 256` for each consecutive run marker): where overflow
+        // checks are on (debug and test builds), a chain of eight markers panics instead of
+        // failing. Release builds wrap and then fail at the end of the data. Files are
+        // untrusted, so a panic in the decoder is turned into the error it should have been.
+        let target = bytemuck::cast_slice_mut(&mut pixels);
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| decoder.read_image(target)))
+            .map_err(|_| "the run-length encoded pixel data is malformed".to_string())?
             .map_err(|e| format!("the pixel data cannot be decoded ({e})"))?;
     }
     // The decoder's values are the exact RGBE values (c · 2^(e−136), representable in f32), so

@@ -691,6 +691,22 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    /// Old-style run markers (1, 1, 1, n) count in base 256 when consecutive; a long chain of
+    /// them must be an error, never an overflow.
+    #[test]
+    fn hdr_long_chains_of_old_runs_are_an_error() {
+        let dir = scratch_dir("hdr-runs");
+        let path = dir.join("runs.hdr");
+        let mut bytes = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 4\n".to_vec();
+        bytes.extend_from_slice(&[9, 9, 9, 130]);
+        for _ in 0..12 {
+            bytes.extend_from_slice(&[1, 1, 1, 0]);
+        }
+        std::fs::write(&path, &bytes).expect("write");
+        assert!(matches!(read_image(&path), Err(Error::Image { .. })));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn truncated_and_malformed_files_are_errors() {
         let dir = scratch_dir("truncated");
