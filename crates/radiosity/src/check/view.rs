@@ -16,9 +16,9 @@
 
 use super::tracer::PathTracer;
 use crate::error::{Error, Result};
-use crate::io::image_file::Image;
 use crate::pipeline::Prepared;
 use crate::progress::Monitor;
+use crate::render::Image;
 use crate::render::{MAX_SAMPLES_PER_PIXEL, RayGenerator};
 use crate::sampling::rng::{Pcg32, splitmix64, stratified_2d};
 use crate::scene::{Camera, Scene};

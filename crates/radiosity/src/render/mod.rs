@@ -2,14 +2,15 @@
 //! radiance L = B/π (Lambertian), anti-aliased by stratified supersampling with a box filter.
 
 mod camera;
+pub mod film;
 
 pub use crate::light::{FinalGather, GatherScene};
 pub use crate::shade::Shaded;
 pub use camera::RayGenerator;
+pub use film::Image;
 
 use crate::accel::Visibility;
 use crate::error::{Error, Result};
-use crate::io::image_file::Image;
 use crate::light::gather::Sample;
 use crate::progress::Monitor;
 use crate::sampling::rng::{Pcg32, stratified_2d};

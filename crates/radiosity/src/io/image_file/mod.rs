@@ -14,7 +14,6 @@
 //! are checked before anything is allocated for them.
 
 mod exr;
-mod film;
 mod hdr;
 mod pfm;
 mod png;
@@ -24,7 +23,8 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::io::atomic::{write_atomically, write_error};
 
-pub use film::Image;
+// The film is the renderer's; this module reads and writes it.
+pub use crate::render::film::Image;
 pub use png::{linear_to_srgb, srgb_to_linear, tone_map_srgb8};
 
 /// Largest image (in pixels) that the readers accept: 2^28 pixels, e.g. 16384 x 16384, which

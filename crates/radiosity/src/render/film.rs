@@ -1,4 +1,5 @@
-//! The in-memory image: linear RGB pixels and operations on them (no encoding here).
+//! The film: the in-memory image the pixel loop writes, linear RGB pixels and operations on
+//! them. Encoding it into files is [`crate::io::image_file`]'s job.
 
 use std::path::Path;
 
@@ -7,7 +8,9 @@ use crate::error::{Error, Result};
 /// A linear-light RGB image, row-major from the top-left, radiance in W/(m²·sr) per channel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
+    /// Pixels per row.
     pub width: usize,
+    /// Rows.
     pub height: usize,
     /// `width * height` pixels, row by row from the top-left.
     pub pixels: Vec<[f32; 3]>,
@@ -76,7 +79,7 @@ impl Image {
     }
 
     /// Checks that the public fields agree, so that encoders never index out of bounds.
-    pub(super) fn check_consistent(&self, path: &Path) -> Result<()> {
+    pub(crate) fn check_consistent(&self, path: &Path) -> Result<()> {
         if self.width == 0 || self.height == 0 {
             return Err(Error::Image {
                 path: path.to_path_buf(),
