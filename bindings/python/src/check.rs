@@ -11,7 +11,7 @@ use radiosity::check::CheckOptions;
 /// Path traces every surface of the solution's scene and reports each one's area-averaged
 /// radiosity with a standard error against the solution: a JSON string.
 #[pyfunction]
-#[pyo3(signature = (solution, *, samples = None, target_error = 0.005, seed = 0, progress = None))]
+#[pyo3(signature = (solution, *, samples = None, target_error = CheckOptions::default().target_relative_error, seed = CheckOptions::default().seed, progress = None))]
 pub fn check<'py>(
     py: Python<'py>,
     solution: &Bound<'py, PySolution>,

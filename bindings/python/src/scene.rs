@@ -83,7 +83,7 @@ impl PyScene {
     ///
     /// `elements` is the target element count over the whole scene (the back sheet of a
     /// two-sided surface comes on top); `max_element_area` (m²) caps each element's area.
-    #[pyo3(signature = (elements = 2000, max_element_area = None))]
+    #[pyo3(signature = (elements = MeshOptions::default().target_elements, max_element_area = None))]
     fn mesh(
         slf: &Bound<'_, Self>,
         elements: usize,

@@ -1,14 +1,16 @@
 //! Form factors, view factors, solves and renders: the long calls, each through [`run`].
 
-use crate::errors::{invalid_option, py_err};
+use crate::errors::{invalid_option, py_err, to_py};
 use crate::mesh::PyMesh;
 use crate::rows3;
 use crate::run::run;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use radiosity::error::UnknownName;
+use radiosity::formfactor::FormFactorOptions;
 use radiosity::formfactor::surfaces::surface_view_factors;
-use radiosity::formfactor::{Estimator, FormFactorOptions};
+use radiosity::mesh::MeshOptions;
 use radiosity::pipeline::quality::Quality;
 use radiosity::pipeline::{
     PipelineOptions, Solved, prepare, solve_prepared_progressive, solve_scene,
@@ -21,65 +23,60 @@ use radiosity::solve::{SolveOptions, SolveReport, SolverKind, surface_radiosity}
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// The solver names Python accepts: the command line's `--solver` values. A new solver is
-/// one more line here.
-const SOLVERS: &[(&str, SolverKind)] = &[
-    ("jacobi", SolverKind::Jacobi),
-    ("gauss-seidel", SolverKind::GaussSeidel),
-    ("direct", SolverKind::Direct),
-    ("progressive", SolverKind::Progressive),
-    ("hierarchical", SolverKind::Hierarchical),
-    ("auto", SolverKind::Auto),
-];
-
-/// The solution presets `solve(quality=...)` accepts: the command line's `--quality` values of
-/// `solve`, `check` and `export`, with the same meaning (the core's [`Quality::solve_elements`]
-/// and [`Quality::solve_refine`]).
-const QUALITIES: &[(&str, Quality)] = &[
-    ("draft", Quality::Draft),
-    ("default", Quality::Default),
-    ("high", Quality::High),
-];
-
-/// The form-factor estimator names: the command line's `--form-factors` values.
-const ESTIMATORS: &[(&str, Estimator)] = &[
-    ("contour", Estimator::Contour),
-    ("monte-carlo", Estimator::MonteCarlo),
-];
-
-/// Looks `name` up in a name table, or says which names there are.
-fn by_name<T: Copy>(py: Python<'_>, table: &[(&str, T)], what: &str, name: &str) -> PyResult<T> {
-    table
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, value)| *value)
-        .ok_or_else(|| {
-            let names: Vec<&str> = table.iter().map(|(n, _)| *n).collect();
-            invalid_option(
-                py,
-                format!("unknown {what} {name:?}"),
-                format!("use one of: {}", names.join(", ")),
-            )
-        })
+/// Parses an option enum's name with the core's `FromStr`, or says which names there are
+/// (as an `OptionError`).
+fn by_name<T: std::str::FromStr<Err = UnknownName>>(py: Python<'_>, name: &str) -> PyResult<T> {
+    name.parse::<T>()
+        .map_err(|unknown| to_py(py, unknown.into()))
 }
 
-/// The names `solve(solver=...)` accepts, in the order of [`SOLVERS`].
+/// The names `solve(solver=...)` accepts: the core's [`SolverKind::NAMES`], the command
+/// line's `--solver` values.
 #[pyfunction]
 pub fn solver_names() -> Vec<&'static str> {
-    SOLVERS.iter().map(|(n, _)| *n).collect()
+    SolverKind::NAMES.to_vec()
 }
 
-/// The names `solve(quality=...)` accepts, in the order of [`QUALITIES`].
+/// The names `solve(quality=...)` accepts: the core's [`Quality::NAMES`], the command line's
+/// `--quality` values of `solve`, `check` and `export`, with the same meaning (the core's
+/// [`Quality::solve_elements`] and [`Quality::solve_refine`]).
 #[pyfunction]
 pub fn quality_names() -> Vec<&'static str> {
-    QUALITIES.iter().map(|(n, _)| *n).collect()
+    Quality::NAMES.to_vec()
+}
+
+/// The core's defaults of the options that the Python half (`radiosity/__init__.py`) also
+/// takes, as module constants, so that its keyword defaults are these.
+pub fn add_defaults(module: &Bound<'_, PyModule>) -> PyResult<()> {
+    let solve = SolveOptions::default();
+    let form_factors = FormFactorOptions::default();
+    module.add("DEFAULT_QUALITY", Quality::default().name())?;
+    module.add("DEFAULT_SOLVER", solve.solver.name())?;
+    module.add("DEFAULT_TOLERANCE", solve.tolerance)?;
+    module.add("DEFAULT_MAX_ITERATIONS", solve.max_iterations)?;
+    module.add("DEFAULT_ESTIMATOR", form_factors.estimator.name())?;
+    module.add("DEFAULT_RAYS_PER_PAIR", form_factors.rays_per_pair)?;
+    module.add(
+        "DEFAULT_EMITTER_RAYS_PER_PAIR",
+        form_factors.emitter_rays_per_pair,
+    )?;
+    module.add(
+        "DEFAULT_LINK_ERROR",
+        HierarchicalOptions::default().link_error,
+    )?;
+    module.add("DEFAULT_ELEMENTS", MeshOptions::default().target_elements)?;
+    module.add(
+        "DEFAULT_TARGET_ERROR",
+        radiosity::check::CheckOptions::default().target_relative_error,
+    )?;
+    Ok(())
 }
 
 /// The base element count of a solution preset: what `solve` meshes a scene with when
 /// `elements` is not given (the command line's default for `--elements` at that `--quality`).
 #[pyfunction]
 pub fn quality_elements(py: Python<'_>, quality: &str) -> PyResult<usize> {
-    Ok(by_name(py, QUALITIES, "quality", quality)?.solve_elements())
+    Ok(by_name::<Quality>(py, quality)?.solve_elements())
 }
 
 fn form_factor_options(
@@ -90,7 +87,7 @@ fn form_factor_options(
     seed: u64,
 ) -> PyResult<FormFactorOptions> {
     Ok(FormFactorOptions {
-        estimator: by_name(py, ESTIMATORS, "form-factor estimator", estimator)?,
+        estimator: by_name(py, estimator)?,
         rays_per_pair,
         emitter_rays_per_pair,
         seed,
@@ -100,7 +97,7 @@ fn form_factor_options(
 
 /// Surface-to-surface view factors F[I, J] of the mesh's scene, occlusion included.
 #[pyfunction]
-#[pyo3(signature = (mesh, *, estimator = "contour", rays_per_pair = 4, emitter_rays_per_pair = 16, seed = 0, progress = None))]
+#[pyo3(signature = (mesh, *, estimator = FormFactorOptions::default().estimator.name(), rays_per_pair = FormFactorOptions::default().rays_per_pair, emitter_rays_per_pair = FormFactorOptions::default().emitter_rays_per_pair, seed = FormFactorOptions::default().seed, progress = None))]
 pub fn view_factors<'py>(
     py: Python<'py>,
     mesh: &Bound<'py, PyMesh>,
@@ -196,10 +193,10 @@ pub struct PySolution {
 
 /// Solves the radiosity equation B = E + ρ F B on the mesh.
 ///
-/// `quality` (a name of [`QUALITIES`]) adds that preset's adaptive subdivision of the mesh, as
+/// `quality` (a name of [`Quality::NAMES`]) adds that preset's adaptive subdivision of the mesh, as
 /// the command line's `--quality` does; `None` solves the mesh as it is.
 #[pyfunction]
-#[pyo3(signature = (mesh, *, quality = None, solver = "auto", tolerance = 1e-4, max_iterations = 10000, estimator = "contour", rays_per_pair = 4, emitter_rays_per_pair = 16, seed = 0, link_error = 0.01, shots = None, progress = None))]
+#[pyo3(signature = (mesh, *, quality = None, solver = SolveOptions::default().solver.name(), tolerance = SolveOptions::default().tolerance, max_iterations = SolveOptions::default().max_iterations, estimator = FormFactorOptions::default().estimator.name(), rays_per_pair = FormFactorOptions::default().rays_per_pair, emitter_rays_per_pair = FormFactorOptions::default().emitter_rays_per_pair, seed = FormFactorOptions::default().seed, link_error = HierarchicalOptions::default().link_error, shots = None, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve<'py>(
     py: Python<'py>,
@@ -227,7 +224,7 @@ pub fn solve<'py>(
             seed,
         )?,
         solve: SolveOptions {
-            solver: by_name(py, SOLVERS, "solver", solver)?,
+            solver: by_name(py, solver)?,
             tolerance,
             max_iterations,
         },
@@ -237,7 +234,7 @@ pub fn solve<'py>(
         },
         // Adaptive subdivision is the solution preset's, as on the command line.
         refine: match quality {
-            Some(name) => by_name(py, QUALITIES, "quality", name)?.solve_refine(),
+            Some(name) => by_name::<Quality>(py, name)?.solve_refine(),
             None => Default::default(),
         },
     };
@@ -381,7 +378,7 @@ impl PySolution {
 
     /// Renders the solution: pixel radiance L = B/π in W/(m²·sr), shape (height, width, 3),
     /// float32, row 0 at the top.
-    #[pyo3(signature = (camera = None, *, width = 512, height = 512, samples = 16, flat = false, seed = 0, progress = None))]
+    #[pyo3(signature = (camera = None, *, width = RenderOptions::default().width, height = RenderOptions::default().height, samples = RenderOptions::default().samples_per_pixel, flat = false, seed = RenderOptions::default().seed, progress = None))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
         &self,

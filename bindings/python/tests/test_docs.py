@@ -51,3 +51,27 @@ def test_the_compiled_module_has_what_the_package_uses() -> None:
         "auto",
     ]
     assert rad.__version__ == _radiosity.__version__
+
+
+def test_the_keyword_defaults_are_the_engines_and_unchanged() -> None:
+    # The Python half reads its defaults from the engine (`_radiosity.DEFAULT_*`); these are
+    # the values the keywords have always had.
+    solve = inspect.signature(rad.solve).parameters
+    expected = {
+        "quality": "default",
+        "solver": "auto",
+        "tolerance": 1e-4,
+        "max_iterations": 10_000,
+        "estimator": "contour",
+        "rays_per_pair": 4,
+        "emitter_rays_per_pair": 16,
+        "seed": 0,
+        "link_error": 0.01,
+    }
+    assert {name: solve[name].default for name in expected} == expected
+    view_factors = inspect.signature(rad.view_factors).parameters
+    assert view_factors["elements"].default == 2000
+    assert view_factors["estimator"].default == "contour"
+    check = inspect.signature(rad.check).parameters
+    assert check["target_error"].default == 0.005
+    assert check["tolerance"].default == 1e-4

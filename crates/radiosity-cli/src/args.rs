@@ -1,8 +1,17 @@
 //! Command-line arguments. The names here are a contract other tools rely on: extend them,
 //! never rename or drop them.
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use radiosity::check::CheckOptions;
+use radiosity::error::UnknownName;
+use radiosity::formfactor::{Estimator, FormFactorOptions};
+use radiosity::pipeline::quality::Quality;
+use radiosity::render::RenderOptions;
+use radiosity::solve::hierarchical::HierarchicalOptions;
+use radiosity::solve::{SolveOptions, SolverKind};
 use std::path::PathBuf;
+use std::str::FromStr;
 
 #[derive(Parser, Debug)]
 #[command(name = "radiosity", version, about = "Diffuse global illumination by the radiosity method", long_about = None)]
@@ -20,7 +29,7 @@ impl Cli {
     pub fn check_usage(&self) {
         if let Command::Render(render) = &self.command {
             let stepped = render.shots.is_some() || render.progress_images.is_some();
-            if stepped && render.solver.solver != SolverArg::Progressive {
+            if stepped && render.solver.solver != SolverKind::Progressive {
                 use clap::CommandFactory;
                 let option = if render.shots.is_some() {
                     "--shots"
@@ -75,7 +84,7 @@ pub struct BenchArgs {
     #[arg(long = "scene")]
     pub scenes: Vec<std::path::PathBuf>,
     /// Link error of the hierarchical cases.
-    #[arg(long, default_value_t = radiosity::solve::hierarchical::HierarchicalOptions::default().link_error)]
+    #[arg(long, default_value_t = HierarchicalOptions::default().link_error)]
     pub link_error: f64,
     /// Render size of each case.
     #[arg(long, default_value_t = 512)]
@@ -104,17 +113,17 @@ pub struct MeshArgs {
     #[arg(long)]
     pub max_element_area: Option<f64>,
     /// Form-factor estimator.
-    #[arg(long, value_enum, default_value_t = EstimatorArg::Contour)]
-    pub form_factors: EstimatorArg,
+    #[arg(long, value_parser = core_names::<Estimator>(Estimator::NAMES.iter().copied()), default_value_t = Estimator::Contour)]
+    pub form_factors: Estimator,
     /// Most visibility rays per element pair (contour: pairs get rays in proportion to their
     /// form factor, at least one), or sample pairs per element pair (Monte Carlo).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = FormFactorOptions::default().rays_per_pair)]
     pub rays_per_pair: u32,
     /// Visibility rays per element pair when one element emits light.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = FormFactorOptions::default().emitter_rays_per_pair)]
     pub emitter_rays_per_pair: u32,
     /// Seed of all random sampling: the same seed gives the same result on any thread count.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = FormFactorOptions::default().seed)]
     pub seed: u64,
     /// Do not print progress or the summary.
     #[arg(long, short)]
@@ -125,22 +134,22 @@ pub struct MeshArgs {
 pub struct SolverArgs {
     /// Solver. `auto` picks gauss-seidel up to 10 000 elements and hierarchical beyond (the
     /// dense matrix grows as n²), and says which it chose.
-    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
-    pub solver: SolverArg,
+    #[arg(long, value_parser = core_names::<SolverKind>(solver_names()), default_value_t = SolverKind::Auto)]
+    pub solver: SolverKind,
     /// Hierarchical solver: refine a link while the uncertain part of what it carries exceeds
     /// this fraction of its receiver's irradiance (smaller: more accurate, more links).
-    #[arg(long, default_value_t = radiosity::solve::hierarchical::HierarchicalOptions::default().link_error)]
+    #[arg(long, default_value_t = HierarchicalOptions::default().link_error)]
     pub link_error: f64,
     /// Hierarchical solver: rounds of splitting elements below the mesh where even their
     /// leaf links miss the link error, each followed by a new solve (0: the mesh's elements
     /// stay the leaves).
-    #[arg(long, default_value_t = radiosity::solve::hierarchical::HierarchicalOptions::default().subdivision_rounds)]
+    #[arg(long, default_value_t = HierarchicalOptions::default().subdivision_rounds)]
     pub subdivision_rounds: u32,
     /// Stop at this relative residual ‖E − M·B‖ / ‖E‖.
-    #[arg(long, default_value_t = 1e-4)]
+    #[arg(long, default_value_t = SolveOptions::default().tolerance)]
     pub tolerance: f64,
     /// Give up after this many sweeps.
-    #[arg(long, default_value_t = 10_000)]
+    #[arg(long, default_value_t = SolveOptions::default().max_iterations)]
     pub max_iterations: usize,
 }
 
@@ -151,9 +160,9 @@ pub struct RenderArgs {
     /// Output image; the extension picks the format (.png, .exr, .pfm). Default: SCENE.png.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    #[arg(long, default_value_t = 512)]
+    #[arg(long, default_value_t = RenderOptions::default().width)]
     pub width: usize,
-    #[arg(long, default_value_t = 512)]
+    #[arg(long, default_value_t = RenderOptions::default().height)]
     pub height: usize,
     /// A camera of the scene by name (default: "default", else the first, else a framing one).
     #[arg(long)]
@@ -169,8 +178,8 @@ pub struct RenderArgs {
     pub flat: bool,
     /// Preset of meshing (high: with adaptive subdivision), final gather and sampling;
     /// explicit options override its parts.
-    #[arg(long, value_enum, default_value_t = QualityArg::Default)]
-    pub quality: QualityArg,
+    #[arg(long, value_parser = core_names::<Quality>(Quality::NAMES.iter().copied()), default_value_t = Quality::Default)]
+    pub quality: Quality,
     /// Final gather: shadow rays per emitter per pixel sample [default: from --quality].
     #[arg(long)]
     pub shadow_rays: Option<u32>,
@@ -246,7 +255,7 @@ pub struct CheckArgs {
     #[arg(long, value_name = "N", conflicts_with = "target_error")]
     pub samples: Option<usize>,
     /// Relative standard error each surface's sample is sized for (0.005: 0.5 %).
-    #[arg(long, value_name = "E", default_value_t = radiosity::check::CheckOptions::default().target_relative_error)]
+    #[arg(long, value_name = "E", default_value_t = CheckOptions::default().target_relative_error)]
     pub target_error: f64,
     /// Print the report as JSON instead of the table.
     #[arg(long)]
@@ -322,14 +331,25 @@ fn at_least_one(option: &'static str) -> impl Fn(&str) -> Result<usize, String> 
     }
 }
 
-#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SolverArg {
-    Auto,
-    Jacobi,
-    GaussSeidel,
-    Direct,
-    Progressive,
-    Hierarchical,
+/// A parser of the names of a core option enum: clap lists `names` as the possible values
+/// (in `--help` and in its error for another value) and the core's `FromStr` makes the value.
+fn core_names<T>(names: impl IntoIterator<Item = &'static str>) -> impl TypedValueParser<Value = T>
+where
+    T: FromStr<Err = UnknownName> + Clone + Send + Sync + 'static,
+{
+    PossibleValuesParser::new(names).try_map(|name| name.parse::<T>())
+}
+
+/// The core's solver names, `auto` (the default) first as the command line has always listed
+/// them.
+fn solver_names() -> impl Iterator<Item = &'static str> {
+    let auto = SolverKind::Auto.name();
+    std::iter::once(auto).chain(
+        SolverKind::NAMES
+            .iter()
+            .copied()
+            .filter(move |n| *n != auto),
+    )
 }
 
 /// The preset of a command that reads the solution for its numbers (no image).
@@ -341,25 +361,108 @@ pub struct SolutionQualityArgs {
     /// same from 2000). --elements overrides the base count; refinement stops before the
     /// dense limit, and the hierarchical solver's gradient rounds are its own subdivision
     /// below the mesh (--subdivision-rounds).
-    #[arg(long, value_enum, default_value_t = QualityArg::Default)]
-    pub quality: QualityArg,
-}
-
-#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum QualityArg {
-    Draft,
-    Default,
-    High,
-}
-
-#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum EstimatorArg {
-    Contour,
-    MonteCarlo,
+    #[arg(long, value_parser = core_names::<Quality>(Quality::NAMES.iter().copied()), default_value_t = Quality::Default)]
+    pub quality: Quality,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FormatArg {
     Csv,
     Json,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    fn parse(args: &[&str]) -> Command {
+        Cli::try_parse_from(std::iter::once("radiosity").chain(args.iter().copied()))
+            .unwrap()
+            .command
+    }
+
+    #[test]
+    fn the_arguments_are_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    /// Every default the command line shares with the core is the core's, so that they cannot
+    /// drift apart.
+    #[test]
+    fn the_defaults_are_the_cores() {
+        let Command::Render(render) = parse(&["render"]) else {
+            unreachable!()
+        };
+        let Command::Check(check) = parse(&["check", "cornell"]) else {
+            unreachable!()
+        };
+        let Command::Bench(bench) = parse(&["bench"]) else {
+            unreachable!()
+        };
+        let solve = SolveOptions::default();
+        let form_factors = FormFactorOptions::default();
+        let hierarchical = HierarchicalOptions::default();
+        let image = RenderOptions::default();
+        for (solver, mesh) in [(&render.solver, &render.mesh), (&check.solver, &check.mesh)] {
+            assert_eq!(solver.solver, solve.solver);
+            assert_eq!(solver.tolerance, solve.tolerance);
+            assert_eq!(solver.max_iterations, solve.max_iterations);
+            assert_eq!(solver.link_error, hierarchical.link_error);
+            assert_eq!(solver.subdivision_rounds, hierarchical.subdivision_rounds);
+            assert_eq!(mesh.form_factors, form_factors.estimator);
+            assert_eq!(mesh.rays_per_pair, form_factors.rays_per_pair);
+            assert_eq!(
+                mesh.emitter_rays_per_pair,
+                form_factors.emitter_rays_per_pair
+            );
+            assert_eq!(mesh.seed, form_factors.seed);
+        }
+        assert_eq!(bench.link_error, hierarchical.link_error);
+        assert_eq!(render.width, image.width);
+        assert_eq!(render.height, image.height);
+        assert_eq!(render.quality, Quality::default());
+        assert_eq!(check.quality.quality, Quality::default());
+        assert_eq!(
+            check.target_error,
+            CheckOptions::default().target_relative_error
+        );
+    }
+
+    /// The values of the enum options are the core's names, each parsed to its value.
+    #[test]
+    fn the_enum_options_take_the_cores_names() {
+        for (name, kind) in SolverKind::NAMES.iter().zip(SolverKind::ALL) {
+            let Command::Solve(solve) = parse(&["solve", "cornell", "--solver", name]) else {
+                unreachable!()
+            };
+            assert_eq!(solve.solver.solver, *kind);
+        }
+        for (name, quality) in Quality::NAMES.iter().zip(Quality::ALL) {
+            let Command::Render(render) = parse(&["render", "--quality", name]) else {
+                unreachable!()
+            };
+            assert_eq!(render.quality, *quality);
+        }
+        for (name, estimator) in Estimator::NAMES.iter().zip(Estimator::ALL) {
+            let Command::Export(export) =
+                parse(&["export", "cornell", "-o", "x.glb", "--form-factors", name])
+            else {
+                unreachable!()
+            };
+            assert_eq!(export.mesh.form_factors, *estimator);
+        }
+        let mut listed: Vec<&str> = solver_names().collect();
+        let mut names = SolverKind::NAMES.to_vec();
+        listed.sort();
+        names.sort();
+        assert_eq!(listed, names);
+        assert!(parse_error(&["solve", "cornell", "--solver", "sor"]).contains("gauss-seidel"));
+    }
+
+    fn parse_error(args: &[&str]) -> String {
+        Cli::try_parse_from(std::iter::once("radiosity").chain(args.iter().copied()))
+            .unwrap_err()
+            .to_string()
+    }
 }

@@ -77,6 +77,71 @@ pub enum Error {
     Cancelled { stage: &'static str },
 }
 
+/// A name that none of an option enum's names matches: says which names there are. As an
+/// [`Error`] it is an [`Error::InvalidOption`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {what} {name:?}; use one of: {}", accepted.join(", "))]
+pub struct UnknownName {
+    /// What was named: "solver", "quality", "form-factor estimator".
+    pub what: &'static str,
+    /// The name given.
+    pub name: String,
+    /// The names accepted, in their enum's order.
+    pub accepted: &'static [&'static str],
+}
+
+impl From<UnknownName> for Error {
+    fn from(unknown: UnknownName) -> Self {
+        Error::InvalidOption {
+            problem: format!("unknown {} {:?}", unknown.what, unknown.name),
+            fix: format!("use one of: {}", unknown.accepted.join(", ")),
+        }
+    }
+}
+
+/// The one list of an option enum's names, which the command line and the Python bindings
+/// accept: `ALL` and `NAMES` (in the same order), `name`, `Display` and `FromStr` (whose error,
+/// [`UnknownName`], lists the names).
+macro_rules! names {
+    ($ty:ident, $what:literal, { $($variant:ident => $name:literal),+ $(,)? }) => {
+        impl $ty {
+            /// Every value, in the order of [`Self::NAMES`].
+            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
+            /// The names the values are given by, on the command line and in Python.
+            pub const NAMES: &'static [&'static str] = &[$($name),+];
+
+            /// The value's name, as the command line and Python take it.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name),+
+                }
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = $crate::error::UnknownName;
+
+            fn from_str(name: &str) -> Result<Self, Self::Err> {
+                match name {
+                    $($name => Ok($ty::$variant),)+
+                    _ => Err($crate::error::UnknownName {
+                        what: $what,
+                        name: name.to_string(),
+                        accepted: Self::NAMES,
+                    }),
+                }
+            }
+        }
+    };
+}
+pub(crate) use names;
+
 /// Formats a byte count for people: `1.5 GiB`.
 pub fn human_bytes(bytes: u64) -> String {
     const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
@@ -149,5 +214,50 @@ mod tests {
         assert!(!slow.contains("--solver gauss-seidel"), "{slow}");
         let jacobi = message("jacobi", 1e-3);
         assert!(jacobi.contains("--solver gauss-seidel"), "{jacobi}");
+    }
+
+    /// Every name of `T` round-trips through `Display` and `FromStr`, the names are distinct,
+    /// and an unknown name's error lists them all.
+    fn names_round_trip<T>(all: &[T], names: &[&str])
+    where
+        T: std::str::FromStr<Err = UnknownName> + std::fmt::Display + PartialEq + std::fmt::Debug,
+    {
+        assert_eq!(all.len(), names.len());
+        for (value, name) in all.iter().zip(names) {
+            assert_eq!(value.to_string(), *name);
+            assert_eq!(name.parse::<T>().as_ref(), Ok(value));
+        }
+        let mut distinct = names.to_vec();
+        distinct.sort();
+        distinct.dedup();
+        assert_eq!(distinct.len(), names.len(), "{names:?}");
+        let unknown = "no-such-name".parse::<T>().unwrap_err();
+        assert_eq!(unknown.accepted, names);
+        let message = unknown.to_string();
+        let option = Error::from(unknown).to_string();
+        for name in names {
+            assert!(message.contains(name), "{message}");
+            assert!(option.contains(name), "{option}");
+        }
+        assert!(option.contains("\"no-such-name\""), "{option}");
+    }
+
+    #[test]
+    fn the_option_enums_names_round_trip_and_an_unknown_one_lists_them() {
+        use crate::formfactor::Estimator;
+        use crate::pipeline::quality::Quality;
+        use crate::solve::SolverKind;
+        names_round_trip(SolverKind::ALL, SolverKind::NAMES);
+        names_round_trip(Quality::ALL, Quality::NAMES);
+        names_round_trip(Estimator::ALL, Estimator::NAMES);
+        assert_eq!(
+            Error::from("sor".parse::<SolverKind>().unwrap_err()).to_string(),
+            "unknown solver \"sor\". Fix: use one of: jacobi, gauss-seidel, direct, \
+             progressive, hierarchical, auto"
+        );
+        assert_eq!(
+            "MonteCarlo".parse::<Estimator>().unwrap_err().to_string(),
+            "unknown form-factor estimator \"MonteCarlo\"; use one of: contour, monte-carlo"
+        );
     }
 }

@@ -9,6 +9,16 @@ import numpy.typing as npt
 from ._image import Image
 
 __all__ = [
+    "DEFAULT_ELEMENTS",
+    "DEFAULT_EMITTER_RAYS_PER_PAIR",
+    "DEFAULT_ESTIMATOR",
+    "DEFAULT_LINK_ERROR",
+    "DEFAULT_MAX_ITERATIONS",
+    "DEFAULT_QUALITY",
+    "DEFAULT_RAYS_PER_PAIR",
+    "DEFAULT_SOLVER",
+    "DEFAULT_TARGET_ERROR",
+    "DEFAULT_TOLERANCE",
     "Mesh",
     "Scene",
     "Solution",
@@ -30,6 +40,18 @@ __all__ = [
 ]
 
 __version__: str
+
+# The core's defaults, which the Python half's keyword defaults are.
+DEFAULT_QUALITY: str
+DEFAULT_SOLVER: str
+DEFAULT_TOLERANCE: float
+DEFAULT_MAX_ITERATIONS: int
+DEFAULT_ESTIMATOR: str
+DEFAULT_RAYS_PER_PAIR: int
+DEFAULT_EMITTER_RAYS_PER_PAIR: int
+DEFAULT_LINK_ERROR: float
+DEFAULT_ELEMENTS: int
+DEFAULT_TARGET_ERROR: float
 
 _Progress = Callable[[str, int, int], object]
 

@@ -1,11 +1,10 @@
 //! From command-line arguments to library options.
 
-use crate::args::{EstimatorArg, MeshArgs, QualityArg, SolutionQualityArgs, SolverArg, SolverArgs};
+use crate::args::{MeshArgs, SolutionQualityArgs, SolverArgs};
 use crate::progress::Bars;
-use radiosity::formfactor::{Estimator, FormFactorOptions};
+use radiosity::formfactor::FormFactorOptions;
 use radiosity::mesh::MeshOptions;
 use radiosity::pipeline::PipelineOptions;
-use radiosity::pipeline::quality::Quality;
 use radiosity::pipeline::{
     PreparedFrameHook, Solved, prepare, solve_prepared_progressive, solve_scene,
 };
@@ -15,14 +14,13 @@ use radiosity::solve::adaptive::RefineOptions;
 use radiosity::solve::hierarchical::HierarchicalOptions;
 use radiosity::solve::{SolveOptions, SolverKind};
 
-/// Elements when neither --elements nor a quality preset says.
-pub const DEFAULT_ELEMENTS: usize = 2000;
-
 pub fn pipeline(mesh: &MeshArgs, solver: Option<&SolverArgs>) -> PipelineOptions {
     pipeline_with_elements(
         mesh,
         solver,
-        mesh.elements.unwrap_or(DEFAULT_ELEMENTS),
+        // Elements when neither --elements nor a quality preset says: the core's default.
+        mesh.elements
+            .unwrap_or(MeshOptions::default().target_elements),
         RefineOptions::default(),
     )
 }
@@ -41,10 +39,7 @@ pub fn pipeline_with_elements(
             max_element_area: mesh.max_element_area,
         },
         form_factors: FormFactorOptions {
-            estimator: match mesh.form_factors {
-                EstimatorArg::Contour => Estimator::Contour,
-                EstimatorArg::MonteCarlo => Estimator::MonteCarlo,
-            },
+            estimator: mesh.form_factors,
             rays_per_pair: mesh.rays_per_pair,
             emitter_rays_per_pair: mesh.emitter_rays_per_pair,
             seed: mesh.seed,
@@ -65,14 +60,7 @@ pub fn pipeline_with_elements(
 
 fn solve(args: &SolverArgs) -> SolveOptions {
     SolveOptions {
-        solver: match args.solver {
-            SolverArg::Jacobi => SolverKind::Jacobi,
-            SolverArg::GaussSeidel => SolverKind::GaussSeidel,
-            SolverArg::Direct => SolverKind::Direct,
-            SolverArg::Progressive => SolverKind::Progressive,
-            SolverArg::Hierarchical => SolverKind::Hierarchical,
-            SolverArg::Auto => SolverKind::Auto,
-        },
+        solver: args.solver,
         tolerance: args.tolerance,
         max_iterations: args.max_iterations,
     }
@@ -87,7 +75,7 @@ pub fn solve_with_progress(
     solver: &SolverArgs,
     quality: &SolutionQualityArgs,
 ) -> anyhow::Result<Solved> {
-    let preset = quality_preset(quality.quality);
+    let preset = quality.quality;
     solve_with_elements(
         scene,
         mesh,
@@ -95,15 +83,6 @@ pub fn solve_with_progress(
         preset.solve_elements(),
         preset.solve_refine(),
     )
-}
-
-/// The library's preset for a `--quality` value.
-pub fn quality_preset(quality: QualityArg) -> Quality {
-    match quality {
-        QualityArg::Draft => Quality::Draft,
-        QualityArg::Default => Quality::Default,
-        QualityArg::High => Quality::High,
-    }
 }
 
 /// As [`solve_with_progress`], with the element target used when --elements is not given.
@@ -124,7 +103,7 @@ pub fn solve_with_elements(
         &pipeline_with_elements(mesh, Some(solver), default_elements, refine),
         monitor,
     )?;
-    if solver.solver == SolverArg::Auto && !mesh.quiet {
+    if solver.solver == SolverKind::Auto && !mesh.quiet {
         eprintln!("{}", auto_choice(&solved));
     }
     Ok(solved)

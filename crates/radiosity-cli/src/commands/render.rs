@@ -23,7 +23,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     // Check what can be checked before the long work.
     format_from_path(&output)?;
     let camera = scene.camera(args.camera.as_deref())?;
-    let quality = options::quality_preset(args.quality);
+    let quality = args.quality;
     // The preset first, then whatever was given explicitly.
     let preset = quality.render_options(args.width, args.height);
     let final_gather = if args.no_gather {

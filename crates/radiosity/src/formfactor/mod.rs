@@ -28,14 +28,10 @@ pub enum Estimator {
     MonteCarlo,
 }
 
-impl Estimator {
-    pub fn name(self) -> &'static str {
-        match self {
-            Estimator::Contour => "contour",
-            Estimator::MonteCarlo => "monte-carlo",
-        }
-    }
-}
+crate::error::names!(Estimator, "form-factor estimator", {
+    Contour => "contour",
+    MonteCarlo => "monte-carlo",
+});
 
 /// Settings of the form-factor stage.
 #[derive(Clone, Copy, Debug, PartialEq)]

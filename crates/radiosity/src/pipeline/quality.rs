@@ -24,6 +24,12 @@ pub enum Quality {
     High,
 }
 
+crate::error::names!(Quality, "quality", {
+    Draft => "draft",
+    Default => "default",
+    High => "high",
+});
+
 impl Quality {
     /// Target element count of the base mesh (before adaptive subdivision).
     pub fn elements(self) -> usize {

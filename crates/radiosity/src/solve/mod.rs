@@ -41,18 +41,16 @@ pub enum SolverKind {
     Auto,
 }
 
-impl SolverKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            SolverKind::Jacobi => "jacobi",
-            SolverKind::GaussSeidel => "gauss-seidel",
-            SolverKind::Direct => "direct",
-            SolverKind::Progressive => "progressive",
-            SolverKind::Hierarchical => "hierarchical",
-            SolverKind::Auto => "auto",
-        }
-    }
+crate::error::names!(SolverKind, "solver", {
+    Jacobi => "jacobi",
+    GaussSeidel => "gauss-seidel",
+    Direct => "direct",
+    Progressive => "progressive",
+    Hierarchical => "hierarchical",
+    Auto => "auto",
+});
 
+impl SolverKind {
     /// The solver [`SolverKind::Auto`] stands for at about `elements` elements: a dense
     /// solver up to [`AUTO_DENSE_ELEMENTS`] (its matrix is then at most 400 MB and its form
     /// factors take seconds), the hierarchical one beyond. Other kinds are themselves.
