@@ -2,10 +2,12 @@
 //!
 //! The classes live in `radiosity/_errors.py` (so that they can also derive from the matching
 //! built-in exceptions: `OSError`, `ValueError`, `MemoryError`); the message is the core's
-//! own, naming the file, the element at fault and the fix.
+//! own, naming the file, the element at fault and the fix, with the options it names spelt
+//! as Python's keywords (`max_iterations=`, not the command line's `--max-iterations`).
 
 use pyo3::prelude::*;
 use radiosity::Error;
+use radiosity::error::{OptionStyle, render_options};
 
 /// The Python class of each core error.
 fn class_name(error: &Error) -> &'static str {
@@ -22,7 +24,8 @@ fn class_name(error: &Error) -> &'static str {
 
 /// The Python exception for a core error.
 pub fn to_py(py: Python<'_>, error: Error) -> PyErr {
-    let message = error.to_string();
+    // The core names options as `max_iterations`: spelt here as the keywords.
+    let message = render_options(&error.to_string(), OptionStyle::Python);
     let exception = py
         .import("radiosity._errors")
         .and_then(|module| module.getattr(class_name(&error)))

@@ -95,11 +95,12 @@ def test_unknown_names_and_impossible_numbers_are_option_errors(
         rad.solve(furnace, quality="draft", elements=20, solver="sor")
     with pytest.raises(rad.OptionError, match=r'unknown form-factor estimator "hemicube"'):
         rad.view_factors(furnace, elements=20, estimator="hemicube")
-    with pytest.raises(rad.OptionError, match="the element target is 0"):
+    with pytest.raises(rad.OptionError, match=r"the element target is 0.*\(elements=N\)"):
         furnace.mesh(elements=0)
     with pytest.raises(rad.OptionError, match="tolerance"):
         rad.solve(furnace, quality="draft", elements=20, tolerance=-1.0)
-    with pytest.raises(rad.OptionError, match="rays-per-pair"):
+    # Options are named as Python's keywords, not as the command line's flags.
+    with pytest.raises(rad.OptionError, match="rays_per_pair=0 is outside"):
         rad.view_factors(furnace, elements=20, rays_per_pair=0)
     with pytest.raises(rad.OptionError, match=r'no camera named "top".*use one of: default'):
         cornell_solution.render(camera="top")
@@ -140,7 +141,9 @@ def test_a_corrupt_image_is_an_image_error(tmp_path: Path) -> None:
 
 
 def test_too_few_sweeps_is_a_convergence_error() -> None:
-    with pytest.raises(rad.ConvergenceError, match=r"the jacobi solver did not converge.*Fix:"):
+    with pytest.raises(
+        rad.ConvergenceError, match=r"the jacobi solver did not converge.*Fix:"
+    ) as raised:
         rad.solve(
             rad.scenes.furnace(),
             quality="draft",
@@ -149,6 +152,9 @@ def test_too_few_sweeps_is_a_convergence_error() -> None:
             tolerance=1e-12,
             max_iterations=2,
         )
+    message = str(raised.value)
+    assert 'raise max_iterations=, loosen tolerance=, or use solver="gauss-seidel"' in message
+    assert "--" not in message
 
 
 def test_a_scene_that_is_not_a_path_or_dict_is_a_type_error() -> None:

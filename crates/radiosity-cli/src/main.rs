@@ -9,6 +9,7 @@ mod progress;
 mod scene_arg;
 
 use clap::Parser;
+use radiosity::error::{OptionStyle, render_options};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -24,7 +25,12 @@ fn main() -> ExitCode {
             if is_broken_pipe(&error) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("error: {error:#}");
+            // The core names options as `max_iterations`: spelt here as the flags.
+            let message = format!("{error:#}");
+            eprintln!(
+                "error: {}",
+                render_options(&message, OptionStyle::CommandLine)
+            );
             ExitCode::from(1)
         }
     }

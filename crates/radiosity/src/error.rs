@@ -142,6 +142,88 @@ macro_rules! names {
 }
 pub(crate) use names;
 
+/// The options that the core's messages name, by their Python keyword (the command-line flag
+/// with `_` for `-`). A message names one as `` `max_iterations` ``, or with a value as
+/// `` `solver=gauss-seidel` ``; [`render_options`] spells it for the command line or for
+/// Python, and the message as it is (its `Display`) says neither's spelling.
+pub const OPTION_NAMES: &[&str] = &[
+    "camera",
+    "elements",
+    "emitter_rays_per_pair",
+    "every",
+    "height",
+    "link_error",
+    "max_iterations",
+    "progress_images",
+    "rays_per_pair",
+    "samples",
+    "shots",
+    "solver",
+    "tolerance",
+    "width",
+];
+
+/// Whose spelling of the options a message should use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OptionStyle {
+    /// `--max-iterations`, `--solver gauss-seidel`.
+    CommandLine,
+    /// `max_iterations=`, `solver="gauss-seidel"`.
+    Python,
+}
+
+/// `message` with every option it names (see [`OPTION_NAMES`]) spelt in `style`; other text,
+/// backquoted or not, stays as it is.
+pub fn render_options(message: &str, style: OptionStyle) -> String {
+    let mut out = String::with_capacity(message.len() + 16);
+    let mut rest = message;
+    while let Some(start) = rest.find('`') {
+        let after = &rest[start + 1..];
+        let Some(end) = after.find('`') else {
+            break;
+        };
+        let quoted = &after[..end];
+        let (name, value) = match quoted.split_once('=') {
+            Some((name, value)) => (name, Some(value)),
+            None => (quoted, None),
+        };
+        if !OPTION_NAMES.contains(&name) {
+            out.push_str(&rest[..start + 1 + end + 1]);
+            rest = &after[end + 1..];
+            continue;
+        }
+        out.push_str(&rest[..start]);
+        match style {
+            OptionStyle::CommandLine => {
+                out.push_str("--");
+                out.push_str(&name.replace('_', "-"));
+                if let Some(value) = value {
+                    out.push(' ');
+                    out.push_str(value);
+                }
+            }
+            OptionStyle::Python => {
+                out.push_str(name);
+                out.push('=');
+                match value {
+                    // A name (`solver="gauss-seidel"`) is a string; a number or a
+                    // placeholder (`elements=N`) is not.
+                    Some(value) if value.chars().any(|c| c.is_ascii_lowercase()) => {
+                        out.push('"');
+                        out.push_str(value);
+                        out.push('"');
+                    }
+                    Some(value) => out.push_str(value),
+                    None => {}
+                }
+            }
+        }
+        rest = &after[end + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// Formats a byte count for people: `1.5 GiB`.
 pub fn human_bytes(bytes: u64) -> String {
     const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
@@ -169,16 +251,16 @@ fn not_converged_fix(solver: &str, residual: f64) -> String {
         let other = if solver == "hierarchical" {
             ""
         } else {
-            ", or use --solver hierarchical, which bounds the power each element's links return"
+            ", or use `solver=hierarchical`, which bounds the power each element's links return"
         };
         format!(
             "the iteration gains energy, as it does when surfaces coincide (duplicate \
              polygons, each gathering all the light that reaches it): remove the duplicates{other}"
         )
     } else if solver == "gauss-seidel" {
-        "raise --max-iterations or loosen --tolerance".into()
+        "raise `max_iterations` or loosen `tolerance`".into()
     } else {
-        "raise --max-iterations, loosen --tolerance, or use --solver gauss-seidel".into()
+        "raise `max_iterations`, loosen `tolerance`, or use `solver=gauss-seidel`".into()
     }
 }
 
@@ -201,19 +283,33 @@ mod tests {
         // Dense Gauss-Seidel on the doubled shelf room ends "relative residual inf".
         let diverged = message("gauss-seidel", f64::INFINITY);
         assert!(diverged.contains("duplicate"), "{diverged}");
-        assert!(diverged.contains("--solver hierarchical"), "{diverged}");
-        assert!(!diverged.contains("--max-iterations"), "{diverged}");
+        assert!(diverged.contains("`solver=hierarchical`"), "{diverged}");
+        assert!(!diverged.contains("max_iterations"), "{diverged}");
         let hierarchical = message("hierarchical", 3.0);
-        assert!(!hierarchical.contains("--solver"), "{hierarchical}");
+        assert!(!hierarchical.contains("solver="), "{hierarchical}");
     }
 
     #[test]
     fn a_slow_solve_is_told_to_sweep_more_and_not_to_use_its_own_solver() {
         let slow = message("gauss-seidel", 1e-3);
-        assert!(slow.contains("--max-iterations"), "{slow}");
-        assert!(!slow.contains("--solver gauss-seidel"), "{slow}");
+        assert!(slow.contains("`max_iterations`"), "{slow}");
+        assert!(!slow.contains("gauss-seidel`"), "{slow}");
         let jacobi = message("jacobi", 1e-3);
-        assert!(jacobi.contains("--solver gauss-seidel"), "{jacobi}");
+        assert!(jacobi.contains("`solver=gauss-seidel`"), "{jacobi}");
+        // The core names no command-line flag; the front ends spell the options.
+        assert!(!jacobi.contains("--"), "{jacobi}");
+        assert!(
+            render_options(&jacobi, OptionStyle::CommandLine).ends_with(
+                "Fix: raise --max-iterations, loosen --tolerance, or use --solver gauss-seidel"
+            ),
+            "{jacobi}"
+        );
+        assert!(
+            render_options(&jacobi, OptionStyle::Python).ends_with(
+                "Fix: raise max_iterations=, loosen tolerance=, or use solver=\"gauss-seidel\""
+            ),
+            "{jacobi}"
+        );
     }
 
     /// Every name of `T` round-trips through `Display` and `FromStr`, the names are distinct,
@@ -259,5 +355,22 @@ mod tests {
             "MonteCarlo".parse::<Estimator>().unwrap_err().to_string(),
             "unknown form-factor estimator \"MonteCarlo\"; use one of: contour, monte-carlo"
         );
+    }
+
+    #[test]
+    fn options_are_spelt_for_the_command_line_and_for_python() {
+        let message = "use `solver=gauss-seidel`, or fewer `elements` (`elements=N`, \
+                       `rays_per_pair=0`); `radiosity scenes` and `not_an_option` stay";
+        assert_eq!(
+            render_options(message, OptionStyle::CommandLine),
+            "use --solver gauss-seidel, or fewer --elements (--elements N, --rays-per-pair 0); \
+             `radiosity scenes` and `not_an_option` stay"
+        );
+        assert_eq!(
+            render_options(message, OptionStyle::Python),
+            "use solver=\"gauss-seidel\", or fewer elements= (elements=N, rays_per_pair=0); \
+             `radiosity scenes` and `not_an_option` stay"
+        );
+        assert_eq!(render_options("a ` b", OptionStyle::Python), "a ` b");
     }
 }

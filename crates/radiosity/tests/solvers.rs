@@ -119,7 +119,7 @@ fn a_solver_that_runs_out_of_sweeps_says_so() {
             matches!(err, Error::NotConverged { iterations: 2, .. }),
             "{err}"
         );
-        assert!(err.to_string().contains("--max-iterations"));
+        assert!(err.to_string().contains("`max_iterations`"));
     }
 }
 
@@ -150,7 +150,7 @@ fn the_dense_matrix_is_refused_before_it_would_take_half_the_memory() {
     assert!(matches!(err, Error::OutOfMemory { needed_bytes, .. } if needed_bytes == 1 << 30));
     let text = err.to_string();
     assert!(
-        text.contains("1.0 GiB") && text.contains("--elements"),
+        text.contains("1.0 GiB") && text.contains("`elements`"),
         "{text}"
     );
 }

@@ -167,8 +167,8 @@ pub fn check_dense_fits(n: usize, available: Option<u64>) -> Result<()> {
         || format!("the dense form-factor matrix for {n} elements"),
         dense_matrix_bytes(n),
         available,
-        "use --solver hierarchical (or --solver auto, the default), which needs no dense \
-         matrix, or ask for fewer elements (--elements)",
+        "use `solver=hierarchical` (or `solver=auto`, the default), which needs no dense \
+         matrix, or ask for fewer elements (`elements`)",
     )
 }
 

@@ -69,12 +69,12 @@ impl FormFactorOptions {
     /// Checks the options before any work is done.
     pub fn validate(&self) -> crate::Result<()> {
         for (name, value) in [
-            ("--rays-per-pair", self.rays_per_pair),
-            ("--emitter-rays-per-pair", self.emitter_rays_per_pair),
+            ("rays_per_pair", self.rays_per_pair),
+            ("emitter_rays_per_pair", self.emitter_rays_per_pair),
         ] {
             if value == 0 || value > MAX_RAYS_PER_PAIR {
                 return Err(crate::Error::InvalidOption {
-                    problem: format!("{name} {value} is outside 1..={MAX_RAYS_PER_PAIR}"),
+                    problem: format!("`{name}={value}` is outside 1..={MAX_RAYS_PER_PAIR}"),
                     fix: "ask for between 1 and a few hundred rays per element pair".into(),
                 });
             }

@@ -105,7 +105,7 @@ impl MeshOptions {
         if self.target_elements == 0 {
             return Err(Error::InvalidOption {
                 problem: "the element target is 0".into(),
-                fix: "ask for at least 1 element (--elements N)".into(),
+                fix: "ask for at least 1 element (`elements=N`)".into(),
             });
         }
         let mut element_area = scene.total_area() / self.target_elements as f64;
@@ -169,7 +169,7 @@ impl Mesh {
         if options.target_elements == 0 {
             return Err(Error::InvalidOption {
                 problem: "the element target is 0".into(),
-                fix: "ask for at least 1 element (--elements N)".into(),
+                fix: "ask for at least 1 element (`elements=N`)".into(),
             });
         }
         let element_area = options.element_area(scene)?;

@@ -64,7 +64,7 @@ impl RenderOptions {
                     "an image of {}×{} pixels was asked for",
                     self.width, self.height
                 ),
-                fix: "give a positive --width and --height whose image fits in memory".into(),
+                fix: "give a positive `width` and `height` whose image fits in memory".into(),
             });
         }
         if self.samples_per_pixel == 0 || self.samples_per_pixel > MAX_SAMPLES_PER_PIXEL {
@@ -73,7 +73,7 @@ impl RenderOptions {
                     "{} samples per pixel were asked for",
                     self.samples_per_pixel
                 ),
-                fix: format!("give --samples between 1 and {MAX_SAMPLES_PER_PIXEL}"),
+                fix: format!("give `samples` between 1 and {MAX_SAMPLES_PER_PIXEL}"),
             });
         }
         if let Some(gather) = &self.final_gather {

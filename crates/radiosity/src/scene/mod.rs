@@ -326,7 +326,7 @@ impl Scene {
             Some(n) => self.cameras.get(n).cloned().ok_or_else(|| Error::InvalidOption {
                 problem: format!("{} has no camera named {n:?}", self.source),
                 fix: if self.cameras.is_empty() {
-                    "leave out --camera to use an automatic camera framing the scene, or add one \
+                    "leave out `camera` to use an automatic camera framing the scene, or add one \
                      under \"cameras\""
                         .into()
                 } else {

@@ -15,7 +15,7 @@ pub(super) fn solve_direct(system: &System<'_>, monitor: Monitor<'_>) -> Result<
             problem: format!(
                 "the direct solver is limited to {MAX_DIRECT_ELEMENTS} elements, the mesh has {n}"
             ),
-            fix: "use --solver gauss-seidel".into(),
+            fix: "use `solver=gauss-seidel`".into(),
         });
     }
     let mut b = vec![[0.0; 3]; n];

@@ -106,7 +106,7 @@ impl SolveOptions {
                     "the direct solver is limited to {} elements, the mesh will have about {elements}",
                     direct::MAX_DIRECT_ELEMENTS
                 ),
-                fix: "use --solver gauss-seidel, or fewer --elements".into(),
+                fix: "use `solver=gauss-seidel`, or fewer `elements`".into(),
             });
         }
         Ok(())
@@ -368,19 +368,19 @@ pub fn validate_progressive(
                  refinement, not to the {} solver",
                 solver.name()
             ),
-            fix: "add --solver progressive, or leave out --shots and --progress-images".into(),
+            fix: "add `solver=progressive`, or leave out `shots` and `progress_images`".into(),
         });
     }
     if shots == Some(0) {
         return Err(Error::InvalidOption {
             problem: "0 shots would show only the light sources".into(),
-            fix: "give --shots 1 or more (a few hundred already give a useful image)".into(),
+            fix: "give `shots=1` or more (a few hundred already give a useful image)".into(),
         });
     }
     if every == Some(0) {
         return Err(Error::InvalidOption {
             problem: "a frame every 0 shots".into(),
-            fix: "give --every 1 or more".into(),
+            fix: "give `every=1` or more".into(),
         });
     }
     Ok(())

@@ -54,7 +54,7 @@ pub fn check_fits(elements: usize, available: Option<u64>) -> Result<()> {
         || format!("the mesh and hierarchy of {elements} elements"),
         (elements as u64).saturating_mul(BYTES_PER_ELEMENT),
         available,
-        "ask for fewer elements (--elements), or run on a machine with more memory",
+        "ask for fewer elements (`elements`), or run on a machine with more memory",
     )
 }
 
@@ -106,7 +106,7 @@ impl HierarchicalOptions {
         if !(self.link_error > 0.0 && self.link_error < 1.0) {
             return Err(Error::InvalidOption {
                 problem: format!("the link error {} is outside (0, 1)", self.link_error),
-                fix: "give a relative error such as 0.01 (--link-error)".into(),
+                fix: "give a relative error such as 0.01 (`link_error`)".into(),
             });
         }
         if self.subdivision_rounds > crate::solve::adaptive::MAX_REFINE_LEVELS
