@@ -242,23 +242,18 @@ pub fn solve<'py>(
     let solved = match shots {
         // Progressive refinement stopped after `shots` shots: an intermediate state.
         Some(shots) => {
-            if options.solve.solver != SolverKind::Progressive {
+            // A negative count, which the core's counts cannot hold, is refused here; the
+            // rest (the solver, at least 1 shot) is the core's check, as on the command line,
+            // before any work.
+            let Ok(shots) = usize::try_from(shots) else {
                 return Err(invalid_option(
                     py,
-                    format!("shots stops progressive refinement, not the {solver:?} solver"),
-                    "pass solver=\"progressive\", or leave out shots",
+                    format!("shots={shots} is below 1"),
+                    "give shots=1 or more (a few hundred already give a useful image)",
                 ));
-            }
-            let shots = match usize::try_from(shots) {
-                Ok(n) if n >= 1 => n,
-                _ => {
-                    return Err(invalid_option(
-                        py,
-                        format!("shots={shots} is below 1"),
-                        "give shots=1 or more (a few hundred already give a useful image)",
-                    ));
-                }
             };
+            radiosity::solve::validate_progressive(options.solve.solver, Some(shots), None)
+                .map_err(py_err(py))?;
             run(py, progress, |monitor| {
                 let prepared = prepare(&scene, &options, monitor)?;
                 solve_prepared_progressive(

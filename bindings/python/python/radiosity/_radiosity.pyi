@@ -1,4 +1,8 @@
-"""Type stubs of the compiled module `radiosity._radiosity` (checked by mypy's stubtest)."""
+"""Type stubs of the compiled module `radiosity._radiosity` (checked by mypy's stubtest).
+
+Defaults written `...` are the core's (`DEFAULT_*` below, and the core's option types), not
+repeated here.
+"""
 
 from collections.abc import Callable
 from typing import final
@@ -86,7 +90,7 @@ class Scene:
     @property
     def metres_per_unit(self) -> float:
         """Metres per unit of the scene description (0.001 for a scene in mm)."""
-    def mesh(self, elements: int = 2000, max_element_area: float | None = None) -> Mesh:
+    def mesh(self, elements: int = ..., max_element_area: float | None = None) -> Mesh:
         """Subdivides every surface into about `elements` elements (each at most
         `max_element_area` m²)."""
 
@@ -181,11 +185,11 @@ class Solution:
         self,
         camera: str | None = None,
         *,
-        width: int = 512,
-        height: int = 512,
-        samples: int = 16,
+        width: int = ...,
+        height: int = ...,
+        samples: int = ...,
         flat: bool = False,
-        seed: int = 0,
+        seed: int = ...,
         progress: _Progress | None = None,
     ) -> Image:
         """Renders radiance L = B/π in W/(m²·sr), shape (height, width, 3), float32."""
@@ -208,8 +212,8 @@ def check(
     solution: Solution,
     *,
     samples: int | None = None,
-    target_error: float = 0.005,
-    seed: int = 0,
+    target_error: float = ...,
+    seed: int = ...,
     progress: _Progress | None = None,
 ) -> str:
     """The check report of the solution (see `radiosity.check`) as a JSON string."""
@@ -226,10 +230,10 @@ def quality_elements(quality: str) -> int:
 def view_factors(
     mesh: Mesh,
     *,
-    estimator: str = "contour",
-    rays_per_pair: int = 4,
-    emitter_rays_per_pair: int = 16,
-    seed: int = 0,
+    estimator: str = ...,
+    rays_per_pair: int = ...,
+    emitter_rays_per_pair: int = ...,
+    seed: int = ...,
     progress: _Progress | None = None,
 ) -> npt.NDArray[np.float64]:
     """Surface-to-surface view factors F[I, J] of the mesh's scene, occlusion included."""
@@ -238,14 +242,14 @@ def solve(
     mesh: Mesh,
     *,
     quality: str | None = None,
-    solver: str = "auto",
-    tolerance: float = 1e-4,
-    max_iterations: int = 10000,
-    estimator: str = "contour",
-    rays_per_pair: int = 4,
-    emitter_rays_per_pair: int = 16,
-    seed: int = 0,
-    link_error: float = 0.01,
+    solver: str = ...,
+    tolerance: float = ...,
+    max_iterations: int = ...,
+    estimator: str = ...,
+    rays_per_pair: int = ...,
+    emitter_rays_per_pair: int = ...,
+    seed: int = ...,
+    link_error: float = ...,
     shots: int | None = None,
     progress: _Progress | None = None,
 ) -> Solution:
