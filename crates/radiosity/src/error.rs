@@ -77,6 +77,153 @@ pub enum Error {
     Cancelled { stage: &'static str },
 }
 
+/// A name that none of an option enum's names matches: says which names there are. As an
+/// [`Error`] it is an [`Error::InvalidOption`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {what} {name:?}; use one of: {}", accepted.join(", "))]
+pub struct UnknownName {
+    /// What was named: "solver", "quality", "form-factor estimator".
+    pub what: &'static str,
+    /// The name given.
+    pub name: String,
+    /// The names accepted, in their enum's order.
+    pub accepted: &'static [&'static str],
+}
+
+impl From<UnknownName> for Error {
+    fn from(unknown: UnknownName) -> Self {
+        Error::InvalidOption {
+            problem: format!("unknown {} {:?}", unknown.what, unknown.name),
+            fix: format!("use one of: {}", unknown.accepted.join(", ")),
+        }
+    }
+}
+
+/// The one list of an option enum's names, which the command line and the Python bindings
+/// accept: `ALL` and `NAMES` (in the same order), `name`, `Display` and `FromStr` (whose error,
+/// [`UnknownName`], lists the names).
+macro_rules! names {
+    ($ty:ident, $what:literal, { $($variant:ident => $name:literal),+ $(,)? }) => {
+        impl $ty {
+            /// Every value, in the order of [`Self::NAMES`].
+            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
+            /// The names the values are given by, on the command line and in Python.
+            pub const NAMES: &'static [&'static str] = &[$($name),+];
+
+            /// The value's name, as the command line and Python take it.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name),+
+                }
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = $crate::error::UnknownName;
+
+            fn from_str(name: &str) -> Result<Self, Self::Err> {
+                match name {
+                    $($name => Ok($ty::$variant),)+
+                    _ => Err($crate::error::UnknownName {
+                        what: $what,
+                        name: name.to_string(),
+                        accepted: Self::NAMES,
+                    }),
+                }
+            }
+        }
+    };
+}
+pub(crate) use names;
+
+/// The options that the core's messages name, by their Python keyword (the command-line flag
+/// with `_` for `-`). A message names one as `` `max_iterations` ``, or with a value as
+/// `` `solver=gauss-seidel` ``; [`render_options`] spells it for the command line or for
+/// Python, and the message as it is (its `Display`) says neither's spelling.
+pub const OPTION_NAMES: &[&str] = &[
+    "camera",
+    "elements",
+    "emitter_rays_per_pair",
+    "every",
+    "height",
+    "link_error",
+    "max_iterations",
+    "progress_images",
+    "rays_per_pair",
+    "samples",
+    "shots",
+    "solver",
+    "tolerance",
+    "width",
+];
+
+/// Whose spelling of the options a message should use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OptionStyle {
+    /// `--max-iterations`, `--solver gauss-seidel`.
+    CommandLine,
+    /// `max_iterations=`, `solver="gauss-seidel"`.
+    Python,
+}
+
+/// `message` with every option it names (see [`OPTION_NAMES`]) spelt in `style`; other text,
+/// backquoted or not, stays as it is.
+pub fn render_options(message: &str, style: OptionStyle) -> String {
+    let mut out = String::with_capacity(message.len() + 16);
+    let mut rest = message;
+    while let Some(start) = rest.find('`') {
+        let after = &rest[start + 1..];
+        let Some(end) = after.find('`') else {
+            break;
+        };
+        let quoted = &after[..end];
+        let (name, value) = match quoted.split_once('=') {
+            Some((name, value)) => (name, Some(value)),
+            None => (quoted, None),
+        };
+        if !OPTION_NAMES.contains(&name) {
+            out.push_str(&rest[..start + 1 + end + 1]);
+            rest = &after[end + 1..];
+            continue;
+        }
+        out.push_str(&rest[..start]);
+        match style {
+            OptionStyle::CommandLine => {
+                out.push_str("--");
+                out.push_str(&name.replace('_', "-"));
+                if let Some(value) = value {
+                    out.push(' ');
+                    out.push_str(value);
+                }
+            }
+            OptionStyle::Python => {
+                out.push_str(name);
+                out.push('=');
+                match value {
+                    // A name (`solver="gauss-seidel"`) is a string; a number or a
+                    // placeholder (`elements=N`) is not.
+                    Some(value) if value.chars().any(|c| c.is_ascii_lowercase()) => {
+                        out.push('"');
+                        out.push_str(value);
+                        out.push('"');
+                    }
+                    Some(value) => out.push_str(value),
+                    None => {}
+                }
+            }
+        }
+        rest = &after[end + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// Formats a byte count for people: `1.5 GiB`.
 pub fn human_bytes(bytes: u64) -> String {
     const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
@@ -104,16 +251,16 @@ fn not_converged_fix(solver: &str, residual: f64) -> String {
         let other = if solver == "hierarchical" {
             ""
         } else {
-            ", or use --solver hierarchical, which bounds the power each element's links return"
+            ", or use `solver=hierarchical`, which bounds the power each element's links return"
         };
         format!(
             "the iteration gains energy, as it does when surfaces coincide (duplicate \
              polygons, each gathering all the light that reaches it): remove the duplicates{other}"
         )
     } else if solver == "gauss-seidel" {
-        "raise --max-iterations or loosen --tolerance".into()
+        "raise `max_iterations` or loosen `tolerance`".into()
     } else {
-        "raise --max-iterations, loosen --tolerance, or use --solver gauss-seidel".into()
+        "raise `max_iterations`, loosen `tolerance`, or use `solver=gauss-seidel`".into()
     }
 }
 
@@ -136,18 +283,94 @@ mod tests {
         // Dense Gauss-Seidel on the doubled shelf room ends "relative residual inf".
         let diverged = message("gauss-seidel", f64::INFINITY);
         assert!(diverged.contains("duplicate"), "{diverged}");
-        assert!(diverged.contains("--solver hierarchical"), "{diverged}");
-        assert!(!diverged.contains("--max-iterations"), "{diverged}");
+        assert!(diverged.contains("`solver=hierarchical`"), "{diverged}");
+        assert!(!diverged.contains("max_iterations"), "{diverged}");
         let hierarchical = message("hierarchical", 3.0);
-        assert!(!hierarchical.contains("--solver"), "{hierarchical}");
+        assert!(!hierarchical.contains("solver="), "{hierarchical}");
     }
 
     #[test]
     fn a_slow_solve_is_told_to_sweep_more_and_not_to_use_its_own_solver() {
         let slow = message("gauss-seidel", 1e-3);
-        assert!(slow.contains("--max-iterations"), "{slow}");
-        assert!(!slow.contains("--solver gauss-seidel"), "{slow}");
+        assert!(slow.contains("`max_iterations`"), "{slow}");
+        assert!(!slow.contains("gauss-seidel`"), "{slow}");
         let jacobi = message("jacobi", 1e-3);
-        assert!(jacobi.contains("--solver gauss-seidel"), "{jacobi}");
+        assert!(jacobi.contains("`solver=gauss-seidel`"), "{jacobi}");
+        // The core names no command-line flag; the front ends spell the options.
+        assert!(!jacobi.contains("--"), "{jacobi}");
+        assert!(
+            render_options(&jacobi, OptionStyle::CommandLine).ends_with(
+                "Fix: raise --max-iterations, loosen --tolerance, or use --solver gauss-seidel"
+            ),
+            "{jacobi}"
+        );
+        assert!(
+            render_options(&jacobi, OptionStyle::Python).ends_with(
+                "Fix: raise max_iterations=, loosen tolerance=, or use solver=\"gauss-seidel\""
+            ),
+            "{jacobi}"
+        );
+    }
+
+    /// Every name of `T` round-trips through `Display` and `FromStr`, the names are distinct,
+    /// and an unknown name's error lists them all.
+    fn names_round_trip<T>(all: &[T], names: &[&str])
+    where
+        T: std::str::FromStr<Err = UnknownName> + std::fmt::Display + PartialEq + std::fmt::Debug,
+    {
+        assert_eq!(all.len(), names.len());
+        for (value, name) in all.iter().zip(names) {
+            assert_eq!(value.to_string(), *name);
+            assert_eq!(name.parse::<T>().as_ref(), Ok(value));
+        }
+        let mut distinct = names.to_vec();
+        distinct.sort();
+        distinct.dedup();
+        assert_eq!(distinct.len(), names.len(), "{names:?}");
+        let unknown = "no-such-name".parse::<T>().unwrap_err();
+        assert_eq!(unknown.accepted, names);
+        let message = unknown.to_string();
+        let option = Error::from(unknown).to_string();
+        for name in names {
+            assert!(message.contains(name), "{message}");
+            assert!(option.contains(name), "{option}");
+        }
+        assert!(option.contains("\"no-such-name\""), "{option}");
+    }
+
+    #[test]
+    fn the_option_enums_names_round_trip_and_an_unknown_one_lists_them() {
+        use crate::formfactor::Estimator;
+        use crate::pipeline::quality::Quality;
+        use crate::solve::SolverKind;
+        names_round_trip(SolverKind::ALL, SolverKind::NAMES);
+        names_round_trip(Quality::ALL, Quality::NAMES);
+        names_round_trip(Estimator::ALL, Estimator::NAMES);
+        assert_eq!(
+            Error::from("sor".parse::<SolverKind>().unwrap_err()).to_string(),
+            "unknown solver \"sor\". Fix: use one of: jacobi, gauss-seidel, direct, \
+             progressive, hierarchical, auto"
+        );
+        assert_eq!(
+            "MonteCarlo".parse::<Estimator>().unwrap_err().to_string(),
+            "unknown form-factor estimator \"MonteCarlo\"; use one of: contour, monte-carlo"
+        );
+    }
+
+    #[test]
+    fn options_are_spelt_for_the_command_line_and_for_python() {
+        let message = "use `solver=gauss-seidel`, or fewer `elements` (`elements=N`, \
+                       `rays_per_pair=0`); `radiosity scenes` and `not_an_option` stay";
+        assert_eq!(
+            render_options(message, OptionStyle::CommandLine),
+            "use --solver gauss-seidel, or fewer --elements (--elements N, --rays-per-pair 0); \
+             `radiosity scenes` and `not_an_option` stay"
+        );
+        assert_eq!(
+            render_options(message, OptionStyle::Python),
+            "use solver=\"gauss-seidel\", or fewer elements= (elements=N, rays_per_pair=0); \
+             `radiosity scenes` and `not_an_option` stay"
+        );
+        assert_eq!(render_options("a ` b", OptionStyle::Python), "a ` b");
     }
 }

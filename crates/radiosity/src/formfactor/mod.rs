@@ -28,16 +28,10 @@ pub enum Estimator {
     MonteCarlo,
 }
 
-impl Estimator {
-    /// The estimator's name as the command line and the reports spell it: `contour` or
-    /// `monte-carlo`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Estimator::Contour => "contour",
-            Estimator::MonteCarlo => "monte-carlo",
-        }
-    }
-}
+crate::error::names!(Estimator, "form-factor estimator", {
+    Contour => "contour",
+    MonteCarlo => "monte-carlo",
+});
 
 /// Settings of the form-factor stage.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -76,12 +70,12 @@ impl FormFactorOptions {
     /// Checks the options before any work is done.
     pub fn validate(&self) -> crate::Result<()> {
         for (name, value) in [
-            ("--rays-per-pair", self.rays_per_pair),
-            ("--emitter-rays-per-pair", self.emitter_rays_per_pair),
+            ("rays_per_pair", self.rays_per_pair),
+            ("emitter_rays_per_pair", self.emitter_rays_per_pair),
         ] {
             if value == 0 || value > MAX_RAYS_PER_PAIR {
                 return Err(crate::Error::InvalidOption {
-                    problem: format!("{name} {value} is outside 1..={MAX_RAYS_PER_PAIR}"),
+                    problem: format!("`{name}={value}` is outside 1..={MAX_RAYS_PER_PAIR}"),
                     fix: "ask for between 1 and a few hundred rays per element pair".into(),
                 });
             }

@@ -41,19 +41,16 @@ pub enum SolverKind {
     Auto,
 }
 
-impl SolverKind {
-    /// The solver's name as the command line and the reports spell it (`gauss-seidel`, ...).
-    pub fn name(self) -> &'static str {
-        match self {
-            SolverKind::Jacobi => "jacobi",
-            SolverKind::GaussSeidel => "gauss-seidel",
-            SolverKind::Direct => "direct",
-            SolverKind::Progressive => "progressive",
-            SolverKind::Hierarchical => "hierarchical",
-            SolverKind::Auto => "auto",
-        }
-    }
+crate::error::names!(SolverKind, "solver", {
+    Jacobi => "jacobi",
+    GaussSeidel => "gauss-seidel",
+    Direct => "direct",
+    Progressive => "progressive",
+    Hierarchical => "hierarchical",
+    Auto => "auto",
+});
 
+impl SolverKind {
     /// The solver [`SolverKind::Auto`] stands for at about `elements` elements: a dense
     /// solver up to [`AUTO_DENSE_ELEMENTS`] (its matrix is then at most 400 MB and its form
     /// factors take seconds), the hierarchical one beyond. Other kinds are themselves.
@@ -110,7 +107,7 @@ impl SolveOptions {
                     "the direct solver is limited to {} elements, the mesh will have about {elements}",
                     direct::MAX_DIRECT_ELEMENTS
                 ),
-                fix: "use --solver gauss-seidel, or fewer --elements".into(),
+                fix: "use `solver=gauss-seidel`, or fewer `elements`".into(),
             });
         }
         Ok(())
@@ -380,19 +377,19 @@ pub fn validate_progressive(
                  refinement, not to the {} solver",
                 solver.name()
             ),
-            fix: "add --solver progressive, or leave out --shots and --progress-images".into(),
+            fix: "add `solver=progressive`, or leave out `shots` and `progress_images`".into(),
         });
     }
     if shots == Some(0) {
         return Err(Error::InvalidOption {
             problem: "0 shots would show only the light sources".into(),
-            fix: "give --shots 1 or more (a few hundred already give a useful image)".into(),
+            fix: "give `shots=1` or more (a few hundred already give a useful image)".into(),
         });
     }
     if every == Some(0) {
         return Err(Error::InvalidOption {
             problem: "a frame every 0 shots".into(),
-            fix: "give --every 1 or more".into(),
+            fix: "give `every=1` or more".into(),
         });
     }
     Ok(())
