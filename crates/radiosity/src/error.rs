@@ -14,10 +14,13 @@ pub enum Error {
     /// A file could not be read or written.
     #[error("{}: {action} failed: {source}. {fix}", path.display())]
     Io {
+        /// The file.
         path: PathBuf,
         /// What was being done: "reading the scene", "writing the image", ...
         action: &'static str,
+        /// What the user can do about it.
         fix: &'static str,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },
@@ -27,38 +30,60 @@ pub enum Error {
         "{file}:{line}:{column}: {message}. Fix: correct the scene file at that line and column; docs/scene-format.md lists every field, its unit and its default"
     )]
     Parse {
+        /// The scene file (or the name a scene string was given).
         file: String,
+        /// 1-based line of the fault.
         line: usize,
+        /// 1-based column of the fault.
         column: usize,
+        /// What is wrong there, without the position.
         message: String,
     },
 
     /// A scene parsed, but a value in it is unusable (a polygon, a material, a camera).
     #[error("{file}: {element}: {problem}. Fix: {fix}")]
     InvalidScene {
+        /// The scene or mesh file.
         file: String,
         /// The element at fault: `surface "floor"`, `material "red"`, `camera "default"`.
         element: String,
+        /// What is wrong with it, as a sentence without its full stop.
         problem: String,
+        /// What the user can do about it.
         fix: String,
     },
 
     /// A request that cannot be met with the given options (an unknown camera, an image of zero size).
     #[error("{problem}. Fix: {fix}")]
-    InvalidOption { problem: String, fix: String },
+    InvalidOption {
+        /// What was asked for and why it cannot be met.
+        problem: String,
+        /// What to ask for instead; option names are marked up as in [`OPTION_NAMES`] and
+        /// spelled by the CLI and Python each their way ([`render_options`]).
+        fix: String,
+    },
 
     /// The work would need more memory than is available.
     #[error("{what} would need {needed_bytes} bytes ({}), more than the {available_bytes} bytes ({}) it may use (half of the memory available). Fix: {fix}", human_bytes(*needed_bytes), human_bytes(*available_bytes))]
     OutOfMemory {
+        /// The allocation refused: "a dense form-factor matrix of 40 000 elements", ...
         what: String,
+        /// Bytes it would need.
         needed_bytes: u64,
+        /// Bytes it may use: half of what the machine has available.
         available_bytes: u64,
+        /// What to change so that it fits.
         fix: String,
     },
 
     /// An image could not be encoded or decoded.
     #[error("{}: {message}", path.display())]
-    Image { path: PathBuf, message: String },
+    Image {
+        /// The image file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
 
     /// An iterative solver stopped at its iteration limit before reaching the tolerance.
     #[error(
@@ -66,15 +91,22 @@ pub enum Error {
         not_converged_fix(solver, *residual)
     )]
     NotConverged {
+        /// The solver's name (`gauss-seidel`, ...).
         solver: &'static str,
+        /// Sweeps (or shots) done.
         iterations: usize,
+        /// The relative residual reached (infinite if the iteration diverged).
         residual: f64,
+        /// The relative residual asked for.
         tolerance: f64,
     },
 
     /// A long stage was cancelled through its [`crate::progress::CancelToken`].
     #[error("cancelled during {stage}")]
-    Cancelled { stage: &'static str },
+    Cancelled {
+        /// The stage that was running: "form factors", "render", ...
+        stage: &'static str,
+    },
 }
 
 /// A name that none of an option enum's names matches: says which names there are. As an

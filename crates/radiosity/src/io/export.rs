@@ -106,8 +106,11 @@ impl ExportFormat {
 /// The vertices and triangles of one material, as ranges into [`ExportMesh`]'s arrays.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct MaterialGroup {
+    /// The scene material the group's triangles carry.
     pub material: MaterialId,
+    /// Its vertices: indices into the mesh's per-vertex arrays.
     pub vertices: Range<u32>,
+    /// Its triangles: indices into the mesh's triangle list.
     pub triangles: Range<u32>,
 }
 
@@ -173,10 +176,12 @@ impl<'a> ExportMesh<'a> {
         out
     }
 
+    /// Vertices of the exported mesh.
     pub fn vertex_count(&self) -> usize {
         self.positions.len()
     }
 
+    /// Triangles of the exported mesh.
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
     }

@@ -50,7 +50,9 @@ pub const DIFFERENCE_TOP: f64 = 0.5;
 /// documentation for the exact definitions.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Comparison {
+    /// Width of both images, pixels.
     pub width: usize,
+    /// Height of both images, pixels.
     pub height: usize,
     /// The tile size in pixels that [`Comparison::worst_tiles`] were cut with.
     pub tile_size: usize,
@@ -93,7 +95,9 @@ pub struct Tile {
     pub x: usize,
     /// Row of the tile's top-left pixel (row 0 is the top).
     pub y: usize,
+    /// The tile's width in pixels (smaller than the tile size at the right edge).
     pub width: usize,
+    /// The tile's height in pixels (smaller than the tile size at the bottom edge).
     pub height: usize,
     /// `Σ_c mean |A − B|_c / Σ_c mean B_c` over the tile, as a fraction; `None` where the
     /// reference is black over the tile.
@@ -368,7 +372,9 @@ fn black_reference() -> Error {
 /// An 8-bit sRGB image for viewing, row-major from the top-left, three bytes per pixel.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Rgb8Image {
+    /// Pixels per row.
     pub width: usize,
+    /// Rows.
     pub height: usize,
     /// `width * height * 3` bytes: R, G, B of each pixel, row by row.
     pub data: Vec<u8>,

@@ -28,7 +28,7 @@ pub fn srgb_to_linear(x: f32) -> f32 {
     }
 }
 
-/// Tone mapping for 8-bit output: scale by 2^exposure, clamp to [0,1], sRGB transfer curve
+/// Tone mapping for 8-bit output: scale by 2^exposure, clamp to \[0, 1\], sRGB transfer curve
 /// (IEC 61966-2-1 piecewise), round to nearest.
 ///
 /// Returns interleaved RGB8, three bytes per pixel. Non-finite values (NaN, infinities: a bug

@@ -1,6 +1,6 @@
 //! glTF 2.0 import (`.gltf` with external or embedded data, and binary `.glb`).
 //!
-//! The [`gltf`](::gltf) crate parses and validates the JSON (every index in range, enums
+//! The [`gltf`] crate parses and validates the JSON (every index in range, enums
 //! known, required extensions supported) and gives typed access to the document. The data
 //! itself (buffers, images, accessors) is read here rather than through `gltf::import` and the
 //! crate's accessor readers, because those trust the file in ways a loader of untrusted input
