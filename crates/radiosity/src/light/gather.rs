@@ -541,43 +541,6 @@ impl GatherScene {
         sum.map(|s| (s / hemisphere.len() as f64).max(0.0))
     }
 
-    /// The reflecting point seen from `p` (unit normal `n`) in the cosine-weighted direction
-    /// of (u1, u2), with its direct light from one shadow ray per emitter at `stratum`; `None`
-    /// if the ray leaves the scene or meets a black surface.
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn reflecting_hit(
-        &self,
-        shaded: &Shaded<'_>,
-        occluders: &dyn Visibility,
-        p: DVec3,
-        n: DVec3,
-        u1: f64,
-        u2: f64,
-        stratum: (f64, f64),
-    ) -> Option<ReflectingHit> {
-        // Start just off the surface, on the side seen: the ray caster has no minimum
-        // distance, and the point lies on the surface only to f32 precision.
-        let start = p + n * (crate::accel::SEGMENT_EPSILON * shaded.mesh.scale);
-        let hit = surface_point(shaded, start, cosine_direction(n, u1, u2))?;
-        let reflectance = self.reflectance[hit.element.0 as usize];
-        if reflectance.iter().all(|&r| r <= 0.0) {
-            return None;
-        }
-        let surface = shaded.mesh.element(hit.element).surface.0;
-        let direct = self.direct(hit.position, hit.normal, surface, &[stratum], occluders);
-        Some(ReflectingHit {
-            element: hit.element,
-            position: hit.position,
-            reflectance,
-            direct,
-        })
-    }
-
-    /// The solution's indirect irradiance at `p` on element `id`, interpolated.
-    pub(super) fn interpolated_indirect(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> [f64; 3] {
-        interpolate_field(mesh, &self.indirect_vertex, id, p)
-    }
-
     /// The best indirect irradiance known at `p` on element `id` without rays: the contact
     /// field's within the contact band (blending into the solution's over the band's outer
     /// half), the solution's elsewhere.
@@ -622,15 +585,6 @@ impl GatherScene {
     pub fn contact_nodes(&self) -> usize {
         self.contact_field.len()
     }
-
-    /// 1 within half the contact band of a contact line, falling linearly to 0 at its edge.
-    pub(super) fn contact_weight(&self, p: DVec3) -> f64 {
-        let Some(distance) = self.contact_lines.distance_within_reach(p) else {
-            return 0.0;
-        };
-        let half = 0.5 * self.contact_band;
-        (1.0 - (distance - half) / half).clamp(0.0, 1.0)
-    }
 }
 
 /// The element and point seen along a ray (its live side), if any.
@@ -658,16 +612,25 @@ pub(crate) struct Sample {
 }
 
 // The contact field reads the gather through this trait, so that it does not depend on the
-// module that stores it.
+// module that stores it; the gather calls the same methods.
 impl BandLight for GatherScene {
+    /// 1 within half the contact band of a contact line, falling linearly to 0 at its edge.
     fn contact_weight(&self, p: DVec3) -> f64 {
-        GatherScene::contact_weight(self, p)
+        let Some(distance) = self.contact_lines.distance_within_reach(p) else {
+            return 0.0;
+        };
+        let half = 0.5 * self.contact_band;
+        (1.0 - (distance - half) / half).clamp(0.0, 1.0)
     }
 
+    /// The solution's indirect irradiance at `p` on element `id`, interpolated.
     fn interpolated_indirect(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> [f64; 3] {
-        GatherScene::interpolated_indirect(self, mesh, id, p)
+        interpolate_field(mesh, &self.indirect_vertex, id, p)
     }
 
+    /// The reflecting point seen from `p` (unit normal `n`) in the cosine-weighted direction
+    /// of (u1, u2), with its direct light from one shadow ray per emitter at `stratum`; `None`
+    /// if the ray leaves the scene or meets a black surface.
     fn reflecting_hit(
         &self,
         shaded: &Shaded<'_>,
@@ -678,6 +641,21 @@ impl BandLight for GatherScene {
         u2: f64,
         stratum: (f64, f64),
     ) -> Option<ReflectingHit> {
-        GatherScene::reflecting_hit(self, shaded, occluders, p, n, u1, u2, stratum)
+        // Start just off the surface, on the side seen: the ray caster has no minimum
+        // distance, and the point lies on the surface only to f32 precision.
+        let start = p + n * (crate::accel::SEGMENT_EPSILON * shaded.mesh.scale);
+        let hit = surface_point(shaded, start, cosine_direction(n, u1, u2))?;
+        let reflectance = self.reflectance[hit.element.0 as usize];
+        if reflectance.iter().all(|&r| r <= 0.0) {
+            return None;
+        }
+        let surface = shaded.mesh.element(hit.element).surface.0;
+        let direct = self.direct(hit.position, hit.normal, surface, &[stratum], occluders);
+        Some(ReflectingHit {
+            element: hit.element,
+            position: hit.position,
+            reflectance,
+            direct,
+        })
     }
 }
