@@ -297,6 +297,33 @@ fn not_converged_fix(solver: &str, residual: f64) -> String {
 }
 
 #[cfg(test)]
+/// Test support: every name of `T` round-trips through `Display` and `FromStr`, the names are distinct,
+/// and an unknown name's error lists them all.
+pub(crate) fn names_round_trip<T>(all: &[T], names: &[&str])
+where
+    T: std::str::FromStr<Err = UnknownName> + std::fmt::Display + PartialEq + std::fmt::Debug,
+{
+    assert_eq!(all.len(), names.len());
+    for (value, name) in all.iter().zip(names) {
+        assert_eq!(value.to_string(), *name);
+        assert_eq!(name.parse::<T>().as_ref(), Ok(value));
+    }
+    let mut distinct = names.to_vec();
+    distinct.sort();
+    distinct.dedup();
+    assert_eq!(distinct.len(), names.len(), "{names:?}");
+    let unknown = "no-such-name".parse::<T>().unwrap_err();
+    assert_eq!(unknown.accepted, names);
+    let message = unknown.to_string();
+    let option = Error::from(unknown).to_string();
+    for name in names {
+        assert!(message.contains(name), "{message}");
+        assert!(option.contains(name), "{option}");
+    }
+    assert!(option.contains("\"no-such-name\""), "{option}");
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
 
@@ -341,51 +368,6 @@ mod tests {
                 "Fix: raise max_iterations=, loosen tolerance=, or use solver=\"gauss-seidel\""
             ),
             "{jacobi}"
-        );
-    }
-
-    /// Every name of `T` round-trips through `Display` and `FromStr`, the names are distinct,
-    /// and an unknown name's error lists them all.
-    fn names_round_trip<T>(all: &[T], names: &[&str])
-    where
-        T: std::str::FromStr<Err = UnknownName> + std::fmt::Display + PartialEq + std::fmt::Debug,
-    {
-        assert_eq!(all.len(), names.len());
-        for (value, name) in all.iter().zip(names) {
-            assert_eq!(value.to_string(), *name);
-            assert_eq!(name.parse::<T>().as_ref(), Ok(value));
-        }
-        let mut distinct = names.to_vec();
-        distinct.sort();
-        distinct.dedup();
-        assert_eq!(distinct.len(), names.len(), "{names:?}");
-        let unknown = "no-such-name".parse::<T>().unwrap_err();
-        assert_eq!(unknown.accepted, names);
-        let message = unknown.to_string();
-        let option = Error::from(unknown).to_string();
-        for name in names {
-            assert!(message.contains(name), "{message}");
-            assert!(option.contains(name), "{option}");
-        }
-        assert!(option.contains("\"no-such-name\""), "{option}");
-    }
-
-    #[test]
-    fn the_option_enums_names_round_trip_and_an_unknown_one_lists_them() {
-        use crate::formfactor::Estimator;
-        use crate::pipeline::quality::Quality;
-        use crate::solve::SolverKind;
-        names_round_trip(SolverKind::ALL, SolverKind::NAMES);
-        names_round_trip(Quality::ALL, Quality::NAMES);
-        names_round_trip(Estimator::ALL, Estimator::NAMES);
-        assert_eq!(
-            Error::from("sor".parse::<SolverKind>().unwrap_err()).to_string(),
-            "unknown solver \"sor\". Fix: use one of: jacobi, gauss-seidel, direct, \
-             progressive, hierarchical, auto"
-        );
-        assert_eq!(
-            "MonteCarlo".parse::<Estimator>().unwrap_err().to_string(),
-            "unknown form-factor estimator \"MonteCarlo\"; use one of: contour, monte-carlo"
         );
     }
 

@@ -768,4 +768,24 @@ mod tests {
         assert_eq!(dense.form_factors.len(), elements);
         assert!(prepared.form_factors().is_some());
     }
+
+    #[test]
+    /// The option enums of the stages below (the layer that sees them all).
+    fn the_option_enums_names_round_trip_and_an_unknown_one_lists_them() {
+        use crate::error::{Error, names_round_trip};
+        use crate::formfactor::Estimator;
+        use crate::pipeline::quality::Quality;
+        names_round_trip(SolverKind::ALL, SolverKind::NAMES);
+        names_round_trip(Quality::ALL, Quality::NAMES);
+        names_round_trip(Estimator::ALL, Estimator::NAMES);
+        assert_eq!(
+            Error::from("sor".parse::<SolverKind>().unwrap_err()).to_string(),
+            "unknown solver \"sor\". Fix: use one of: jacobi, gauss-seidel, direct, \
+             progressive, hierarchical, auto"
+        );
+        assert_eq!(
+            "MonteCarlo".parse::<Estimator>().unwrap_err().to_string(),
+            "unknown form-factor estimator \"MonteCarlo\"; use one of: contour, monte-carlo"
+        );
+    }
 }
