@@ -1,0 +1,204 @@
+//! Wavefront OBJ/MTL import.
+//!
+//! The geometry is assembled by [`tobj`], without triangulation, so that a planar quad stays one
+//! polygon (the mesher grids quads; two triangles would mesh worse). tobj is not handed the
+//! file as it is, though, because it trusts its input in ways a loader of untrusted files must
+//! not, and because some of what it does is wrong for this engine:
+//!
+//! - its MTL colour parser unwraps, so `Kd 0.5` or `Ke 1` (one number, which MTL allows)
+//!   panics; it also parses MTL values in `f32` and keeps unknown keys in a hash map (no order, no line);
+//! - `l` statements with three or more points come out as faces;
+//! - a corner without a texture coordinate silently gets another corner's, and a face index
+//!   far out of range overflows its arithmetic (a panic in debug builds);
+//! - `usemtl` or `mtllib` followed by a tab, or indented, is misread, an inline comment after a
+//!   vertex is a parse error, and no error says on which line it happened;
+//! - a material that is used but not defined loses its name.
+//!
+//! So the file is first scanned here, line by line: every statement tobj would reject or
+//! misread is checked (an error names the line and column), and a normalised copy holding only
+//! what tobj must see (`v`, `vt`, `f` with `v/vt` corners, `g`, `usemtl`) is what tobj parses,
+//! with [`tobj::load_obj_buf`] rather than `tobj::load_obj` so that the material libraries
+//! come from this module. The MTL files are read here too (a few keys matter: `Kd`, `Ke`,
+//! `map_Kd`), in `f64` and with warnings that name the file and line. tobj is built with its
+//! `use_f64` feature, so positions keep the file's decimal values exactly.
+//!
+//! What the importer guarantees, per the contract of [`super`]: positions as in the file (no
+//! unit conversion), the file's winding (counter-clockwise is the front), raw material values
+//! (a `Kd` of 1 or more is kept; the scene builder clamps it), every face with three or more
+//! corners kept (degenerate and duplicate ones included; [`super::clean`] drops those for every
+//! format). Faces with fewer than three corners, lines, points and free-form geometry have no
+//! area and are skipped with a warning. A missing MTL file or texture, a material used but not
+//! defined, unsupported maps: warnings. An unreadable OBJ is an [`Error::Io`], a malformed one
+//! an [`Error::InvalidScene`] naming the file and line; nothing panics.
+
+mod assemble;
+mod mtl;
+mod scan;
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
+
+use self::assemble::{Assembler, run_tobj};
+use self::mtl::{Library, add_undefined_materials, library_paths};
+use self::scan::scan_obj;
+use super::MeshDesc;
+use crate::error::{Error, Result};
+
+/// Reflectance of a material without `Kd`, and of faces without any material: a light grey,
+/// as in Blender's default material.
+const DEFAULT_REFLECTANCE: f64 = 0.8;
+
+/// Name of the material given to faces that come before any `usemtl`.
+const DEFAULT_MATERIAL: &str = "default";
+
+/// tobj's name for faces before any `o`/`g`; replaced by the file stem.
+const TOBJ_UNNAMED: &str = "unnamed_object";
+
+/// Reads an `.obj` file and the `.mtl` libraries it names into plain data.
+///
+/// Every face with three or more corners becomes one [`ImportedPolygon`] (quads and n-gons stay
+/// whole), with its corners in the file's order, positions in the file's unit, texture
+/// coordinates if every corner has one, and its object or group name (`o`/`g`) as `group`.
+/// A group whose faces use several materials is named `group/material` for all but its first
+/// material, so that each (group, material) pair has its own name; faces before any `o`/`g`
+/// get the file stem.
+///
+/// Materials: every one the libraries define (the first definition of a name wins), with `Kd`
+/// as reflectance (0.8 where absent), `Ke` as emitted radiance (0 where absent; one number
+/// means grey) and `map_Kd` decoded to linear RGB. A material that faces use but no library
+/// defines gets reflectance 0.8, and faces before any `usemtl` get a material named "default"
+/// with reflectance 0.8; both with a warning.
+///
+/// # Errors
+/// [`Error::Io`] if the OBJ file cannot be read; [`Error::InvalidScene`] if it is binary, has a
+/// malformed statement (with its line and column) or has no faces at all.
+///
+/// [`ImportedPolygon`]: super::ImportedPolygon
+pub fn read_obj(path: &Path) -> Result<MeshDesc> {
+    let file = path.display().to_string();
+    let bytes = super::read_mesh_bytes(path, "reading the OBJ file", read_fix)?;
+    let mut warnings = Vec::new();
+    let text = decode_text(&bytes, &file, &mut warnings)?;
+    let scan = scan_obj(&text, &file, &mut warnings)?;
+    if scan.face_has_uvs.is_empty() {
+        return Err(invalid(
+            &file,
+            "faces",
+            "the file has no faces (no `f` statement with three or more vertices), so there is \
+             nothing to light",
+            "check that this is the intended Wavefront OBJ mesh; point clouds and line drawings \
+             have no surfaces",
+        ));
+    }
+
+    let base = path.parent().unwrap_or_else(|| Path::new("."));
+    let mut library = Library::default();
+    let mut read_libraries = Vec::new();
+    for name in &scan.libraries {
+        for candidate in library_paths(base, name) {
+            match std::fs::read(&candidate) {
+                Ok(bytes) => {
+                    read_libraries.push(candidate.display().to_string());
+                    library.read_mtl(&bytes, &candidate, &mut warnings);
+                }
+                Err(e) => warnings.push(format!(
+                    "{file}: its material library {} cannot be read ({e}); the materials it \
+                     should define get reflectance {DEFAULT_REFLECTANCE}.",
+                    candidate.display()
+                )),
+            }
+        }
+    }
+    library.finish_warnings(&mut warnings);
+    add_undefined_materials(&mut library, &scan, &file, &read_libraries, &mut warnings);
+
+    let models = run_tobj(&scan.normalized, &library, &file)?;
+    let stem = super::without_gz(path)
+        .file_stem()
+        .map_or_else(|| "obj".to_owned(), |s| s.to_string_lossy().into_owned());
+    let mut assembler = Assembler {
+        file: file.clone(),
+        stem,
+        literal_unnamed: scan.group_names.contains(TOBJ_UNNAMED),
+        materials: library.materials,
+        polygons: Vec::new(),
+        default_material: None,
+        no_material: BTreeMap::new(),
+        group_names: HashMap::new(),
+        first_material: HashMap::new(),
+    };
+    assembler.assemble(&models, &scan.face_has_uvs)?;
+    for (group, count) in &assembler.no_material {
+        let (faces, have, they) = if *count == 1 {
+            ("face", "has", "it")
+        } else {
+            ("faces", "have", "they")
+        };
+        let (come, get) = if *count == 1 {
+            ("comes", "gets")
+        } else {
+            ("come", "get")
+        };
+        warnings.push(format!(
+            "{file}: {count} {faces} of \"{group}\" {have} no material ({they} {come} before \
+             any usemtl); {they} {get} reflectance {DEFAULT_REFLECTANCE}, as material \"{}\".",
+            assembler
+                .default_material
+                .and_then(|i| assembler.materials.get(i))
+                .map_or(DEFAULT_MATERIAL, |m| m.name.as_str())
+        ));
+    }
+    Ok(MeshDesc {
+        source: file,
+        materials: assembler.materials,
+        textures: library.textures,
+        polygons: assembler.polygons,
+        warnings,
+    })
+}
+
+/// An [`Error::InvalidScene`] for this file.
+fn invalid(file: &str, element: impl Into<String>, problem: impl Into<String>, fix: &str) -> Error {
+    Error::InvalidScene {
+        file: file.to_owned(),
+        element: element.into(),
+        problem: problem.into(),
+        fix: fix.to_owned(),
+    }
+}
+
+/// What to do about a file that cannot be read, by the kind of failure.
+fn read_fix(error: &std::io::Error) -> &'static str {
+    match error.kind() {
+        std::io::ErrorKind::NotFound => "check the path: no file exists there",
+        std::io::ErrorKind::PermissionDenied => "check the file's permissions",
+        std::io::ErrorKind::IsADirectory => "give the .obj file, not its directory",
+        _ => "check that the path is right and that the file is readable",
+    }
+}
+
+/// The file as text. OBJ is ASCII in practice, but old exporters write Latin-1 comments and
+/// names: bytes that are not UTF-8 are replaced (with a warning) rather than failing the whole
+/// file, as tobj would. A NUL byte means a binary file (a `.glb` or an image renamed `.obj`).
+fn decode_text<'a>(
+    bytes: &'a [u8],
+    file: &str,
+    warnings: &mut Vec<String>,
+) -> Result<std::borrow::Cow<'a, str>> {
+    if bytes.contains(&0) {
+        return Err(invalid(
+            file,
+            "OBJ file",
+            "the file holds NUL bytes, so it is a binary file, not a text Wavefront OBJ",
+            "give a text .obj file (a binary glTF must end in .glb to be read as one)",
+        ));
+    }
+    let text = String::from_utf8_lossy(bytes);
+    if matches!(text, std::borrow::Cow::Owned(_)) {
+        warnings.push(format!(
+            "{file}: the file is not valid UTF-8; the bytes that are not were replaced by \
+             U+FFFD, which may change names in it."
+        ));
+    }
+    Ok(text)
+}
