@@ -276,6 +276,7 @@ pub fn build_polygon(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampling::rng::Pcg32;
 
     fn v(x: f64, y: f64, z: f64) -> DVec3 {
         DVec3::new(x, y, z)
@@ -322,23 +323,19 @@ mod tests {
         assert!(close(sum, p.area, 1e-12));
     }
 
-    /// A small deterministic generator (Knuth's MMIX LCG) so the tests need no extra crate.
-    struct Lcg(u64);
+    /// Uniform numbers and placements drawn from the crate's own generator.
+    trait Draw {
+        fn range(&mut self, lo: f64, hi: f64) -> f64;
 
-    impl Lcg {
-        fn next_f64(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
+        /// A random rotation (from a random unit quaternion) and offset.
+        fn placement(&mut self) -> (glam::DQuat, DVec3);
+    }
 
+    impl Draw for Pcg32 {
         fn range(&mut self, lo: f64, hi: f64) -> f64 {
             lo + (hi - lo) * self.next_f64()
         }
 
-        /// A random rotation (from a random unit quaternion) and offset.
         fn placement(&mut self) -> (glam::DQuat, DVec3) {
             let q = glam::DQuat::from_xyzw(
                 self.range(-1.0, 1.0),
@@ -367,7 +364,7 @@ mod tests {
     }
 
     /// A convex polygon: points on a random ellipse at strictly increasing angles.
-    fn random_convex(rng: &mut Lcg, n: usize) -> Vec<[f64; 2]> {
+    fn random_convex(rng: &mut Pcg32, n: usize) -> Vec<[f64; 2]> {
         let steps: Vec<f64> = (0..n).map(|_| rng.range(0.2, 1.0)).collect();
         let total: f64 = steps.iter().sum();
         let (rx, ry) = (rng.range(0.5, 5.0), rng.range(0.5, 5.0));
@@ -669,7 +666,7 @@ mod tests {
             }
         );
         // An asymmetric one, whose Newell normal does not vanish, in a tilted plane.
-        let (q, offset) = Lcg(7).placement();
+        let (q, offset) = Pcg32::new(7, 0).placement();
         let tilted: Vec<DVec3> = xy(&[[0.0, 0.0], [2.0, 1.0], [2.0, 0.0], [0.0, 1.0]])
             .iter()
             .map(|p| q * *p + offset)
@@ -868,7 +865,7 @@ mod tests {
 
     #[test]
     fn random_convex_polygons_triangulate_to_n_minus_2() {
-        let mut rng = Lcg(12345);
+        let mut rng = Pcg32::new(12345, 0);
         for round in 0..300 {
             let n = 3 + round % 40;
             let ring = random_convex(&mut rng, n);
@@ -889,7 +886,7 @@ mod tests {
     #[test]
     fn large_polygons_use_the_grid_and_bounding_box() {
         // 5000 vertices: more than both the exact-diameter and brute-force limits.
-        let mut rng = Lcg(99);
+        let mut rng = Pcg32::new(99, 0);
         let ring = random_convex(&mut rng, 5000);
         let outer = xy(&ring);
         let hole = xy(&[[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]]);
@@ -907,7 +904,7 @@ mod tests {
 
     /// Random star-shaped rings, with random edges swapped to make some of them
     /// self-intersecting.
-    fn random_star(rng: &mut Lcg, n: usize, scramble: bool) -> Vec<DVec2> {
+    fn random_star(rng: &mut Pcg32, n: usize, scramble: bool) -> Vec<DVec2> {
         let mut ring: Vec<DVec2> = (0..n)
             .map(|i| {
                 let angle = (i as f64 + rng.range(0.0, 0.8)) / n as f64 * std::f64::consts::TAU;
@@ -945,7 +942,7 @@ mod tests {
 
     #[test]
     fn grid_and_brute_force_find_the_same_first_contact() {
-        let mut rng = Lcg(2024);
+        let mut rng = Pcg32::new(2024, 0);
         for round in 0..40 {
             let n = 50 + round * 60;
             let ring = random_star(&mut rng, n, round % 4 != 0);
@@ -962,7 +959,7 @@ mod tests {
 
     #[test]
     fn random_polygons_with_holes_satisfy_the_invariants() {
-        let mut rng = Lcg(31337);
+        let mut rng = Pcg32::new(31337, 0);
         let mut accepted = 0;
         for round in 0..400 {
             let n = 3 + round % 30;
@@ -1003,10 +1000,10 @@ mod tests {
 
     #[test]
     fn garbage_never_panics() {
-        let mut rng = Lcg(1);
+        let mut rng = Pcg32::new(1, 0);
         let specials = [f64::NAN, f64::INFINITY, 0.0, 1.0, -1.0, 1e-300, 1e99, 1e300];
         for round in 0..2000 {
-            let coordinate = |rng: &mut Lcg| {
+            let coordinate = |rng: &mut Pcg32| {
                 if rng.next_f64() < 0.05 {
                     specials[(rng.next_f64() * specials.len() as f64) as usize % specials.len()]
                 } else {
@@ -1014,7 +1011,7 @@ mod tests {
                     (rng.next_f64() * 4.0).floor()
                 }
             };
-            let ring = |rng: &mut Lcg| -> Vec<DVec3> {
+            let ring = |rng: &mut Pcg32| -> Vec<DVec3> {
                 let n = (rng.next_f64() * 7.0) as usize;
                 (0..n)
                     .map(|_| {
