@@ -35,22 +35,53 @@
 //! and emission E in W/m², pixel values are radiance L = B/π in W/(m²·sr).
 
 // The stages in the order data flows; a module imports only from those above it
-// (`scripts/check-layers.py` enforces it). See docs/architecture.md.
-pub mod accel;
-pub mod check;
-pub mod error;
-pub mod formfactor;
-pub mod io;
-pub mod light;
-pub mod memory;
-pub mod mesh;
-pub mod pipeline;
+// (`scripts/check-layers.py` enforces it). See docs/architecture.md. Each has its own group
+// so that rustfmt keeps this order.
+
+// Foundations: progress and cancellation, the error type, memory guards.
 pub mod progress;
-pub mod render;
+
+pub mod error;
+
+pub mod memory;
+
+// Random numbers and sample points, seeded.
 pub mod sampling;
+
+// The validated scene.
 pub mod scene;
-pub mod shade;
+
+// Elements, and the mechanics of refining them.
+pub mod mesh;
+
+// Ray casting.
+pub mod accel;
+
+// Form factors with occlusion.
+pub mod formfactor;
+
+// The solvers, the hierarchical one included, and where to refine.
 pub mod solve;
+
+// The solution over the mesh: vertex radiosity and interpolation.
+pub mod shade;
+
+// View-dependent lighting: the final gather and the contact field.
+pub mod light;
+
+// Camera, film and the pixel loop.
+pub mod render;
+
+// The stages tied together, and the quality presets.
+pub mod pipeline;
+
+// The independent path tracer: per-surface error bars.
+pub mod check;
+
+// Files in and out.
+pub mod io;
+
+// Image comparison and benchmarks.
 pub mod tools;
 
 pub use error::{Error, Result};
