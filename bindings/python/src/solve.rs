@@ -173,6 +173,12 @@ impl PySolveReport {
     fn seconds(&self) -> f64 {
         self.report.seconds
     }
+    /// Senders whose form factors a dense solve scaled down so that no bounce could gain
+    /// power (0 for sound factors; more hints at coincident or overlapping surfaces).
+    #[getter]
+    fn capped_senders(&self) -> usize {
+        self.report.power_bound.map_or(0, |b| b.capped_senders)
+    }
     fn __repr__(&self) -> String {
         format!(
             "<radiosity.SolveReport {}: {} iterations, residual {:.3e}, {:.3} s>",

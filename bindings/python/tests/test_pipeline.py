@@ -116,6 +116,8 @@ def test_a_solution_has_arrays_a_report_and_renders(cornell_solution: rad.Soluti
     assert report.residuals.shape == (report.iterations + 1,)
     assert report.residuals[-1] == report.residual <= report.tolerance == 1e-4
     assert report.residuals[0] > report.residual
+    # The Cornell box's factors are sound: the power bound leaves every sender as it is.
+    assert report.capped_senders == 0
     assert set(sol.times) == {"mesh", "bvh", "form_factors", "solve"}
 
     img = sol.render(camera="default", width=48, height=32, samples=4)

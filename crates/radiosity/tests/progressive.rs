@@ -328,6 +328,7 @@ fn in_a_closed_uniform_scene_the_display_radiosity_conserves_the_converged_power
         areas: vec![1.0; 5],
         reflectance: vec![rho; 5],
         emission,
+        sender_scales: Default::default(),
     };
     // Closed: every unit of power is reflected ρ, ρ², …: the total is E·A / (1 − ρ).
     let total: [f64; 3] =

@@ -149,6 +149,9 @@ class SolveReport:
     @property
     def seconds(self) -> float:
         """Wall time of the solve in seconds."""
+    @property
+    def capped_senders(self) -> int:
+        """Senders a dense solve scaled down so that no bounce gains power (0 if sound)."""
 
 @final
 class Solution:

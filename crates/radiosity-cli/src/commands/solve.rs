@@ -76,8 +76,17 @@ pub fn summary(solved: &Solved) -> String {
         ),
         (None, None) => String::new(),
     };
+    // Scaled senders mean unsound factors (usually coincident or overlapping surfaces):
+    // worth a user's look even though the solve is stable.
+    let bound = r.power_bound.map_or(String::new(), |b| {
+        format!(
+            "; {} senders scaled down so that no bounce gains power (largest share {:.3}: \
+             look for coincident or overlapping surfaces)",
+            b.capped_senders, b.max_share
+        )
+    });
     format!(
-        "{} elements; {transport}; {} {} sweeps to residual {:.1e} in {:.2} s",
+        "{} elements; {transport}; {} {} sweeps to residual {:.1e} in {:.2} s{bound}",
         solved.prepared().mesh().len(),
         r.solver,
         r.iterations,

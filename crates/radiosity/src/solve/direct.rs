@@ -25,7 +25,7 @@ pub(super) fn solve_direct(system: &System<'_>, monitor: Monitor<'_>) -> Result<
         for i in 0..n {
             let rho = system.reflectance[i][c];
             for (j, &f) in system.form_factors.row(i).iter().enumerate() {
-                m[i * n + j] = -rho * f64::from(f);
+                m[i * n + j] = -rho * (f64::from(f) * system.sender_scale(j));
             }
             m[i * n + i] += 1.0;
         }

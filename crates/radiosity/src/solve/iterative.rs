@@ -11,7 +11,7 @@ type Iterate = (Vec<[f64; 3]>, usize, Vec<f64>);
 /// The update of row i given the gather Σ_j F_ij B_j and the current B_i.
 #[inline]
 fn update(system: &System<'_>, i: usize, gather: [f64; 3], bi: [f64; 3]) -> [f64; 3] {
-    let fii = system.form_factors.get(i, i);
+    let fii = system.factor(i, i);
     let rho = system.reflectance[i];
     let e = system.emission[i];
     let mut out = [0.0; 3];

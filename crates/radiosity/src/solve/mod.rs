@@ -8,6 +8,7 @@ pub mod adaptive;
 mod direct;
 pub mod hierarchical;
 mod iterative;
+pub mod power_bound;
 mod progressive;
 
 pub use progressive::{FrameHook, Progressive};
@@ -131,6 +132,20 @@ pub struct SolveReport {
     pub seconds: f64,
     /// The tolerance asked for (relative residual).
     pub tolerance: f64,
+    /// Present when a dense solve had to scale senders down so that no bounce could gain
+    /// power ([`power_bound`]): a sign of coincident or overlapping surfaces.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub power_bound: Option<PowerBoundReport>,
+}
+
+/// What the power bound of a dense solve changed ([`power_bound`]).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct PowerBoundReport {
+    /// The largest share of its power that one bounce returned from a sender, before
+    /// scaling (above 1 only for unsound factors).
+    pub max_share: f64,
+    /// Senders whose factors were scaled down to a share of 1.
+    pub capped_senders: usize,
 }
 
 /// Radiosity per element, in W/m² per RGB channel.
@@ -152,6 +167,9 @@ pub struct System<'a> {
     pub reflectance: Vec<[f64; 3]>,
     /// E_i in W/m² per channel.
     pub emission: Vec<[f64; 3]>,
+    /// The factors of sender j are used as F_ij t_j, so that no bounce gains power
+    /// ([`power_bound`]); the default (no scales) uses them as they are.
+    pub sender_scales: power_bound::SenderScales,
 }
 
 impl<'a> System<'a> {
@@ -159,12 +177,33 @@ impl<'a> System<'a> {
     pub fn new(scene: &Scene, mesh: &Mesh, form_factors: &'a FormFactors) -> System<'a> {
         let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
         let emission = crate::mesh::reflectance::element_emissions(scene, mesh);
+        let areas: Vec<f64> = mesh.elements.iter().map(|e| e.area).collect();
+        let sender_scales = power_bound::sender_scales(form_factors, &areas, &reflectance);
         System {
             form_factors,
-            areas: mesh.elements.iter().map(|e| e.area).collect(),
+            areas,
             reflectance,
             emission,
+            sender_scales,
         }
+    }
+
+    /// t_j, the scale of sender j's factors (1 unless the power bound scaled it).
+    pub fn sender_scale(&self, j: usize) -> f64 {
+        self.sender_scales.scales.get(j).copied().unwrap_or(1.0)
+    }
+
+    /// F_ij t_j, the factor the solvers use.
+    pub fn factor(&self, i: usize, j: usize) -> f64 {
+        self.form_factors.get(i, j) * self.sender_scale(j)
+    }
+
+    /// The power bound's report, if it scaled any sender.
+    pub fn power_bound_report(&self) -> Option<PowerBoundReport> {
+        (self.sender_scales.capped > 0).then_some(PowerBoundReport {
+            max_share: self.sender_scales.max_share,
+            capped_senders: self.sender_scales.capped,
+        })
     }
 
     /// Elements, the unknowns of the system.
@@ -177,14 +216,24 @@ impl<'a> System<'a> {
         self.emission.is_empty()
     }
 
-    /// Σ_j F_ij B_j for row i, per channel.
+    /// Σ_j F_ij t_j B_j for row i, per channel.
     fn gather(&self, i: usize, b: &[[f64; 3]]) -> [f64; 3] {
         let mut sum = [0.0; 3];
-        for (&f, bj) in self.form_factors.row(i).iter().zip(b) {
-            let f = f64::from(f);
-            sum[0] += f * bj[0];
-            sum[1] += f * bj[1];
-            sum[2] += f * bj[2];
+        let row = self.form_factors.row(i);
+        if self.sender_scales.scales.is_empty() {
+            for (&f, bj) in row.iter().zip(b) {
+                let f = f64::from(f);
+                sum[0] += f * bj[0];
+                sum[1] += f * bj[1];
+                sum[2] += f * bj[2];
+            }
+        } else {
+            for ((&f, bj), t) in row.iter().zip(b).zip(&self.sender_scales.scales) {
+                let f = f64::from(f) * t;
+                sum[0] += f * bj[0];
+                sum[1] += f * bj[1];
+                sum[2] += f * bj[2];
+            }
         }
         sum
     }
@@ -298,6 +347,7 @@ pub fn solve(
             residual_history: history,
             seconds: start.elapsed().as_secs_f64(),
             tolerance: options.tolerance,
+            power_bound: system.power_bound_report(),
         },
     })
 }
@@ -357,6 +407,7 @@ pub fn solve_progressive_steps(
             residual_history: history,
             seconds: start.elapsed().as_secs_f64(),
             tolerance: options.tolerance,
+            power_bound: system.power_bound_report(),
         },
         radiosity: state.into_radiosity(),
     };

@@ -29,6 +29,7 @@ use crate::progress::Monitor;
 ///     areas: vec![1.0, 1.0],
 ///     reflectance: vec![[0.0; 3], [0.5; 3]],
 ///     emission: vec![[1.0; 3], [0.0; 3]],
+///     sender_scales: Default::default(),
 /// };
 /// let mut solver = Progressive::new(&system);
 /// assert_eq!(solver.step(1), 1); // the emitter shoots
@@ -88,11 +89,13 @@ impl<'s, 'f> Progressive<'s, 'f> {
             };
             let shoot = self.unshot[i];
             self.unshot[i] = [0.0; 3];
+            // The shooter's scale of the power bound (1 for sound factors: exact).
+            let t = system.sender_scale(i);
             for (j, &f) in system.form_factors.row(i).iter().enumerate() {
                 if f == 0.0 {
                     continue;
                 }
-                let f_ji = f64::from(f) * areas[i] / areas[j];
+                let f_ji = f64::from(f) * areas[i] / areas[j] * t;
                 for c in 0..3 {
                     let received = system.reflectance[j][c] * f_ji * shoot[c];
                     self.radiosity[j][c] += received;

@@ -409,6 +409,8 @@ pub fn solve_hierarchical(
             residual_history: history,
             seconds: start.elapsed().as_secs_f64(),
             tolerance: solve.tolerance,
+            // The hierarchy's own bound is in its report (`hierarchical::conserve`).
+            power_bound: None,
         },
         hierarchy,
     })
