@@ -463,6 +463,36 @@ fn load(path: &str) -> Scene {
     radiosity::io::scene_file::load_scene(&repo(path)).unwrap()
 }
 
+/// A test scene whose file repeats surfaces as coincident `NAME_twin` copies, with the copies
+/// that the loader drops (`scene::duplicates`) put back: the solvers must stay stable on
+/// such input even without that clean-up (scenes built through the API, or copies a hair
+/// apart that no exact test catches).
+fn load_with_twins(path: &str) -> Scene {
+    let mut scene = load(path);
+    let text = std::fs::read_to_string(repo(path)).unwrap();
+    let desc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut restored = 0;
+    for entry in desc["surfaces"].as_array().unwrap() {
+        let name = entry["name"].as_str().unwrap();
+        let Some(original) = name.strip_suffix("_twin") else {
+            continue;
+        };
+        // Right after its original, where the file has it, so the scene is the file's.
+        let at = scene
+            .surfaces
+            .iter()
+            .position(|s| s.name == original)
+            .unwrap();
+        let mut twin = scene.surfaces[at].clone();
+        twin.name = name.to_string();
+        scene.surfaces.insert(at + 1, twin);
+        restored += 1;
+    }
+    assert!(restored > 0, "{path} has no twins to restore");
+    assert!(scene.warnings.iter().any(|w| w.contains("coincide")));
+    scene
+}
+
 /// How a hierarchical solve of a scene compares with dense Gauss-Seidel on the same leaves,
 /// per surface (the three channels summed, both sides of two-sided surfaces averaged).
 struct Agreement {
@@ -637,7 +667,7 @@ fn coincident_duplicates_agree_with_gauss_seidel() {
     // The panel room with every furniture polygon twice: both copies gather all the light
     // that reaches them (dense row sums up to 1.63), in the dense matrix as in the links.
     let a = agreement(
-        &load("crates/radiosity/tests/data/panel_room_doubled.json"),
+        &load_with_twins("crates/radiosity/tests/data/panel_room_doubled.json"),
         2000,
     );
     // Measured at 2 136 elements: area-weighted 0.58 %, worst −2.1 % (the table top's
@@ -647,13 +677,69 @@ fn coincident_duplicates_agree_with_gauss_seidel() {
 }
 
 #[test]
+fn the_loader_drops_coincident_twins_and_leaves_the_single_scene() {
+    // panel_room_doubled.json is scenes/panel-room.json with every furniture polygon given
+    // again as a coincident `_twin` (scenes/make-test-rooms.py): loaded, it is that room.
+    let doubled = load("crates/radiosity/tests/data/panel_room_doubled.json");
+    let single = load("scenes/panel-room.json");
+    assert_eq!(doubled.surfaces.len(), single.surfaces.len());
+    for (a, b) in doubled.surfaces.iter().zip(&single.surfaces) {
+        assert_eq!(a.name, b.name);
+        assert_eq!(a.polygon.points, b.polygon.points);
+        assert_eq!(a.two_sided, b.two_sided);
+    }
+    let warning = doubled
+        .warnings
+        .iter()
+        .find(|w| w.contains("coincide"))
+        .expect("a warning about the dropped copies");
+    assert!(warning.contains("32 surfaces"), "{warning}");
+    assert!(warning.contains("\"table_top_top_twin\" (a copy of \"table_top_top\")"));
+    assert!(!single.warnings.iter().any(|w| w.contains("coincide")));
+}
+
+#[test]
+fn dense_gauss_seidel_cannot_gain_power_on_coincident_duplicates() {
+    // The doubled shelf room with its coincident copies put back: between the boards 3 cm
+    // apart each copy gathers from both copies of the other board. Without the power bound
+    // of `solve::power_bound` dense Gauss-Seidel diverged here ("relative residual inf
+    // after 518 sweeps" at 3 000 elements).
+    let scene = load_with_twins("crates/radiosity/tests/data/doubled_shelf_room.json");
+    let solved = solve_scene(
+        &scene,
+        &options(1200, SolverKind::GaussSeidel, 0.01),
+        Monitor::none(),
+    )
+    .unwrap();
+    let report = &solved.solution().report;
+    let bound = report.power_bound.expect("the bound scaled some senders");
+    println!(
+        "{} elements, {} sweeps, max share {:.3}, {} senders capped",
+        solved.prepared().mesh().len(),
+        report.iterations,
+        bound.max_share,
+        bound.capped_senders
+    );
+    assert!(bound.max_share > 1.0 && bound.capped_senders > 0);
+    assert!(report.residual <= 1e-6);
+    assert!(
+        solved
+            .solution()
+            .radiosity
+            .iter()
+            .flatten()
+            .all(|b| b.is_finite() && *b >= 0.0)
+    );
+}
+
+#[test]
 fn coincident_duplicates_cannot_make_the_iteration_gain_power() {
     // The doubled panel room with a shelf of two boards 3 cm apart, also twice: between the
     // boards each copy gathers from both copies of the other board (Σ_j F_ij ≈ 1.8), so with
     // ρ = 0.75 each bounce there gains power. Dense Gauss-Seidel diverges on it ("relative
     // residual inf after 518 sweeps" at 3 000 elements), and so did the hierarchy (after
     // 1 036 sweeps) before the sender scales of `hierarchy::conserve`; now it converges.
-    let scene = load("crates/radiosity/tests/data/doubled_shelf_room.json");
+    let scene = load_with_twins("crates/radiosity/tests/data/doubled_shelf_room.json");
     let solved = solve_scene(
         &scene,
         &options(

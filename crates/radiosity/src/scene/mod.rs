@@ -6,6 +6,7 @@
 pub mod builtin;
 pub mod clean;
 pub mod desc;
+mod duplicates;
 pub mod imported;
 mod mesh_include;
 pub mod polygon;
@@ -255,6 +256,9 @@ impl Scene {
                 ));
             };
             mesh_include::place_mesh(include, &desc.units, includes, source, &mut parts)?;
+        }
+        if let Some(warning) = duplicates::drop_coincident_duplicates(&mut parts.surfaces) {
+            parts.warnings.push(format!("{source}: {warning}"));
         }
         if parts.surfaces.is_empty() {
             return Err(invalid(
