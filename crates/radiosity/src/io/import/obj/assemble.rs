@@ -1,166 +1,154 @@
-//! tobj's parse of the normalised OBJ, and the assembly of its models into polygons.
+//! The assembly of the scanned faces into polygons: their materials and their group names.
 
-use std::cell::Cell;
 use std::collections::{BTreeMap, HashMap};
-use std::path::Path;
 
-use super::mtl::Library;
-use super::{DEFAULT_MATERIAL, DEFAULT_REFLECTANCE, TOBJ_UNNAMED, invalid};
+use super::scan::ObjScan;
+use super::{DEFAULT_MATERIAL, DEFAULT_REFLECTANCE, invalid};
 use crate::error::{Error, Result};
 use crate::io::import::{ImportedMaterial, ImportedPolygon};
 
-// ---------------------------------------------------------------------------------------------
-// tobj and assembly
-// ---------------------------------------------------------------------------------------------
-
-/// tobj's options: faces as they are (quads stay quads), separate position and texture
-/// coordinate indices, no points or lines. The struct update sets the fields that tobj's
-/// optional `merging` and `reordering` features add, should another crate enable them.
-#[allow(clippy::needless_update)]
-fn load_options() -> tobj::LoadOptions {
-    tobj::LoadOptions {
-        triangulate: false,
-        single_index: false,
-        ignore_points: true,
-        ignore_lines: true,
-        ..tobj::LoadOptions::default()
-    }
-}
-
-/// Parses the normalised OBJ with tobj. The one library it sees lists every material of
-/// [`Library`] in order, so tobj's material ids are indices into it.
-pub(super) fn run_tobj(
-    normalized: &str,
-    library: &Library,
-    file: &str,
-) -> Result<Vec<tobj::Model>> {
-    let materials: Vec<tobj::Material> = library
-        .materials
-        .iter()
-        .map(|m| tobj::Material {
-            name: m.name.clone(),
-            ..tobj::Material::default()
-        })
-        .collect();
-    let pending = Cell::new(Some(materials));
-    let loader = |_: &Path| -> tobj::MTLLoadResult {
-        let materials = pending.take().unwrap_or_default();
-        let names = materials
-            .iter()
-            .enumerate()
-            .map(|(i, m)| (m.name.clone(), i))
-            .collect();
-        Ok((materials, names))
-    };
-    let mut text = String::with_capacity(normalized.len() + 20);
-    text.push_str("mtllib materials\n");
-    text.push_str(normalized);
-    let mut reader = std::io::Cursor::new(text.as_bytes());
-    let (models, _) = tobj::load_obj_buf(&mut reader, &load_options(), loader).map_err(|e| {
-        invalid(
-            file,
-            "OBJ data",
-            format!("the OBJ reader (tobj) rejected the file: {e}"),
-            "export the file again; if it opens in other programs, report this as a bug",
-        )
-    })?;
-    Ok(models)
-}
-
-/// Turns tobj's models into polygons.
-pub(super) struct Assembler {
-    pub(super) file: String,
-    /// The file stem, for faces before any `o`/`g`.
-    pub(super) stem: String,
-    /// Whether the file itself names a group like tobj's default name.
-    pub(super) literal_unnamed: bool,
+/// What the assembly made: the polygons, and the materials they index (the libraries' ones,
+/// then the default material if some face has none).
+pub(super) struct Assembly {
     pub(super) materials: Vec<ImportedMaterial>,
     pub(super) polygons: Vec<ImportedPolygon>,
-    pub(super) default_material: Option<usize>,
-    /// Faces without a material, by group.
-    pub(super) no_material: BTreeMap<String, usize>,
-    /// The group name given to each (tobj name, material) pair.
-    pub(super) group_names: HashMap<(String, usize), String>,
-    /// The first material seen with each tobj name: that pair keeps the plain name.
-    pub(super) first_material: HashMap<String, usize>,
+    default_material: Option<usize>,
+    /// Faces without a material, by group name (sorted, so the warnings come in a fixed order).
+    no_material: BTreeMap<String, usize>,
 }
 
-impl Assembler {
-    pub(super) fn assemble(&mut self, models: &[tobj::Model], face_has_uvs: &[bool]) -> Result<()> {
-        let mut face = 0usize;
-        for model in models {
-            let mesh = &model.mesh;
-            let arities: Vec<usize> = if mesh.face_arities.is_empty() {
-                vec![3; mesh.indices.len() / 3]
-            } else {
-                mesh.face_arities.iter().map(|&n| n as usize).collect()
-            };
-            let material = match mesh.material_id {
-                Some(id) if id < self.materials.len() => id,
-                _ => {
-                    let index = self.default_material();
-                    let group = self.base_name(&model.name);
-                    *self.no_material.entry(group).or_insert(0) += arities.len();
-                    index
-                }
-            };
-            let group = self.group_name(&model.name, material);
-            let uvs_indexed = mesh.texcoord_indices.len() == mesh.indices.len();
-            let mut start = 0usize;
-            for &arity in &arities {
-                let end = start + arity;
-                let corners = mesh.indices.get(start..end).ok_or_else(|| self.broken())?;
-                let vertices = corners
-                    .iter()
-                    .map(|&i| position(&mesh.positions, i as usize))
-                    .collect::<Option<Vec<_>>>()
-                    .ok_or_else(|| self.broken())?;
-                let has_uvs = face_has_uvs
-                    .get(face)
-                    .copied()
-                    .ok_or_else(|| self.broken())?;
-                let uvs = if has_uvs && uvs_indexed {
-                    let indices = mesh
-                        .texcoord_indices
-                        .get(start..end)
-                        .ok_or_else(|| self.broken())?;
-                    Some(
-                        indices
-                            .iter()
-                            .map(|&i| texcoord(&mesh.texcoords, i as usize))
-                            .collect::<Option<Vec<_>>>()
-                            .ok_or_else(|| self.broken())?,
-                    )
-                } else {
-                    None
-                };
-                self.polygons.push(ImportedPolygon {
-                    vertices,
-                    uvs,
-                    material,
-                    group: group.clone(),
-                    two_sided: false,
-                });
-                start = end;
-                face += 1;
+/// Builds one polygon per scanned face, in file order.
+///
+/// `materials` lists the libraries' materials, the stand-ins for undefined ones included, and
+/// `index_of` finds one by name. Faces before any `o`/`g` (or after one without a name) are
+/// named `stem`, the file stem.
+pub(super) fn assemble(
+    scan: &ObjScan,
+    materials: Vec<ImportedMaterial>,
+    index_of: impl Fn(&str) -> Option<usize>,
+    stem: &str,
+    file: &str,
+) -> Result<Assembly> {
+    let mut assembly = Assembly {
+        materials,
+        polygons: Vec::with_capacity(scan.faces.len()),
+        default_material: None,
+        no_material: BTreeMap::new(),
+    };
+    // Group names are handled by index: the scan's names, then the stem unless a group
+    // already has its name (then both are one group, as a name is all that tells them apart).
+    let stem_group = scan
+        .groups
+        .iter()
+        .position(|g| g == stem)
+        .unwrap_or(scan.groups.len());
+    let base_name = |group: usize| scan.groups.get(group).map_or(stem, String::as_str);
+    let used: Vec<Option<usize>> = scan
+        .used_materials
+        .iter()
+        .map(|(name, _)| index_of(name))
+        .collect();
+    let mut names = GroupNames::default();
+    let mut no_material: HashMap<usize, usize> = HashMap::new();
+
+    for face in &scan.faces {
+        let group = face.group.unwrap_or(stem_group);
+        let material = match face.material.and_then(|m| used.get(m).copied().flatten()) {
+            Some(material) => material,
+            None => {
+                *no_material.entry(group).or_insert(0) += 1;
+                assembly.default_material()
             }
-        }
-        if face != face_has_uvs.len() {
-            return Err(self.broken());
-        }
-        Ok(())
+        };
+        let name = names.name(group, material, || {
+            let material_name = assembly
+                .materials
+                .get(material)
+                .map_or("?", |m| m.name.as_str());
+            (base_name(group), material_name)
+        });
+        let corners = scan
+            .corners
+            .get(face.corners.clone())
+            .ok_or_else(|| broken(file))?;
+        let vertices = corners
+            .iter()
+            .map(|c| scan.positions.get(c.position).copied())
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| broken(file))?;
+        // A face has texture coordinates only if every corner gives one: making up the
+        // missing ones would stretch the texture over it in a way the file never said.
+        let uvs = if corners.iter().all(|c| c.texcoord.is_some()) {
+            Some(
+                corners
+                    .iter()
+                    .map(|c| c.texcoord.and_then(|t| scan.texcoords.get(t).copied()))
+                    .collect::<Option<Vec<_>>>()
+                    .ok_or_else(|| broken(file))?,
+            )
+        } else {
+            None
+        };
+        assembly.polygons.push(ImportedPolygon {
+            vertices,
+            uvs,
+            material,
+            group: name,
+            two_sided: false,
+        });
     }
+    assembly.no_material = no_material
+        .into_iter()
+        .map(|(group, count)| (base_name(group).to_owned(), count))
+        .collect();
+    Ok(assembly)
+}
 
-    /// An error for tobj output that contradicts the scan (a bug, not a file problem).
-    fn broken(&self) -> Error {
-        invalid(
-            &self.file,
-            "OBJ data",
-            "the faces tobj assembled do not match the file's face statements",
-            "this is a bug in the importer; please report it with the file",
-        )
+/// An error for a face whose indices the scan did not check (a bug, not a file problem).
+fn broken(file: &str) -> Error {
+    invalid(
+        file,
+        "OBJ data",
+        "a face refers to a vertex or texture coordinate the scan did not keep",
+        "this is a bug in the importer; please report it with the file",
+    )
+}
+
+/// The group name of each (group, material) pair.
+#[derive(Default)]
+struct GroupNames {
+    /// By (group index, material index).
+    names: HashMap<(usize, usize), String>,
+    /// The first material each group comes with: that pair keeps the plain name.
+    first_material: HashMap<usize, usize>,
+}
+
+impl GroupNames {
+    /// The plain group name for the first material the group comes with, `group/material`
+    /// for the others, so that each (group, material) pair has a name of its own and no more.
+    /// `names` gives the group's and the material's name, asked for only for a new pair.
+    fn name<'a>(
+        &mut self,
+        group: usize,
+        material: usize,
+        names: impl FnOnce() -> (&'a str, &'a str),
+    ) -> String {
+        if let Some(existing) = self.names.get(&(group, material)) {
+            return existing.clone();
+        }
+        let first = *self.first_material.entry(group).or_insert(material);
+        let (base, material_name) = names();
+        let name = if first == material {
+            base.to_owned()
+        } else {
+            format!("{base}/{material_name}")
+        };
+        self.names.insert((group, material), name.clone());
+        name
     }
+}
 
+impl Assembly {
     /// The material for faces before any `usemtl`, created on first use.
     fn default_material(&mut self) -> usize {
         if let Some(index) = self.default_material {
@@ -184,53 +172,28 @@ impl Assembler {
         index
     }
 
-    /// A tobj model name, with tobj's default replaced by the file stem.
-    fn base_name(&self, name: &str) -> String {
-        if name == TOBJ_UNNAMED && !self.literal_unnamed {
-            self.stem.clone()
-        } else {
-            name.to_owned()
+    /// One warning per group with faces that have no material.
+    pub(super) fn warn_no_material(&self, file: &str, warnings: &mut Vec<String>) {
+        let material = self
+            .default_material
+            .and_then(|i| self.materials.get(i))
+            .map_or(DEFAULT_MATERIAL, |m| m.name.as_str());
+        for (group, count) in &self.no_material {
+            let (faces, have, they) = if *count == 1 {
+                ("face", "has", "it")
+            } else {
+                ("faces", "have", "they")
+            };
+            let (come, get) = if *count == 1 {
+                ("comes", "gets")
+            } else {
+                ("come", "get")
+            };
+            warnings.push(format!(
+                "{file}: {count} {faces} of \"{group}\" {have} no material ({they} {come} before \
+                 any usemtl); {they} {get} reflectance {DEFAULT_REFLECTANCE}, as material \
+                 \"{material}\"."
+            ));
         }
     }
-
-    /// The group name of a (tobj name, material) pair: the plain name for the first material
-    /// the name comes with, `name/material` for the others. tobj splits a group at each
-    /// `usemtl`, so this keeps one name per group and material, no more.
-    fn group_name(&mut self, name: &str, material: usize) -> String {
-        let base = self.base_name(name);
-        let key = (base.clone(), material);
-        if let Some(existing) = self.group_names.get(&key) {
-            return existing.clone();
-        }
-        let first = *self.first_material.entry(base.clone()).or_insert(material);
-        let group = if first == material {
-            base
-        } else {
-            let material_name = self
-                .materials
-                .get(material)
-                .map_or("?", |m| m.name.as_str());
-            format!("{base}/{material_name}")
-        };
-        self.group_names.insert(key, group.clone());
-        group
-    }
-}
-
-/// Position `i` of tobj's flat array, in `f64`.
-fn position<F: Copy>(positions: &[F], i: usize) -> Option<[f64; 3]>
-where
-    f64: From<F>,
-{
-    let p = positions.get(i.checked_mul(3)?..i.checked_mul(3)?.checked_add(3)?)?;
-    Some([f64::from(p[0]), f64::from(p[1]), f64::from(p[2])])
-}
-
-/// Texture coordinate `i` of tobj's flat array, in `f64`.
-fn texcoord<F: Copy>(texcoords: &[F], i: usize) -> Option<[f64; 2]>
-where
-    f64: From<F>,
-{
-    let t = texcoords.get(i.checked_mul(2)?..i.checked_mul(2)?.checked_add(2)?)?;
-    Some([f64::from(t[0]), f64::from(t[1])])
 }

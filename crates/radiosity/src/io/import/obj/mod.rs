@@ -1,9 +1,17 @@
 //! Wavefront OBJ/MTL import.
 //!
-//! The geometry is assembled by [`tobj`], without triangulation, so that a planar quad stays one
-//! polygon (the mesher grids quads; two triangles would mesh worse). tobj is not handed the
-//! file as it is, though, because it trusts its input in ways a loader of untrusted files must
-//! not, and because some of what it does is wrong for this engine:
+//! The OBJ parser is this module's own: one pass over the lines (`scan.rs`) checks every
+//! statement (an error names the line and column) and keeps the geometry, positions in `f64`
+//! exactly as the file's decimals parse, every face index resolved (relative ones included)
+//! and checked; `assemble.rs` then turns each face into one polygon, without triangulation, so
+//! that a planar quad stays one polygon (the mesher grids quads; two triangles would mesh
+//! worse). The MTL files are read by `mtl.rs` (a few keys matter: `Kd`, `Ke`, `map_Kd`), in
+//! `f64` and with warnings that name the file and line.
+//!
+//! The parser is our own because the OBJ crate it replaced, tobj (4.0), trusts its input in
+//! ways a loader of untrusted files must not, and some of what it does is wrong for this
+//! engine; it had to be handed a normalised copy of the file, written by a scan that already
+//! tokenised and checked every statement, and then parsed the copy again. Its defects:
 //!
 //! - its MTL colour parser unwraps, so `Kd 0.5` or `Ke 1` (one number, which MTL allows)
 //!   panics; it also parses MTL values in `f32` and keeps unknown keys in a hash map (no order, no line);
@@ -12,15 +20,13 @@
 //!   far out of range overflows its arithmetic (a panic in debug builds);
 //! - `usemtl` or `mtllib` followed by a tab, or indented, is misread, an inline comment after a
 //!   vertex is a parse error, and no error says on which line it happened;
-//! - a material that is used but not defined loses its name.
+//! - a material that is used but not defined loses its name;
+//! - faces before any `o`/`g` are named `unnamed_object`, like a group the file names so, and
+//!   a trailing `o`/`g` with no faces after it is an empty object (which the importer then
+//!   reported as "0 faces … have no material").
 //!
-//! So the file is first scanned here, line by line: every statement tobj would reject or
-//! misread is checked (an error names the line and column), and a normalised copy holding only
-//! what tobj must see (`v`, `vt`, `f` with `v/vt` corners, `g`, `usemtl`) is what tobj parses,
-//! with [`tobj::load_obj_buf`] rather than `tobj::load_obj` so that the material libraries
-//! come from this module. The MTL files are read here too (a few keys matter: `Kd`, `Ke`,
-//! `map_Kd`), in `f64` and with warnings that name the file and line. tobj is built with its
-//! `use_f64` feature, so positions keep the file's decimal values exactly.
+//! Without the second parse the import is also faster (measured on the conference room,
+//! `scenes/third-party/conference-room/conference.obj.gz`: see BENCHMARKS.md).
 //!
 //! What the importer guarantees, per the contract of [`super`]: positions as in the file (no
 //! unit conversion), the file's winding (counter-clockwise is the front), raw material values
@@ -35,10 +41,9 @@ mod assemble;
 mod mtl;
 mod scan;
 
-use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
-use self::assemble::{Assembler, run_tobj};
+use self::assemble::assemble;
 use self::mtl::{Library, add_undefined_materials, library_paths};
 use self::scan::scan_obj;
 use super::MeshDesc;
@@ -50,9 +55,6 @@ const DEFAULT_REFLECTANCE: f64 = 0.8;
 
 /// Name of the material given to faces that come before any `usemtl`.
 const DEFAULT_MATERIAL: &str = "default";
-
-/// tobj's name for faces before any `o`/`g`; replaced by the file stem.
-const TOBJ_UNNAMED: &str = "unnamed_object";
 
 /// Reads an `.obj` file and the `.mtl` libraries it names into plain data.
 ///
@@ -80,7 +82,7 @@ pub fn read_obj(path: &Path) -> Result<MeshDesc> {
     let mut warnings = Vec::new();
     let text = decode_text(&bytes, &file, &mut warnings)?;
     let scan = scan_obj(&text, &file, &mut warnings)?;
-    if scan.face_has_uvs.is_empty() {
+    if scan.faces.is_empty() {
         return Err(invalid(
             &file,
             "faces",
@@ -112,47 +114,22 @@ pub fn read_obj(path: &Path) -> Result<MeshDesc> {
     library.finish_warnings(&mut warnings);
     add_undefined_materials(&mut library, &scan, &file, &read_libraries, &mut warnings);
 
-    let models = run_tobj(&scan.normalized, &library, &file)?;
     let stem = super::without_gz(path)
         .file_stem()
         .map_or_else(|| "obj".to_owned(), |s| s.to_string_lossy().into_owned());
-    let mut assembler = Assembler {
-        file: file.clone(),
-        stem,
-        literal_unnamed: scan.group_names.contains(TOBJ_UNNAMED),
-        materials: library.materials,
-        polygons: Vec::new(),
-        default_material: None,
-        no_material: BTreeMap::new(),
-        group_names: HashMap::new(),
-        first_material: HashMap::new(),
-    };
-    assembler.assemble(&models, &scan.face_has_uvs)?;
-    for (group, count) in &assembler.no_material {
-        let (faces, have, they) = if *count == 1 {
-            ("face", "has", "it")
-        } else {
-            ("faces", "have", "they")
-        };
-        let (come, get) = if *count == 1 {
-            ("comes", "gets")
-        } else {
-            ("come", "get")
-        };
-        warnings.push(format!(
-            "{file}: {count} {faces} of \"{group}\" {have} no material ({they} {come} before \
-             any usemtl); {they} {get} reflectance {DEFAULT_REFLECTANCE}, as material \"{}\".",
-            assembler
-                .default_material
-                .and_then(|i| assembler.materials.get(i))
-                .map_or(DEFAULT_MATERIAL, |m| m.name.as_str())
-        ));
-    }
+    let assembly = assemble(
+        &scan,
+        std::mem::take(&mut library.materials),
+        |name| library.index(name),
+        &stem,
+        &file,
+    )?;
+    assembly.warn_no_material(&file, &mut warnings);
     Ok(MeshDesc {
         source: file,
-        materials: assembler.materials,
+        materials: assembly.materials,
         textures: library.textures,
-        polygons: assembler.polygons,
+        polygons: assembly.polygons,
         warnings,
     })
 }
@@ -179,7 +156,7 @@ fn read_fix(error: &std::io::Error) -> &'static str {
 
 /// The file as text. OBJ is ASCII in practice, but old exporters write Latin-1 comments and
 /// names: bytes that are not UTF-8 are replaced (with a warning) rather than failing the whole
-/// file, as tobj would. A NUL byte means a binary file (a `.glb` or an image renamed `.obj`).
+/// file. A NUL byte means a binary file (a `.glb` or an image renamed `.obj`).
 fn decode_text<'a>(
     bytes: &'a [u8],
     file: &str,

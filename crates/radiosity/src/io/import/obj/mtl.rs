@@ -75,6 +75,11 @@ struct IgnoredMap {
 }
 
 impl Library {
+    /// The index in [`Library::materials`] of the material of this name.
+    pub(super) fn index(&self, name: &str) -> Option<usize> {
+        self.by_name.get(name).copied()
+    }
+
     /// Reads one MTL file. Nothing in it is fatal: unreadable values are warnings, and the
     /// material keeps its default for them.
     pub(super) fn read_mtl(&mut self, bytes: &[u8], path: &Path, warnings: &mut Vec<String>) {

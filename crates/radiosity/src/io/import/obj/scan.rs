@@ -1,6 +1,7 @@
-//! The validating scan of the OBJ text, which writes the normalised copy tobj parses.
+//! The validating scan of the OBJ text: one pass over its lines that checks every statement
+//! (an error names the line and column) and keeps the geometry, with every index resolved.
 
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap};
 
 use super::invalid;
 use crate::error::Result;
@@ -19,20 +20,44 @@ const IGNORED_STATEMENTS: &str = "vn vp s mg usemap maplib lod bevel c_interp d_
                                   shadow_obj trace_obj ctech stech cstype deg bmat step parm \
                                   trim hole scrv sp end";
 
-/// What the scan of an OBJ file found.
+/// What the scan of an OBJ file found: its geometry, resolved, and what the materials need.
 #[derive(Default)]
 pub(super) struct ObjScan {
-    /// The statements tobj must see, normalised (see the module documentation).
-    pub(super) normalized: String,
-    /// One entry per face handed to tobj, in file order: whether every corner has a texture
-    /// coordinate. tobj makes up the missing ones, so faces without are given no UVs.
-    pub(super) face_has_uvs: Vec<bool>,
+    /// Every `v`, in file order: x/w, y/w, z/w of the file's decimals parsed as `f64`.
+    pub(super) positions: Vec<[f64; 3]>,
+    /// Every `vt`, in file order: u and v (0 where the file gives only u).
+    pub(super) texcoords: Vec<[f64; 2]>,
+    /// The corners of every face, face after face; [`Face::corners`] is a range of this.
+    pub(super) corners: Vec<Corner>,
+    /// Every face with three or more corners, in file order.
+    pub(super) faces: Vec<Face>,
+    /// The names of `o`/`g` statements, once each, in order of first use.
+    pub(super) groups: Vec<String>,
     /// `mtllib` arguments in file order, without repeats.
     pub(super) libraries: Vec<String>,
     /// Materials named by `usemtl`, in order of first use, with the number of faces each has.
     pub(super) used_materials: Vec<(String, usize)>,
-    /// Every `o`/`g` name, to tell tobj's default name from a literal one.
-    pub(super) group_names: HashSet<String>,
+}
+
+/// One face corner, its indices resolved (relative ones included) and checked: 0-based
+/// indices into [`ObjScan::positions`] and [`ObjScan::texcoords`].
+#[derive(Clone, Copy)]
+pub(super) struct Corner {
+    pub(super) position: usize,
+    /// `None` where the corner gives no texture coordinate (`f 1 2 3`, `f 1//1`).
+    pub(super) texcoord: Option<usize>,
+}
+
+/// One `f` statement with three or more corners.
+pub(super) struct Face {
+    /// Its corners, in the file's order, as a range of [`ObjScan::corners`].
+    pub(super) corners: std::ops::Range<usize>,
+    /// The `o`/`g` it comes after, as an index into [`ObjScan::groups`]; `None` before any,
+    /// or after one without a name.
+    pub(super) group: Option<usize>,
+    /// The `usemtl` it comes after, as an index into [`ObjScan::used_materials`]; `None`
+    /// before any.
+    pub(super) material: Option<usize>,
 }
 
 /// Counters of skipped statements, for warnings once the scan is done.
@@ -72,17 +97,14 @@ impl<'a> Line<'a> {
     }
 }
 
-/// Scans the OBJ text: checks every statement, counts, and writes the normalised copy.
+/// Scans the OBJ text: checks every statement, counts what is skipped, and keeps the geometry.
 pub(super) fn scan_obj(text: &str, file: &str, warnings: &mut Vec<String>) -> Result<ObjScan> {
-    let mut scan = ObjScan {
-        normalized: String::with_capacity(text.len()),
-        ..ObjScan::default()
-    };
+    let mut scan = ObjScan::default();
     let mut skipped = Skipped::default();
-    let mut vertices = 0usize;
-    let mut texcoords = 0usize;
     let mut material_index: HashMap<String, usize> = HashMap::new();
+    let mut group_index: HashMap<String, usize> = HashMap::new();
     let mut current_material: Option<usize> = None;
+    let mut current_group: Option<usize> = None;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
 
     for (index, raw) in text.lines().enumerate() {
@@ -102,13 +124,17 @@ pub(super) fn scan_obj(text: &str, file: &str, warnings: &mut Vec<String>) -> Re
             number: index + 1,
         };
         match keyword {
-            "v" => scan_vertex(&data, file, &mut scan.normalized)?,
-            "vt" => scan_texcoord(&data, file, &mut scan.normalized)?,
+            "v" => scan.positions.push(scan_vertex(&data, file)?),
+            "vt" => scan.texcoords.push(scan_texcoord(&data, file)?),
             "f" => {
-                if let Some(has_uvs) =
-                    scan_face(&data, file, vertices, texcoords, &mut scan.normalized)?
-                {
-                    scan.face_has_uvs.push(has_uvs);
+                let start = scan.corners.len();
+                let defined = (scan.positions.len(), scan.texcoords.len());
+                if scan_face(&data, file, defined, &mut scan.corners)? {
+                    scan.faces.push(Face {
+                        corners: start..scan.corners.len(),
+                        group: current_group,
+                        material: current_material,
+                    });
                     if let Some(used) =
                         current_material.and_then(|i| scan.used_materials.get_mut(i))
                     {
@@ -119,11 +145,19 @@ pub(super) fn scan_obj(text: &str, file: &str, warnings: &mut Vec<String>) -> Re
                 }
             }
             "o" | "g" => {
+                // `o` and `g` are one thing here: a name for the faces that follow. One
+                // without a name puts them back with the faces before any (the file stem).
                 let name = whole.rest(keyword);
-                scan.group_names.insert(name.to_owned());
-                scan.normalized.push_str("g ");
-                scan.normalized.push_str(name);
-                scan.normalized.push('\n');
+                current_group = if name.is_empty() {
+                    None
+                } else {
+                    let next = scan.groups.len();
+                    let index = *group_index.entry(name.to_owned()).or_insert(next);
+                    if index == next {
+                        scan.groups.push(name.to_owned());
+                    }
+                    Some(index)
+                };
             }
             "usemtl" => {
                 let name = whole.rest(keyword);
@@ -137,9 +171,6 @@ pub(super) fn scan_obj(text: &str, file: &str, warnings: &mut Vec<String>) -> Re
                     scan.used_materials.push((name.to_owned(), 0));
                 }
                 current_material = Some(index);
-                scan.normalized.push_str("usemtl ");
-                scan.normalized.push_str(name);
-                scan.normalized.push('\n');
             }
             "mtllib" => {
                 let name = whole.rest(keyword);
@@ -154,11 +185,6 @@ pub(super) fn scan_obj(text: &str, file: &str, warnings: &mut Vec<String>) -> Re
                     *skipped.unknown.entry(other.to_owned()).or_insert(0) += 1;
                 }
             }
-        }
-        match keyword {
-            "v" => vertices += 1,
-            "vt" => texcoords += 1,
-            _ => {}
         }
     }
     skipped.warn(file, warnings);
@@ -225,13 +251,20 @@ pub(super) fn shorten(text: &str, limit: usize) -> String {
     }
 }
 
-/// Parses a number as tobj will (in `f64`), requiring it to be finite.
-fn number(line: &Line<'_>, token: Option<(usize, &str)>, file: &str, what: &str) -> Result<f64> {
+/// Parses a number in `f64` (Rust's parser rounds the decimal correctly, so a position is
+/// exactly the file's number), requiring it to be finite. `what` names it in the error; it is
+/// a closure so that the message is only built for a file that needs one.
+fn number(
+    line: &Line<'_>,
+    token: Option<(usize, &str)>,
+    file: &str,
+    what: impl Fn() -> String,
+) -> Result<f64> {
     let Some((offset, text)) = token else {
         return Err(invalid(
             file,
             line.at(line.text.len()),
-            format!("the statement ends where {what} should be"),
+            format!("the statement ends where {} should be", what()),
             FIX_SYNTAX,
         ));
     };
@@ -240,44 +273,42 @@ fn number(line: &Line<'_>, token: Option<(usize, &str)>, file: &str, what: &str)
         Ok(_) => Err(invalid(
             file,
             line.at(offset),
-            format!("{what} \"{}\" is not a finite number", shorten(text, 32)),
+            format!(
+                "{} \"{}\" is not a finite number",
+                what(),
+                shorten(text, 32)
+            ),
             FIX_SYNTAX,
         )),
         Err(_) => Err(invalid(
             file,
             line.at(offset),
-            format!("{what} \"{}\" is not a number", shorten(text, 32)),
+            format!("{} \"{}\" is not a number", what(), shorten(text, 32)),
             FIX_SYNTAX,
         )),
     }
 }
 
-/// `v x y z [w]` or `v x y z r g b`. Vertex colours are dropped: tobj fails on files that give
-/// them for some vertices only, and radiosity does not use them.
-fn scan_vertex(line: &Line<'_>, file: &str, out: &mut String) -> Result<()> {
+/// `v x y z [w]` or `v x y z r g b`: the position, x/w, y/w, z/w where a weight is given.
+/// Vertex colours are checked and dropped: radiosity does not use them.
+fn scan_vertex(line: &Line<'_>, file: &str) -> Result<[f64; 3]> {
     let mut tokens = line.tokens().skip(1);
-    let mut coordinates = [""; 3];
-    for (slot, axis) in coordinates.iter_mut().zip(["x", "y", "z"]) {
-        let token = tokens.next();
-        number(
-            line,
-            token,
-            file,
-            &format!("the vertex's {axis} coordinate"),
-        )?;
-        *slot = token.map_or("", |t| t.1);
+    let mut position = [0.0; 3];
+    for (slot, axis) in position.iter_mut().zip(["x", "y", "z"]) {
+        *slot = number(line, tokens.next(), file, || {
+            format!("the vertex's {axis} coordinate")
+        })?;
     }
-    let extra: Vec<(usize, &str)> = tokens.collect();
-    out.push_str("v ");
-    out.push_str(&coordinates.join(" "));
-    match extra.as_slice() {
-        [] => {}
-        [w] => {
-            let weight = number(line, Some(*w), file, "the vertex's weight w")?;
-            let scaled_finite = coordinates
-                .iter()
-                .all(|c| c.parse::<f64>().is_ok_and(|c| (c / weight).is_finite()));
-            if weight == 0.0 || !scaled_finite {
+    // Up to four more tokens tell the forms apart without collecting them.
+    let first = tokens.next();
+    let second = tokens.next();
+    let third = tokens.next();
+    let fourth = tokens.next();
+    match (first, second, third, fourth) {
+        (None, ..) => Ok(position),
+        (Some(w), None, ..) => {
+            let weight = number(line, Some(w), file, || "the vertex's weight w".to_owned())?;
+            if weight == 0.0 || !position.iter().all(|c| (c / weight).is_finite()) {
                 return Err(invalid(
                     file,
                     line.at(w.0),
@@ -288,55 +319,49 @@ fn scan_vertex(line: &Line<'_>, file: &str, out: &mut String) -> Result<()> {
                     FIX_SYNTAX,
                 ));
             }
-            out.push(' ');
-            out.push_str(w.1);
+            Ok(position.map(|c| c / weight))
         }
-        [red, green, blue] => {
+        (Some(red), Some(green), Some(blue), None) => {
             for (token, channel) in [(red, "red"), (green, "green"), (blue, "blue")] {
-                number(
-                    line,
-                    Some(*token),
-                    file,
-                    &format!("the vertex colour's {channel}"),
-                )?;
+                number(line, Some(token), file, || {
+                    format!("the vertex colour's {channel}")
+                })?;
             }
+            Ok(position)
         }
-        [_, second, ..] => {
-            return Err(invalid(
+        (Some(_), Some(second), third, fourth) => {
+            let extra =
+                2 + usize::from(third.is_some()) + usize::from(fourth.is_some()) + tokens.count();
+            Err(invalid(
                 file,
                 line.at(second.0),
                 format!(
-                    "a vertex has x y z and then {} more numbers; OBJ allows one (the weight w) \
-                     or three (a colour)",
-                    extra.len()
+                    "a vertex has x y z and then {extra} more numbers; OBJ allows one (the \
+                     weight w) or three (a colour)"
                 ),
                 FIX_SYNTAX,
-            ));
+            ))
         }
     }
-    out.push('\n');
-    Ok(())
 }
 
-/// `vt u [v [w]]`: a missing v is 0 (tobj would reject a 1-D coordinate), w is dropped.
-fn scan_texcoord(line: &Line<'_>, file: &str, out: &mut String) -> Result<()> {
+/// `vt u [v [w]]`: a missing v is 0, w is dropped (textures here are 2-D).
+fn scan_texcoord(line: &Line<'_>, file: &str) -> Result<[f64; 2]> {
     let mut tokens = line.tokens().skip(1);
-    let u = tokens.next();
-    number(line, u, file, "the texture coordinate u")?;
-    let v = tokens.next();
-    if v.is_some() {
-        number(line, v, file, "the texture coordinate v")?;
-    }
-    out.push_str("vt ");
-    out.push_str(u.map_or("0", |t| t.1));
-    out.push(' ');
-    out.push_str(v.map_or("0", |t| t.1));
-    out.push('\n');
-    Ok(())
+    let u = number(line, tokens.next(), file, || {
+        "the texture coordinate u".to_owned()
+    })?;
+    let v = match tokens.next() {
+        Some(token) => number(line, Some(token), file, || {
+            "the texture coordinate v".to_owned()
+        })?,
+        None => 0.0,
+    };
+    Ok([u, v])
 }
 
-/// Checks one face index: a non-zero whole number, counting back from the last element if
-/// negative, that refers to one of the `defined` elements before it.
+/// Checks one face index and returns it 0-based: a non-zero whole number, counting back from
+/// the last element if negative, that refers to one of the `defined` elements before it.
 fn check_index(
     line: &Line<'_>,
     offset: usize,
@@ -344,14 +369,21 @@ fn check_index(
     defined: usize,
     what: &str,
     file: &str,
-) -> Result<()> {
+) -> Result<usize> {
     let problem = match text.parse::<isize>() {
         Err(_) => format!(
             "\"{}\" is not a {what} index (a whole number)",
             shorten(text, 32)
         ),
         Ok(0) => format!("{what} index 0: OBJ indices start at 1 (or count back from -1)"),
-        Ok(i) if i.unsigned_abs() <= defined => return Ok(()),
+        // 1 <= |i| <= defined here, so neither subtraction can wrap.
+        Ok(i) if i.unsigned_abs() <= defined => {
+            return Ok(if i > 0 {
+                i.unsigned_abs() - 1
+            } else {
+                defined - i.unsigned_abs()
+            });
+        }
         Ok(i) => {
             let plural = if what == "vertex" {
                 "vertices".to_owned()
@@ -367,19 +399,17 @@ fn check_index(
     Err(invalid(file, line.at(offset), problem, FIX_SYNTAX))
 }
 
-/// `f v[/vt][/vn] ...`. Writes the face with `v/vt` corners (normals are not used) and returns
-/// whether every corner has a texture coordinate, or `None` for a face with fewer than three
-/// corners, which is not written (tobj would drop it anyway).
+/// `f v[/vt][/vn] ...`: appends the face's corners to `corners` (normals are checked, not
+/// kept) and returns whether it has three or more. One with fewer has no area: its corners
+/// are taken back off and the caller counts it as skipped. `defined` is the number of
+/// (positions, texture coordinates) before this line, which relative indices count back from.
 fn scan_face(
     line: &Line<'_>,
     file: &str,
-    vertices: usize,
-    texcoords: usize,
-    out: &mut String,
-) -> Result<Option<bool>> {
-    let mut face = String::from("f");
-    let mut corners = 0usize;
-    let mut all_uvs = true;
+    defined: (usize, usize),
+    corners: &mut Vec<Corner>,
+) -> Result<bool> {
+    let start = corners.len();
     for (offset, token) in line.tokens().skip(1) {
         let mut parts = token.split('/');
         let vertex = parts.next().unwrap_or("");
@@ -396,23 +426,19 @@ fn scan_face(
                 FIX_SYNTAX,
             ));
         }
-        check_index(line, offset, vertex, vertices, "vertex", file)?;
-        face.push(' ');
-        face.push_str(vertex);
-        if texcoord.is_empty() {
-            all_uvs = false;
+        let position = check_index(line, offset, vertex, defined.0, "vertex", file)?;
+        let texcoord = if texcoord.is_empty() {
+            None
         } else {
-            check_index(
+            Some(check_index(
                 line,
                 offset,
                 texcoord,
-                texcoords,
+                defined.1,
                 "texture coordinate",
                 file,
-            )?;
-            face.push('/');
-            face.push_str(texcoord);
-        }
+            )?)
+        };
         if !normal.is_empty() && normal.parse::<isize>().is_err() {
             return Err(invalid(
                 file,
@@ -424,12 +450,11 @@ fn scan_face(
                 FIX_SYNTAX,
             ));
         }
-        corners += 1;
+        corners.push(Corner { position, texcoord });
     }
-    if corners < 3 {
-        return Ok(None);
+    if corners.len() - start < 3 {
+        corners.truncate(start);
+        return Ok(false);
     }
-    out.push_str(&face);
-    out.push('\n');
-    Ok(Some(all_uvs))
+    Ok(true)
 }
