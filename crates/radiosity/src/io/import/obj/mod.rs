@@ -26,7 +26,8 @@
 //!   reported as "0 faces … have no material").
 //!
 //! Without the second parse the import is also faster (measured on the conference room,
-//! `scenes/third-party/conference-room/conference.obj.gz`: see BENCHMARKS.md).
+//! `scenes/third-party/conference-room/conference.obj.gz`, 2.23 s before and 1.84 s after for
+//! the import and scene build, median of 5: see BENCHMARKS.md).
 //!
 //! What the importer guarantees, per the contract of [`super`]: positions as in the file (no
 //! unit conversion), the file's winding (counter-clockwise is the front), raw material values
