@@ -843,3 +843,28 @@ fn a_corrupt_gz_is_an_error_naming_the_file_and_the_problem() {
     // The good one reads.
     assert_eq!(read_mesh_file(&good).unwrap().polygons.len(), 18);
 }
+
+#[test]
+fn group_names_come_from_the_file_and_its_stem() {
+    let dir = scratch_dir("groups");
+    // Faces before any group and after a `g` without a name take the file stem, even where
+    // the file also names a group `unnamed_object` (tobj's name for the unnamed faces); a
+    // group's second material gets `group/material`; a trailing `o` with no faces is no group.
+    let text = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\ng unnamed_object\nf 1 2 3\n\
+        o a\nusemtl m1\nf 1 2 3\nusemtl m2\nf -3 -2 -1\ng\nf 3 2 1\ng a\nusemtl m1\nf 1 3 2\n\
+        o trailing\n";
+    let mesh = read_text(&dir, "room.obj", text).unwrap();
+    let groups: Vec<&str> = mesh.polygons.iter().map(|p| p.group.as_str()).collect();
+    assert_eq!(
+        groups,
+        ["room", "unnamed_object", "a", "a/m2", "room/m2", "a"]
+    );
+    let w = mesh.warnings.join("\n");
+    assert!(w.contains("1 face of \"room\" has no material"), "{w}");
+    assert!(
+        w.contains("1 face of \"unnamed_object\" has no material"),
+        "{w}"
+    );
+    assert!(!w.contains("0 faces"), "{w}");
+    assert!(!w.contains("trailing"), "{w}");
+}
