@@ -104,7 +104,7 @@ fn cornell_box_original() {
     assert!(mesh.source.ends_with("CornellBox-Original.obj"));
     assert_eq!(mesh.warnings, Vec::<String>::new());
 
-    // 18 quads stay 18 polygons: tobj keeps them whole (triangulate: false). Triangulated,
+    // 18 quads stay 18 polygons: the importer keeps faces whole (no triangulation). Triangulated,
     // they are the README's 36 triangles.
     assert_eq!(mesh.polygons.len(), 18);
     assert!(mesh.polygons.iter().all(|p| p.vertices.len() == 4));
@@ -121,7 +121,7 @@ fn cornell_box_original() {
     assert_close(area(floor), 4.06, 1e-6, "floor area");
     let n = normal(floor);
     assert_close(n[1], 1.0, 1e-9, "floor normal y");
-    // tobj is built with `use_f64`: positions are exactly the file's decimal numbers.
+    // Positions are parsed as f64: exactly the file's decimal numbers.
     assert_eq!(floor.vertices[0], [-1.01, 0.0, 0.99]);
 
     // The light: 0.47 x 0.38 at y = 1.98, facing down, with its own material.
@@ -538,7 +538,7 @@ fn malformed_files_are_errors_that_name_file_and_line() {
             "more than three",
             "line 4",
         ),
-        // tobj's own arithmetic would overflow on this one (a panic in debug builds).
+        // Naive index arithmetic overflows on this one (tobj's did: a panic in debug builds).
         (
             format!("{three}vt 0 0\nf 1/-9223372036854775808 2/1 3/1\n"),
             "texture coordinate index -9223372036854775808",
