@@ -1,7 +1,10 @@
-//! The emitters as the path tracer samples them: area-uniform points, and points drawn in
-//! proportion to the point-to-area form-factor kernel.
+//! The emitters as the path tracer samples them: area-uniform points (the scene's emitting
+//! sides and their area sampling are shared with the final gather, from
+//! `sampling/emitters.rs`: geometry of the scene, nothing of the solution), and points drawn
+//! in proportion to the point-to-area form-factor kernel, which only the tracer uses.
 
-use crate::mesh::sample::triangle_point;
+use crate::formfactor::analytic::kernel;
+use crate::sampling::emitters::{AreaTriangles, emitting_sides};
 use crate::sampling::rng::Pcg32;
 use crate::scene::{Scene, SurfaceId};
 use glam::DVec3;
@@ -21,9 +24,8 @@ const PLANAR_ENOUGH: f64 = 1e-9;
 /// counter-clockwise about the emitting side's normal.
 pub(super) struct Light {
     pub surface: usize,
-    pub triangles: Vec<[DVec3; 3]>,
-    /// Running sum of the triangles' areas, for picking one by area.
-    cumulative_area: Vec<f64>,
+    /// The triangles, sampled by area.
+    shape: AreaTriangles,
     /// The emitting side's unit normal, and a bounding sphere of the light.
     normal: DVec3,
     centre: DVec3,
@@ -45,19 +47,10 @@ pub(super) fn lights(scene: &Scene, scale: f64) -> Vec<Light> {
             continue;
         }
         let poly = &surface.polygon;
-        let front: Vec<[DVec3; 3]> = poly
-            .triangles
-            .iter()
-            .map(|t| t.map(|k| poly.points[k as usize]))
-            .collect();
-        let mut sides = vec![front.clone()];
-        if surface.two_sided {
-            sides.push(front.iter().map(|&[a, b, c]| [a, c, b]).collect());
-        }
         // The kernel's bound needs one plane per light: a polygon that bends is sampled
         // triangle by triangle.
         let planar = poly.max_plane_deviation <= PLANAR_ENOUGH * scale;
-        for triangles in sides {
+        for triangles in emitting_sides(&poly.points, &poly.triangles, surface.two_sided) {
             if planar {
                 lights.extend(Light::new(s, triangles, material.emission, true));
             } else {
@@ -78,26 +71,22 @@ impl Light {
         emission: [f64; 3],
         whole_side: bool,
     ) -> Option<Light> {
-        let mut sum = 0.0;
-        let mut cumulative_area = Vec::with_capacity(triangles.len());
-        let mut normal = DVec3::ZERO;
-        for &[a, b, c] in &triangles {
-            let cross = (b - a).cross(c - a);
-            sum += 0.5 * cross.length();
-            cumulative_area.push(sum);
-            normal += cross;
-        }
-        if sum.is_nan() || sum <= 0.0 || normal.length_squared() == 0.0 {
+        let normal: DVec3 = triangles
+            .iter()
+            .map(|&[a, b, c]| (b - a).cross(c - a))
+            .sum();
+        let shape = AreaTriangles::new(triangles);
+        let area = shape.area();
+        if area.is_nan() || area <= 0.0 || normal.length_squared() == 0.0 {
             return None;
         }
-        let points = triangles.iter().flatten();
-        let count = (3 * triangles.len()) as f64;
+        let points = shape.triangles().iter().flatten();
+        let count = (3 * shape.triangles().len()) as f64;
         let centre = points.clone().sum::<DVec3>() / count;
         let radius = points.map(|q| q.distance(centre)).fold(0.0, f64::max);
         Some(Light {
             surface,
-            triangles,
-            cumulative_area,
+            shape,
             normal: normal.normalize(),
             centre,
             radius,
@@ -111,41 +100,25 @@ impl Light {
         self.normal
     }
 
+    /// The light's triangles, counter-clockwise about its emitting side's normal.
+    pub fn triangles(&self) -> &[[DVec3; 3]] {
+        self.shape.triangles()
+    }
+
     pub fn area(&self) -> f64 {
-        self.cumulative_area.last().copied().unwrap_or(0.0)
+        self.shape.area()
     }
 
     /// An area-uniform point of the light from (u1, u2) ∈ [0, 1)².
     pub fn point(&self, u1: f64, u2: f64) -> DVec3 {
-        let target = u1 * self.area();
-        let k = self
-            .cumulative_area
-            .partition_point(|&a| a < target)
-            .min(self.triangles.len() - 1);
-        let start = if k == 0 {
-            0.0
-        } else {
-            self.cumulative_area[k - 1]
-        };
-        let area = self.cumulative_area[k] - start;
-        let u = if area > 0.0 {
-            ((target - start) / area).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let [a, b, c] = self.triangles[k];
-        triangle_point(a, b, c, u, u2)
+        self.shape.point(u1, u2).0
     }
 
-    /// The form-factor kernel k(q) = cos θ cos θ′ / r⁴ · r² (without the 1/π) from `p`, unit
-    /// normal `n`, to the light's point `q`: what [`Light::point_by_kernel`] draws by.
+    /// The form-factor kernel k(q) = cos θ cos θ′ / r² (without the 1/π) from `p`, unit
+    /// normal `n`, to the light's point `q`, whose normal is the light's: what
+    /// [`Light::point_by_kernel`] draws by.
     pub fn kernel(&self, p: DVec3, n: DVec3, q: DVec3) -> f64 {
-        let d = q - p;
-        let r2 = d.length_squared();
-        if r2 <= 0.0 {
-            return 0.0;
-        }
-        n.dot(d).max(0.0) * (-self.normal.dot(d)).max(0.0) / (r2 * r2)
+        kernel(p, n, q, self.normal)
     }
 
     /// A point of the light drawn with density proportional to the form-factor kernel
@@ -159,7 +132,7 @@ impl Light {
         let h = self.normal.dot(p - self.centre);
         let r_min = h.max(p.distance(self.centre) - self.radius);
         let reach = self
-            .triangles
+            .triangles()
             .iter()
             .flatten()
             .map(|&v| n.dot(v - p))

@@ -26,6 +26,7 @@ use crate::mesh::sample::uniform_point;
 use crate::mesh::{ElementId, Mesh};
 use crate::progress::Monitor;
 use crate::sampling::cosine_direction;
+use crate::sampling::emitters::by_running_area;
 use crate::sampling::rng::{Pcg32, splitmix64, stratified_2d};
 use crate::scene::Scene;
 use glam::DVec3;
@@ -97,7 +98,7 @@ impl<'a> PathTracer<'a> {
                 continue;
             }
             let form_factor: f64 = light
-                .triangles
+                .triangles()
                 .iter()
                 .map(|t| crate::formfactor::analytic::point_to_polygon(p, n, t))
                 .sum();
@@ -340,16 +341,7 @@ impl<'a> PathTracer<'a> {
                 monitor.check("check")?;
             }
             let target = (k as f64 + rng.next_f64()) / points as f64 * total;
-            let e = cumulative
-                .partition_point(|&a| a < target)
-                .min(ids.len() - 1);
-            let start = if e == 0 { 0.0 } else { cumulative[e - 1] };
-            let width = cumulative[e] - start;
-            let u = if width > 0.0 {
-                ((target - start) / width).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
+            let (e, u) = by_running_area(&cumulative, target);
             let id = ids[e];
             let (p, mut n) = uniform_point(self.mesh, id, u, rng.next_f64());
             if n.dot(self.mesh.element(id).normal) < 0.0 {

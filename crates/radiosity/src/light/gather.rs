@@ -34,10 +34,11 @@ use super::contact_lines::ContactLines;
 use crate::accel::{Visibility, segment_clear_lifted};
 use crate::error::{Error, Result};
 use crate::formfactor::analytic::kernel;
-use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature, triangle_point};
+use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature};
 use crate::mesh::{ElementId, Mesh};
 use crate::progress::Monitor;
 use crate::sampling::cosine_direction;
+use crate::sampling::emitters::{AreaTriangles, emitting_sides};
 use crate::sampling::rng::Pcg32;
 use crate::scene::Scene;
 use crate::shade::{Shaded, interpolate_field};
@@ -104,40 +105,23 @@ impl FinalGather {
     }
 }
 
-/// An emitting surface as the gather samples it.
+/// An emitting side of a surface as the gather samples it.
 struct Emitter {
     surface: u32,
-    /// Triangles counter-clockwise about the emitting side's normal.
-    triangles: Vec<[DVec3; 3]>,
+    /// Triangles counter-clockwise about the emitting side's normal, sampled by area.
+    shape: AreaTriangles,
+    /// Each triangle's unit normal.
     normals: Vec<DVec3>,
-    /// Running sum of the triangles' areas, for picking one by area.
-    cumulative_area: Vec<f64>,
     emission: [f64; 3],
 }
 
 impl Emitter {
-    /// The point of the emitter for (u1, u2) ∈ [0, 1)², with its normal; u1 picks the
-    /// triangle by area and is reused within it, so stratified inputs stay stratified.
+    /// The area-uniform point of the emitter for (u1, u2) ∈ [0, 1)², with its normal; u1
+    /// picks the triangle by area and is reused within it, so stratified inputs stay
+    /// stratified.
     fn point(&self, u1: f64, u2: f64) -> (DVec3, DVec3) {
-        let total = self.area();
-        let target = u1 * total;
-        let k = self
-            .cumulative_area
-            .partition_point(|&a| a < target)
-            .min(self.triangles.len() - 1);
-        let start = if k == 0 {
-            0.0
-        } else {
-            self.cumulative_area[k - 1]
-        };
-        let area = self.cumulative_area[k] - start;
-        let u = if area > 0.0 {
-            ((target - start) / area).clamp(0.0, 1.0)
-        } else {
-            0.5
-        };
-        let [a, b, c] = self.triangles[k];
-        (triangle_point(a, b, c, u, u2), self.normals[k])
+        let (q, k) = self.shape.point(u1, u2);
+        (q, self.normals[k])
     }
 }
 
@@ -146,7 +130,7 @@ const EMITTER_TRIES: u32 = 16;
 
 impl Emitter {
     fn area(&self) -> f64 {
-        self.cumulative_area.last().copied().unwrap_or(0.0)
+        self.shape.area()
     }
 
     /// A point of the emitter that `p` (unit normal `n`) sees the front of, for the stratum
@@ -212,31 +196,17 @@ impl GatherScene {
                 continue;
             }
             let poly = &surface.polygon;
-            let front: Vec<[DVec3; 3]> = poly
-                .triangles
-                .iter()
-                .map(|t| t.map(|k| poly.points[k as usize]))
-                .collect();
-            let mut sides = vec![front.clone()];
-            if surface.two_sided {
-                sides.push(front.iter().map(|&[a, b, c]| [a, c, b]).collect());
-            }
-            for triangles in sides {
-                let mut cumulative_area = Vec::with_capacity(triangles.len());
-                let mut normals = Vec::with_capacity(triangles.len());
-                let mut sum = 0.0;
-                for &[a, b, c] in &triangles {
-                    let cross = (b - a).cross(c - a);
-                    sum += 0.5 * cross.length();
-                    cumulative_area.push(sum);
-                    normals.push(cross.normalize_or_zero());
-                }
-                if sum > 0.0 {
+            for triangles in emitting_sides(&poly.points, &poly.triangles, surface.two_sided) {
+                let normals = triangles
+                    .iter()
+                    .map(|&[a, b, c]| (b - a).cross(c - a).normalize_or_zero())
+                    .collect();
+                let shape = AreaTriangles::new(triangles);
+                if shape.area() > 0.0 {
                     emitters.push(Emitter {
                         surface: s as u32,
-                        triangles,
+                        shape,
                         normals,
-                        cumulative_area,
                         emission: material.emission,
                     });
                 }
@@ -327,7 +297,8 @@ impl GatherScene {
                 continue;
             }
             let form_factor: f64 = emitter
-                .triangles
+                .shape
+                .triangles()
                 .iter()
                 .map(|t| crate::formfactor::analytic::point_to_polygon(p, n, t))
                 .sum();

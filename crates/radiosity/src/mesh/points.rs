@@ -4,8 +4,9 @@
 //! dense form factors' once visibility drew candidate pairs). The arithmetic is the
 //! same, so the points are bit-identical.
 
-use crate::mesh::sample::{triangle_point, uniform_point};
+use crate::mesh::sample::uniform_point;
 use crate::mesh::{ElementId, Mesh};
+use crate::sampling::triangle_point;
 use glam::DVec3;
 
 /// One triangle of an element, with positive area.

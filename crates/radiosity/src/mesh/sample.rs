@@ -5,6 +5,7 @@
 //! cannot begin behind their own surface (which matters for slightly twisted quads).
 
 use super::{ElementId, Mesh};
+use crate::sampling::triangle_point;
 use glam::DVec3;
 
 /// A weighted point on an element: `weight` is the fraction of the element's area it stands for.
@@ -130,12 +131,6 @@ pub fn uniform_point(mesh: &Mesh, id: ElementId, u1: f64, u2: f64) -> (DVec3, DV
         target -= area;
     }
     last
-}
-
-/// Area-uniform point on a triangle (the square-root warp of Shirley & Chiu).
-pub fn triangle_point(a: DVec3, b: DVec3, c: DVec3, u1: f64, u2: f64) -> DVec3 {
-    let r = u1.sqrt();
-    a * (1.0 - r) + b * (r * (1.0 - u2)) + c * (r * u2)
 }
 
 /// Barycentric weights of `p` in triangle (a, b, c), computed in the triangle's plane.

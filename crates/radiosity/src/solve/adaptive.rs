@@ -21,9 +21,10 @@
 use crate::accel::Visibility;
 use crate::error::{Error, Result};
 use crate::formfactor::clear_between;
-use crate::mesh::sample::{triangle_point, uniform_point};
+use crate::mesh::sample::uniform_point;
 use crate::mesh::{ElementId, Mesh};
 use crate::sampling::rng::{Pcg32, stratified_2d};
+use crate::sampling::triangle_point;
 use crate::scene::{Scene, SurfaceId};
 use glam::DVec3;
 use rayon::prelude::*;
