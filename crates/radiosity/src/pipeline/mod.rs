@@ -51,6 +51,40 @@ pub struct StageTimes {
     pub solve: f64,
 }
 
+/// How light is carried between the elements of a [`Prepared`] scene: the solver it is
+/// prepared for, with what that solver needs held before it runs. A dense solver cannot be
+/// without its matrix, and a scene prepared for the hierarchical solver holds none.
+pub enum Transport {
+    /// A dense solver and its form-factor matrix, computed once from the geometry.
+    Dense {
+        /// The dense solver the options resolved to ([`SolverKind::is_dense`]).
+        solver: SolverKind,
+        /// The dense form-factor matrix of the mesh.
+        form_factors: FormFactors,
+    },
+    /// The hierarchical solver: its links depend on the radiosities, so each solve makes
+    /// them and nothing is held in advance.
+    Hierarchical,
+}
+
+impl Transport {
+    /// The solver this transport is for (never [`SolverKind::Auto`]).
+    pub fn solver(&self) -> SolverKind {
+        match self {
+            Transport::Dense { solver, .. } => *solver,
+            Transport::Hierarchical => SolverKind::Hierarchical,
+        }
+    }
+
+    /// The dense matrix (`None` for the hierarchical solver).
+    pub fn form_factors(&self) -> Option<&FormFactors> {
+        match self {
+            Transport::Dense { form_factors, .. } => Some(form_factors),
+            Transport::Hierarchical => None,
+        }
+    }
+}
+
 /// A meshed scene with its ray caster and form factors: everything that depends on
 /// geometry only, so new reflectances or emissions re-run just the solve.
 ///
@@ -62,11 +96,9 @@ pub struct Prepared {
     rays: RayCaster,
     /// Input polygons as occluders, for form factors.
     occluders: Occluders,
-    /// The dense matrix, once a dense solver needed it (`None` for the hierarchical solver,
-    /// whose links depend on the radiosities and are made by the solve).
-    form_factors: Option<FormFactors>,
-    /// The solver the options resolve to for this mesh ([`SolverKind::Auto`] decided).
-    solver: SolverKind,
+    /// The solver the options resolve to for this mesh ([`SolverKind::Auto`] decided), with
+    /// its dense matrix if it is a dense one.
+    transport: Transport,
     form_factor_options: FormFactorOptions,
     hierarchical: HierarchicalOptions,
     /// The gradient rounds of adaptive subdivision still to run after the solve, and the
@@ -198,7 +230,6 @@ fn prepare_built(
         );
     }
     times.mesh = t.elapsed().as_secs_f64();
-    let solver = options.solve.solver.resolve(mesh.len());
     let t = Instant::now();
     let rays = RayCaster::new(&mesh);
     let occluders = Occluders::new(scene, &mesh);
@@ -207,17 +238,15 @@ fn prepare_built(
         mesh,
         rays,
         occluders,
-        form_factors: None,
-        solver,
+        transport: Transport::Hierarchical,
         form_factor_options: options.form_factors,
         hierarchical: options.hierarchical,
         refine: options.refine,
         smallest_area,
         times,
     };
-    if solver.is_dense() {
-        prepared.dense(scene, monitor)?;
-    }
+    // The solver resolves against the mesh as refined at shadows.
+    prepared.set_solver(scene, options.solve.solver, monitor)?;
     Ok(prepared)
 }
 
@@ -239,21 +268,25 @@ impl Prepared {
 
     /// The solver the options resolved to for this mesh (never [`SolverKind::Auto`]).
     pub fn solver(&self) -> SolverKind {
-        self.solver
+        self.transport.solver()
     }
 
-    /// The dense matrix, if a dense solver has needed it (see [`Prepared::dense`]).
+    /// The dense matrix, if the scene is prepared for a dense solver (`None` for the
+    /// hierarchical one).
     pub fn form_factors(&self) -> Option<&FormFactors> {
-        self.form_factors.as_ref()
+        self.transport.form_factors()
     }
 
-    /// The dense matrix with the geometry it belongs to, computing the matrix now if this
-    /// scene was prepared for the hierarchical solver (or refused, like [`prepare`], when it
-    /// does not fit in memory).
-    pub fn dense(&mut self, scene: &Scene, monitor: Monitor<'_>) -> Result<DenseParts<'_>> {
-        let ff = self.take_form_factors(scene, monitor)?;
-        let form_factors = self.form_factors.insert(ff);
-        Ok(DenseParts {
+    /// The solver the scene is prepared for, with its dense matrix if it is a dense one.
+    pub fn transport(&self) -> &Transport {
+        &self.transport
+    }
+
+    /// The dense matrix with the geometry it belongs to, if the scene is prepared for a dense
+    /// solver; `None` for the hierarchical one, which [`Prepared::set_solver`] converts.
+    pub fn dense(&self) -> Option<DenseParts<'_>> {
+        let form_factors = self.transport.form_factors()?;
+        Some(DenseParts {
             mesh: &self.mesh,
             rays: &self.rays,
             occluders: &self.occluders,
@@ -262,12 +295,37 @@ impl Prepared {
         })
     }
 
-    /// The dense matrix taken out (computed if it is not there), so that a solve can hold it
-    /// beside a shared borrow of the rest; the solve puts it back.
-    fn take_form_factors(&mut self, scene: &Scene, monitor: Monitor<'_>) -> Result<FormFactors> {
-        if let Some(ff) = self.form_factors.take() {
-            return Ok(ff);
+    /// Prepares the scene for `solver` ([`SolverKind::Auto`] resolved against the mesh): the
+    /// explicit conversion between the transports. A dense solver on a scene prepared for the
+    /// hierarchical one computes its matrix (refused, like [`prepare`], when it does not fit
+    /// in memory); another dense solver keeps the matrix; the hierarchical solver drops it,
+    /// since it makes its own links.
+    pub fn set_solver(
+        &mut self,
+        scene: &Scene,
+        solver: SolverKind,
+        monitor: Monitor<'_>,
+    ) -> Result<()> {
+        let solver = solver.resolve(self.mesh.len());
+        if !solver.is_dense() {
+            self.transport = Transport::Hierarchical;
+            return Ok(());
         }
+        if let Transport::Dense { solver: held, .. } = &mut self.transport {
+            *held = solver;
+            return Ok(());
+        }
+        let form_factors = self.compute_dense(scene, monitor)?;
+        self.transport = Transport::Dense {
+            solver,
+            form_factors,
+        };
+        Ok(())
+    }
+
+    /// The dense matrix of the current mesh (refused when it does not fit in memory), its
+    /// time added to the form-factor stage's.
+    fn compute_dense(&mut self, scene: &Scene, monitor: Monitor<'_>) -> Result<FormFactors> {
         crate::formfactor::check_dense_fits(self.mesh.len(), crate::memory::available_bytes())?;
         let ff = compute_form_factors(
             scene,
@@ -298,10 +356,9 @@ pub fn solve_prepared(
     monitor: Monitor<'_>,
 ) -> Result<Solved> {
     scene.require_emitter()?;
-    let solver = options.solver.resolve(prepared.mesh.len());
-    prepared.solver = solver;
+    prepared.set_solver(scene, options.solver, monitor)?;
     prepared.times.solve = 0.0;
-    let (solution, hierarchy) = if solver.is_dense() {
+    let (solution, hierarchy) = if prepared.solver().is_dense() {
         let mut solution = solve_dense(scene, &mut prepared, options, monitor)?;
         // Gradient rounds: split where the solution changes fast, then solve the finer mesh.
         let refine = prepared.refine;
@@ -331,7 +388,11 @@ pub fn solve_prepared(
             prepared.rays = RayCaster::new(&prepared.mesh);
             prepared.occluders = Occluders::new(scene, &prepared.mesh);
             prepared.times.bvh += t.elapsed().as_secs_f64();
-            prepared.form_factors = None;
+            // The old matrix belongs to the old mesh: freed before the refined mesh's is
+            // computed, so that the two are never held together.
+            let solver = prepared.solver();
+            prepared.transport = Transport::Hierarchical;
+            prepared.set_solver(scene, solver, monitor)?;
             solution = solve_dense(scene, &mut prepared, options, monitor)?;
         }
         // Done: solving this mesh again (new materials) reuses it and its matrix.
@@ -479,10 +540,12 @@ pub fn solve_prepared_progressive(
 ) -> Result<Solved> {
     scene.require_emitter()?;
     crate::solve::validate_progressive(options.solver, shots, frames.as_ref().map(|f| f.0))?;
-    prepared.solver = SolverKind::Progressive;
-    // The matrix is out of `prepared` during the solve (the frames' hook sees the rest).
-    let form_factors = prepared.take_form_factors(scene, monitor)?;
-    let system = System::new(scene, &prepared.mesh, &form_factors);
+    prepared.set_solver(scene, SolverKind::Progressive, monitor)?;
+    let Some(form_factors) = prepared.form_factors() else {
+        unreachable!("set_solver prepared a dense solver, which holds its matrix")
+    };
+    // The system and the frames' hook borrow `prepared` together, both only to read it.
+    let system = System::new(scene, &prepared.mesh, form_factors);
     let (solution, state) = match frames {
         Some((every, hook)) => {
             let prepared = &prepared;
@@ -498,7 +561,6 @@ pub fn solve_prepared_progressive(
         None => solve_progressive_steps(&system, options, shots, None, monitor)?,
     };
     drop(system);
-    prepared.form_factors = Some(form_factors);
     prepared.times.solve = solution.report.seconds;
     let mut solved = Solved {
         prepared,
@@ -511,22 +573,27 @@ pub fn solve_prepared_progressive(
     Ok(solved)
 }
 
-/// Computes the dense matrix of `prepared` if need be and solves it with a dense solver.
+/// Solves `prepared`, prepared for a dense solver, with that solver.
 fn solve_dense(
     scene: &Scene,
     prepared: &mut Prepared,
     options: &SolveOptions,
     monitor: Monitor<'_>,
 ) -> Result<Solution> {
-    let form_factors = prepared.take_form_factors(scene, monitor)?;
-    let system = System::new(scene, &prepared.mesh, &form_factors);
+    let Transport::Dense {
+        solver,
+        form_factors,
+    } = &prepared.transport
+    else {
+        unreachable!("solve_dense is called on a scene prepared for a dense solver")
+    };
+    let system = System::new(scene, &prepared.mesh, form_factors);
     let options = SolveOptions {
-        solver: prepared.solver,
+        solver: *solver,
         ..*options
     };
     let solution = solve(&system, &options, monitor);
     drop(system);
-    prepared.form_factors = Some(form_factors);
     let solution = solution?;
     prepared.times.solve += solution.report.seconds;
     Ok(solution)
@@ -755,18 +822,34 @@ mod tests {
         }
     }
 
-    /// The dense parts of a scene prepared for the hierarchical solver: the matrix is made on
-    /// demand, with a row per element, and kept.
+    /// A scene prepared for the hierarchical solver holds no matrix; converted to a dense
+    /// solver it computes one, with a row per element, which another dense solver keeps and
+    /// the hierarchical solver drops.
     #[test]
-    fn dense_parts_compute_the_matrix_on_demand() {
+    fn converting_to_a_dense_solver_computes_the_matrix() {
         let scene = cornell_box();
         let mut prepared =
             prepare(&scene, &options(SolverKind::Hierarchical), Monitor::none()).unwrap();
         assert!(prepared.form_factors().is_none());
+        assert!(prepared.dense().is_none());
         let elements = prepared.mesh().len();
-        let dense = prepared.dense(&scene, Monitor::none()).unwrap();
+        prepared
+            .set_solver(&scene, SolverKind::GaussSeidel, Monitor::none())
+            .unwrap();
+        assert_eq!(prepared.solver(), SolverKind::GaussSeidel);
+        let dense = prepared.dense().unwrap();
         assert_eq!(dense.form_factors.len(), elements);
-        assert!(prepared.form_factors().is_some());
+        let seconds = prepared.times().form_factors;
+        prepared
+            .set_solver(&scene, SolverKind::Jacobi, Monitor::none())
+            .unwrap();
+        assert_eq!(prepared.solver(), SolverKind::Jacobi);
+        assert_eq!(prepared.times().form_factors, seconds, "the matrix is kept");
+        prepared
+            .set_solver(&scene, SolverKind::Hierarchical, Monitor::none())
+            .unwrap();
+        assert!(prepared.form_factors().is_none());
+        assert_eq!(prepared.solver(), SolverKind::Hierarchical);
     }
 
     #[test]

@@ -18,6 +18,38 @@ use crate::solve::{SolveOptions, SolverKind, System, solve};
 use rayon::prelude::*;
 use std::time::Instant;
 
+/// Element counts of the Cornell box cases with dense form factors, unless others are asked
+/// for (`radiosity bench --elements`).
+pub const DEFAULT_DENSE_ELEMENTS: [usize; 3] = [1000, 4000, 16000];
+
+/// Leaf element counts of the Cornell box cases solved hierarchically, unless others are
+/// asked for (`radiosity bench --hierarchical`).
+pub const DEFAULT_HIERARCHICAL_ELEMENTS: [usize; 3] = [16000, 100000, 400000];
+
+/// Render width of each case in pixels, unless another is asked for (`radiosity bench
+/// --width`).
+pub const DEFAULT_WIDTH: usize = 512;
+
+/// Render height of each case in pixels, unless another is asked for (`radiosity bench
+/// --height`).
+pub const DEFAULT_HEIGHT: usize = 512;
+
+/// The options of a case: the scene meshed to `elements` (no largest area), solved by
+/// `solver`, everything else the defaults.
+fn case_options(elements: usize, solver: SolverKind) -> PipelineOptions {
+    PipelineOptions {
+        mesh: MeshOptions {
+            target_elements: elements,
+            max_element_area: None,
+        },
+        solve: SolveOptions {
+            solver,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
 /// One solver's run in a benchmark case (`sweeps` counts shots for progressive refinement).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct SolverRun {
@@ -81,19 +113,13 @@ pub fn run_case(
     monitor: Monitor<'_>,
 ) -> Result<CaseReport> {
     let options = PipelineOptions {
-        mesh: MeshOptions {
-            target_elements: elements,
-            max_element_area: None,
-        },
         form_factors: *form_factors,
-        solve: SolveOptions {
-            solver: SolverKind::GaussSeidel,
-            ..Default::default()
-        },
-        ..Default::default()
+        ..case_options(elements, SolverKind::GaussSeidel)
     };
-    let mut prepared = prepare(scene, &options, monitor)?;
-    let dense = prepared.dense(scene, monitor)?;
+    let prepared = prepare(scene, &options, monitor)?;
+    let Some(dense) = prepared.dense() else {
+        unreachable!("prepared for gauss-seidel, which holds its matrix")
+    };
     let (mesh, rays, ff) = (dense.mesh, dense.rays, dense.form_factors);
     let (mesh_seconds, bvh_seconds) = (dense.times.mesh, dense.times.bvh);
     let occlusion_rays_per_second = occlusion_rate(mesh, dense.occluders, 2_000_000);
@@ -244,16 +270,8 @@ pub fn run_hierarchical_case(
     monitor: Monitor<'_>,
 ) -> Result<HierarchicalCaseReport> {
     let options = PipelineOptions {
-        mesh: MeshOptions {
-            target_elements: elements,
-            max_element_area: None,
-        },
-        solve: SolveOptions {
-            solver: SolverKind::Hierarchical,
-            ..Default::default()
-        },
         hierarchical: *hierarchical,
-        ..Default::default()
+        ..case_options(elements, SolverKind::Hierarchical)
     };
     let solved = crate::pipeline::solve_scene(scene, &options, monitor)?;
     let Some(h) = solved.hierarchy() else {
