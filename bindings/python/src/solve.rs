@@ -393,7 +393,7 @@ impl PySolution {
             width,
             height,
             samples_per_pixel: samples,
-            shading: if flat { Shading::Flat } else { Shading::Smooth },
+            shading: Shading::from_flat_flag(flat),
             seed,
             // The solution interpolated, as `Solution.render` documents; the final gather of
             // the CLI's quality presets is not exposed to Python yet.

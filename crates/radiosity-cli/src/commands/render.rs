@@ -45,11 +45,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     };
     let render_options = RenderOptions {
         samples_per_pixel: args.samples.unwrap_or(preset.samples_per_pixel),
-        shading: if args.flat {
-            Shading::Flat
-        } else {
-            Shading::Smooth
-        },
+        shading: Shading::from_flat_flag(args.flat),
         seed: args.mesh.seed,
         final_gather,
         ..preset

@@ -24,6 +24,19 @@ pub enum Shading {
     Flat,
 }
 
+crate::error::names!(Shading, "shading", {
+    Smooth => "smooth",
+    Flat => "flat",
+});
+
+impl Shading {
+    /// The shading a front end's flat-shading flag asks for (the command line's `--flat`,
+    /// Python's `flat=`); the flag off is the default, smooth shading.
+    pub fn from_flat_flag(flat: bool) -> Shading {
+        if flat { Shading::Flat } else { Shading::Smooth }
+    }
+}
+
 /// Radiosity at every mesh vertex, in W/m² per channel.
 pub fn vertex_radiosity(mesh: &Mesh, element_radiosity: &[[f64; 3]]) -> Vec<[f64; 3]> {
     let adjacency = &mesh.adjacency;
@@ -145,5 +158,21 @@ pub(crate) fn interpolate_field(
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shading_names_round_trip_and_the_flag_off_is_the_default() {
+        crate::error::names_round_trip(Shading::ALL, Shading::NAMES);
+        assert_eq!(Shading::from_flat_flag(false), Shading::default());
+        assert_eq!(Shading::from_flat_flag(true), Shading::Flat);
+        assert_eq!(
+            "gouraud".parse::<Shading>().unwrap_err().to_string(),
+            "unknown shading \"gouraud\"; use one of: smooth, flat"
+        );
     }
 }

@@ -31,7 +31,12 @@ pub use png::{linear_to_srgb, srgb_to_linear, tone_map_srgb8};
 /// needs 3 GiB as `f32` RGB. Guards against headers that claim absurd sizes.
 const MAX_PIXELS: usize = 1 << 28;
 
-/// Output encodings, chosen by file extension.
+/// Exposure in stops that images are written with unless one is asked for: none, the
+/// radiance as it is (only PNG applies it; see [`write_image`]).
+pub const DEFAULT_EXPOSURE: f32 = 0.0;
+
+/// Image encodings, chosen by file extension: a format's name ([`ImageFormat::NAMES`]) is
+/// its extension, and `.pic` is also Radiance HDR.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ImageFormat {
     /// PNG: tone-mapped, sRGB, 8 bits per channel. Read back as linear.
@@ -44,9 +49,17 @@ pub enum ImageFormat {
     Hdr,
 }
 
+crate::error::names!(ImageFormat, "image format", {
+    Png => "png",
+    Exr => "exr",
+    Pfm => "pfm",
+    Hdr => "hdr",
+});
+
 impl ImageFormat {
-    /// Name for messages.
-    fn name(self) -> &'static str {
+    /// The format's full name, for messages ("OpenEXR"); [`ImageFormat::name`] is its
+    /// extension.
+    pub fn long_name(self) -> &'static str {
         match self {
             ImageFormat::Png => "PNG",
             ImageFormat::Exr => "OpenEXR",
@@ -61,26 +74,26 @@ impl ImageFormat {
 /// Unknown or missing extensions are an [`Error::InvalidOption`], since the extension is the only
 /// way the user chooses the output format.
 pub fn format_from_path(path: &Path) -> Result<ImageFormat> {
-    let extension = path
+    let Some(extension) = path
         .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    match extension.as_deref() {
-        Some("png") => Ok(ImageFormat::Png),
-        Some("exr") => Ok(ImageFormat::Exr),
-        Some("pfm") => Ok(ImageFormat::Pfm),
-        Some("hdr") | Some("pic") => Ok(ImageFormat::Hdr),
-        Some(other) => Err(Error::InvalidOption {
-            problem: format!("{}: unknown image extension \".{other}\"", path.display()),
-            fix: "use .png (tone-mapped 8-bit), .exr or .pfm (linear float); .hdr is also \
-                  accepted for reading"
-                .into(),
-        }),
-        None => Err(Error::InvalidOption {
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+    else {
+        return Err(Error::InvalidOption {
             problem: format!(
                 "{}: the image file name has no extension, so the format is unknown",
                 path.display()
             ),
             fix: "end the file name in .png (tone-mapped 8-bit), .exr or .pfm (linear float)"
+                .into(),
+        });
+    };
+    match extension.as_str() {
+        // Radiance's other extension, which is no format's name.
+        "pic" => Ok(ImageFormat::Hdr),
+        other => other.parse().map_err(|_| Error::InvalidOption {
+            problem: format!("{}: unknown image extension \".{other}\"", path.display()),
+            fix: "use .png (tone-mapped 8-bit), .exr or .pfm (linear float); .hdr is also \
+                  accepted for reading"
                 .into(),
         }),
     }
@@ -126,7 +139,7 @@ fn too_large_to_write(path: &Path, image: &Image, format: ImageFormat) -> Error 
             "a {}x{} image is too large for {}; render a smaller image",
             image.width,
             image.height,
-            format.name()
+            format.long_name()
         ),
     }
 }
@@ -172,16 +185,16 @@ pub fn read_image(path: &Path) -> Result<Image> {
         let hint = match sniff(&bytes) {
             Some(actual) if actual != format => format!(
                 " The content looks like {} instead: rename the file to match.",
-                actual.name()
+                actual.long_name()
             ),
             _ => format!(
                 " Check that it is a complete {} file (not truncated); re-export it if needed.",
-                format.name()
+                format.long_name()
             ),
         };
         Error::Image {
             path: path.to_path_buf(),
-            message: format!("cannot read as {}: {problem}.{hint}", format.name()),
+            message: format!("cannot read as {}: {problem}.{hint}", format.long_name()),
         }
     })
 }
@@ -278,6 +291,21 @@ mod tests {
         assert_eq!(f("x.Exr").ok(), Some(ImageFormat::Exr));
         assert_eq!(f("x.pfm").ok(), Some(ImageFormat::Pfm));
         assert_eq!(f("x.hdr").ok(), Some(ImageFormat::Hdr));
+        assert_eq!(f("x.PIC").ok(), Some(ImageFormat::Hdr));
+        // Each format's name is its extension.
+        for format in ImageFormat::ALL {
+            let path = format!("x.{format}");
+            assert_eq!(f(&path).ok(), Some(*format), "{path}");
+        }
+    }
+
+    #[test]
+    fn the_format_names_round_trip_and_an_unknown_one_lists_them() {
+        crate::error::names_round_trip(ImageFormat::ALL, ImageFormat::NAMES);
+        assert_eq!(
+            "tiff".parse::<ImageFormat>().unwrap_err().to_string(),
+            "unknown image format \"tiff\"; use one of: png, exr, pfm, hdr"
+        );
     }
 
     #[test]
