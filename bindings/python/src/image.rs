@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArray
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use radiosity::io::image_file::{
-    Image, read_image as core_read, tone_map_srgb8, write_image as core_write,
+    DEFAULT_EXPOSURE, Image, read_image as core_read, tone_map_srgb8, write_image as core_write,
 };
 use std::path::PathBuf;
 
@@ -30,7 +30,7 @@ fn to_image(py: Python<'_>, array: &PyReadonlyArray3<'_, f32>) -> PyResult<Image
 /// Writes an image by extension: `.png` (tone-mapped sRGB, `exposure` in stops), `.exr` or
 /// `.pfm` (linear float radiance; exposure not applied).
 #[pyfunction]
-#[pyo3(signature = (path, image, exposure = 0.0))]
+#[pyo3(signature = (path, image, exposure = DEFAULT_EXPOSURE))]
 pub fn write_image(
     py: Python<'_>,
     path: PathBuf,
@@ -52,7 +52,7 @@ pub fn read_image<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, Py
 
 /// PNG bytes of the image, tone-mapped as `write_image` does (for Jupyter's `_repr_png_`).
 #[pyfunction]
-#[pyo3(signature = (image, exposure = 0.0))]
+#[pyo3(signature = (image, exposure = DEFAULT_EXPOSURE))]
 pub fn encode_png<'py>(
     py: Python<'py>,
     image: PyReadonlyArray3<'_, f32>,

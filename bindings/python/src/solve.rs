@@ -66,6 +66,10 @@ pub fn add_defaults(module: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     module.add("DEFAULT_ELEMENTS", MeshOptions::default().target_elements)?;
     module.add(
+        "DEFAULT_EXPOSURE",
+        radiosity::io::image_file::DEFAULT_EXPOSURE,
+    )?;
+    module.add(
         "DEFAULT_TARGET_ERROR",
         radiosity::check::CheckOptions::default().target_relative_error,
     )?;

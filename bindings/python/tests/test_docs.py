@@ -75,3 +75,5 @@ def test_the_keyword_defaults_are_the_engines_and_unchanged() -> None:
     check = inspect.signature(rad.check).parameters
     assert check["target_error"].default == 0.005
     assert check["tolerance"].default == 1e-4
+    assert inspect.signature(rad.save_image).parameters["exposure"].default == 0.0
+    assert _radiosity.DEFAULT_EXPOSURE == 0.0

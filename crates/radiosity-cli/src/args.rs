@@ -6,10 +6,12 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use radiosity::check::CheckOptions;
 use radiosity::error::UnknownName;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
+use radiosity::io::image_file::DEFAULT_EXPOSURE;
 use radiosity::pipeline::quality::Quality;
 use radiosity::render::RenderOptions;
 use radiosity::solve::hierarchical::HierarchicalOptions;
 use radiosity::solve::{SolveOptions, SolverKind};
+use radiosity::tools::{bench, compare};
 use std::path::PathBuf;
 use std::str::FromStr;
 
@@ -74,10 +76,10 @@ pub enum Command {
 #[derive(Args, Debug)]
 pub struct BenchArgs {
     /// Element counts of the Cornell box cases with dense form factors (all solvers).
-    #[arg(long, value_delimiter = ',', default_values_t = [1000, 4000, 16000])]
+    #[arg(long, value_delimiter = ',', default_values_t = bench::DEFAULT_DENSE_ELEMENTS)]
     pub elements: Vec<usize>,
     /// Leaf element counts of the Cornell box cases solved hierarchically.
-    #[arg(long, value_delimiter = ',', default_values_t = [16000, 100000, 400000])]
+    #[arg(long, value_delimiter = ',', default_values_t = bench::DEFAULT_HIERARCHICAL_ELEMENTS)]
     pub hierarchical: Vec<usize>,
     /// Scene files solved hierarchically at their own element count (each face at least one
     /// element), e.g. a real model with lights added in JSON.
@@ -87,9 +89,9 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = HierarchicalOptions::default().link_error)]
     pub link_error: f64,
     /// Render size of each case.
-    #[arg(long, default_value_t = 512)]
+    #[arg(long, default_value_t = bench::DEFAULT_WIDTH)]
     pub width: usize,
-    #[arg(long, default_value_t = 512)]
+    #[arg(long, default_value_t = bench::DEFAULT_HEIGHT)]
     pub height: usize,
     /// Print JSON instead of a table.
     #[arg(long)]
@@ -113,7 +115,7 @@ pub struct MeshArgs {
     #[arg(long)]
     pub max_element_area: Option<f64>,
     /// Form-factor estimator.
-    #[arg(long, value_parser = core_names::<Estimator>(Estimator::NAMES.iter().copied()), default_value_t = Estimator::Contour)]
+    #[arg(long, value_parser = core_names::<Estimator>(Estimator::NAMES.iter().copied()), default_value_t = FormFactorOptions::default().estimator)]
     pub form_factors: Estimator,
     /// Most visibility rays per element pair (contour: pairs get rays in proportion to their
     /// form factor, at least one), or sample pairs per element pair (Monte Carlo).
@@ -134,7 +136,7 @@ pub struct MeshArgs {
 pub struct SolverArgs {
     /// Solver. `auto` picks gauss-seidel up to 10 000 elements and hierarchical beyond (the
     /// dense matrix grows as n²), and says which it chose.
-    #[arg(long, value_parser = core_names::<SolverKind>(solver_names()), default_value_t = SolverKind::Auto)]
+    #[arg(long, value_parser = core_names::<SolverKind>(solver_names()), default_value_t = SolveOptions::default().solver)]
     pub solver: SolverKind,
     /// Hierarchical solver: refine a link while the uncertain part of what it carries exceeds
     /// this fraction of its receiver's irradiance (smaller: more accurate, more links).
@@ -168,7 +170,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub camera: Option<String>,
     /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT_EXPOSURE, allow_negative_numbers = true)]
     pub exposure: f32,
     /// Anti-aliasing samples per pixel (stratified, box filter) [default: from --quality].
     #[arg(long)]
@@ -178,7 +180,7 @@ pub struct RenderArgs {
     pub flat: bool,
     /// Preset of meshing (high: with adaptive subdivision), final gather and sampling;
     /// explicit options override its parts.
-    #[arg(long, value_parser = core_names::<Quality>(Quality::NAMES.iter().copied()), default_value_t = Quality::Default)]
+    #[arg(long, value_parser = core_names::<Quality>(Quality::NAMES.iter().copied()), default_value_t = Quality::default())]
     pub quality: Quality,
     /// Final gather: shadow rays per emitter per pixel sample [default: from --quality].
     #[arg(long)]
@@ -281,10 +283,10 @@ pub struct CompareArgs {
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Tile size in pixels for the worst-tiles list.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = compare::DEFAULT_TILE)]
     pub tile: usize,
     /// How many of the worst tiles to list.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = compare::DEFAULT_WORST)]
     pub worst: usize,
     /// Print JSON instead of text.
     #[arg(long)]
@@ -361,7 +363,7 @@ pub struct SolutionQualityArgs {
     /// same from 2000). --elements overrides the base count; refinement stops before the
     /// dense limit, and the hierarchical solver's gradient rounds are its own subdivision
     /// below the mesh (--subdivision-rounds).
-    #[arg(long, value_parser = core_names::<Quality>(Quality::NAMES.iter().copied()), default_value_t = Quality::Default)]
+    #[arg(long, value_parser = core_names::<Quality>(Quality::NAMES.iter().copied()), default_value_t = Quality::default())]
     pub quality: Quality,
 }
 
@@ -397,7 +399,10 @@ mod tests {
         let Command::Check(check) = parse(&["check", "cornell"]) else {
             unreachable!()
         };
-        let Command::Bench(bench) = parse(&["bench"]) else {
+        let Command::Bench(bench_args) = parse(&["bench"]) else {
+            unreachable!()
+        };
+        let Command::Compare(compare_args) = parse(&["compare", "a.exr", "b.exr"]) else {
             unreachable!()
         };
         let solve = SolveOptions::default();
@@ -418,7 +423,21 @@ mod tests {
             );
             assert_eq!(mesh.seed, form_factors.seed);
         }
-        assert_eq!(bench.link_error, hierarchical.link_error);
+        assert_eq!(bench_args.link_error, hierarchical.link_error);
+        assert_eq!(bench_args.elements, bench::DEFAULT_DENSE_ELEMENTS);
+        assert_eq!(
+            bench_args.hierarchical,
+            bench::DEFAULT_HIERARCHICAL_ELEMENTS
+        );
+        assert_eq!(bench_args.width, bench::DEFAULT_WIDTH);
+        assert_eq!(bench_args.height, bench::DEFAULT_HEIGHT);
+        assert_eq!(compare_args.tile, compare::DEFAULT_TILE);
+        assert_eq!(compare_args.worst, compare::DEFAULT_WORST);
+        assert_eq!(render.exposure, DEFAULT_EXPOSURE);
+        assert_eq!(
+            radiosity::shade::Shading::from_flat_flag(render.flat),
+            image.shading
+        );
         assert_eq!(render.width, image.width);
         assert_eq!(render.height, image.height);
         assert_eq!(render.quality, Quality::default());

@@ -326,7 +326,11 @@ def check(
     return report
 
 
-def save_image(path: str | os.PathLike[str], image: npt.ArrayLike, exposure: float = 0.0) -> None:
+def save_image(
+    path: str | os.PathLike[str],
+    image: npt.ArrayLike,
+    exposure: float = _radiosity.DEFAULT_EXPOSURE,
+) -> None:
     """Writes an image of radiance, by extension, atomically.
 
     Args:

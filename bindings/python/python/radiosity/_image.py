@@ -24,4 +24,4 @@ class Image(np.ndarray[Any, np.dtype[np.float32]]):
         if self.ndim != 3 or self.shape[2] != 3 or self.shape[0] == 0 or self.shape[1] == 0:
             return None
         pixels = np.ascontiguousarray(self, dtype=np.float32).view(np.ndarray)
-        return _radiosity.encode_png(pixels, 0.0)
+        return _radiosity.encode_png(pixels, _radiosity.DEFAULT_EXPOSURE)

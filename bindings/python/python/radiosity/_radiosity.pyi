@@ -16,6 +16,7 @@ __all__ = [
     "DEFAULT_ELEMENTS",
     "DEFAULT_EMITTER_RAYS_PER_PAIR",
     "DEFAULT_ESTIMATOR",
+    "DEFAULT_EXPOSURE",
     "DEFAULT_LINK_ERROR",
     "DEFAULT_MAX_ITERATIONS",
     "DEFAULT_QUALITY",
@@ -56,6 +57,7 @@ DEFAULT_EMITTER_RAYS_PER_PAIR: int
 DEFAULT_LINK_ERROR: float
 DEFAULT_ELEMENTS: int
 DEFAULT_TARGET_ERROR: float
+DEFAULT_EXPOSURE: float
 
 _Progress = Callable[[str, int, int], object]
 
@@ -257,11 +259,11 @@ def solve(
 ) -> Solution:
     """Solves the radiosity equation B = E + ρ F B on the mesh."""
 
-def write_image(path: str, image: npt.NDArray[np.float32], exposure: float = 0.0) -> None:
+def write_image(path: str, image: npt.NDArray[np.float32], exposure: float = ...) -> None:
     """Writes an image by extension (.png tone-mapped, .exr / .pfm linear)."""
 
 def read_image(path: str) -> npt.NDArray[np.float32]:
     """Reads an image as linear radiance, shape (height, width, 3)."""
 
-def encode_png(image: npt.NDArray[np.float32], exposure: float = 0.0) -> bytes:
+def encode_png(image: npt.NDArray[np.float32], exposure: float = ...) -> bytes:
     """PNG bytes of the image, tone-mapped as `write_image` does."""

@@ -35,6 +35,14 @@ use crate::error::{Error, Result};
 use crate::io::atomic::{write_atomically, write_error};
 use crate::io::image_file::Image;
 
+/// Tile size in pixels of the worst-tiles list, unless another is asked for (`radiosity
+/// compare --tile`).
+pub const DEFAULT_TILE: usize = 4;
+
+/// How many of the worst tiles are listed, unless another count is asked for (`radiosity
+/// compare --worst`).
+pub const DEFAULT_WORST: usize = 5;
+
 /// Rec. 709 / sRGB luminance weights of linear R, G, B, used for the tiles' mean luminance.
 pub const LUMINANCE: [f64; 3] = [0.2126, 0.7152, 0.0722];
 
