@@ -66,6 +66,10 @@ pub fn add_defaults(module: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     module.add("DEFAULT_ELEMENTS", MeshOptions::default().target_elements)?;
     module.add(
+        "DEFAULT_EXPOSURE",
+        radiosity::io::image_file::DEFAULT_EXPOSURE,
+    )?;
+    module.add(
         "DEFAULT_TARGET_ERROR",
         radiosity::check::CheckOptions::default().target_relative_error,
     )?;
@@ -126,8 +130,10 @@ pub fn view_factors<'py>(
     };
     let scene: &Scene = &mesh.scene;
     let vf = run(py, progress, |monitor| {
-        let mut prepared = prepare(scene, &options, monitor)?;
-        let dense = prepared.dense(scene, monitor)?;
+        let prepared = prepare(scene, &options, monitor)?;
+        let Some(dense) = prepared.dense() else {
+            unreachable!("prepared for gauss-seidel, which holds its matrix")
+        };
         Ok(surface_view_factors(scene, dense.mesh, dense.form_factors))
     })?;
     let n = vf.matrix.len();
@@ -397,7 +403,7 @@ impl PySolution {
             width,
             height,
             samples_per_pixel: samples,
-            shading: if flat { Shading::Flat } else { Shading::Smooth },
+            shading: Shading::from_flat_flag(flat),
             seed,
             // The solution interpolated, as `Solution.render` documents; the final gather of
             // the CLI's quality presets is not exposed to Python yet.
