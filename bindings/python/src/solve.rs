@@ -130,10 +130,8 @@ pub fn view_factors<'py>(
     };
     let scene: &Scene = &mesh.scene;
     let vf = run(py, progress, |monitor| {
-        let prepared = prepare(scene, &options, monitor)?;
-        let Some(dense) = prepared.dense() else {
-            unreachable!("prepared for gauss-seidel, which holds its matrix")
-        };
+        let mut prepared = prepare(scene, &options, monitor)?;
+        let dense = prepared.dense_parts(scene, monitor)?;
         Ok(surface_view_factors(scene, dense.mesh, dense.form_factors))
     })?;
     let n = vf.matrix.len();

@@ -446,6 +446,21 @@ mod tests {
             check.target_error,
             CheckOptions::default().target_relative_error
         );
+        // Defaults that clap cannot show itself (the options are optional, the preset
+        // decides) are written in the help text: they must be the core's too.
+        let help = Cli::command()
+            .find_subcommand_mut("solve")
+            .expect("a solve subcommand")
+            .render_long_help()
+            .to_string();
+        let elements = radiosity::mesh::MeshOptions::default().target_elements;
+        let target_error = CheckOptions::default().target_relative_error;
+        for text in [
+            format!("[default: {elements}, or"),
+            format!("[default: {target_error}]"),
+        ] {
+            assert!(help.contains(&text), "{text:?} not in:\n{help}");
+        }
     }
 
     /// The values of the enum options are the core's names, each parsed to its value.

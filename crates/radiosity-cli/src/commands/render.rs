@@ -36,11 +36,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             args.contact_rays,
         ) {
             (preset, None, None, None) => preset,
-            (preset, shadow, gather, contact) => Some(FinalGather {
-                shadow_rays: shadow.unwrap_or(preset.map_or(4, |p| p.shadow_rays)),
-                indirect_rays: gather.unwrap_or(preset.map_or(0, |p| p.indirect_rays)),
-                contact_rays: contact.unwrap_or(preset.map_or(0, |p| p.contact_rays)),
-            }),
+            (preset, shadow, gather, contact) => {
+                let base = preset.unwrap_or_default();
+                Some(FinalGather {
+                    shadow_rays: shadow.unwrap_or(base.shadow_rays),
+                    indirect_rays: gather.unwrap_or(base.indirect_rays),
+                    contact_rays: contact.unwrap_or(base.contact_rays),
+                })
+            }
         }
     };
     let render_options = RenderOptions {

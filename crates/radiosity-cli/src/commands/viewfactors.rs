@@ -29,10 +29,8 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
         progress: &bars,
         cancel: None,
     };
-    let prepared = prepare(&scene, &opts, monitor)?;
-    let Some(dense) = prepared.dense() else {
-        unreachable!("prepared for gauss-seidel, which holds its matrix")
-    };
+    let mut prepared = prepare(&scene, &opts, monitor)?;
+    let dense = prepared.dense_parts(&scene, monitor)?;
     let vf = surface_view_factors(&scene, dense.mesh, dense.form_factors);
     let text = match format {
         FormatArg::Json => {

@@ -65,6 +65,19 @@ pub struct FinalGather {
     pub contact_rays: u32,
 }
 
+/// A gather of direct light only: 4 shadow rays per emitter, the indirect light
+/// interpolated from the solution. What a render gets for the counts a user leaves out when
+/// the preset has no final gather of its own.
+impl Default for FinalGather {
+    fn default() -> FinalGather {
+        FinalGather {
+            shadow_rays: 4,
+            indirect_rays: 0,
+            contact_rays: 0,
+        }
+    }
+}
+
 /// The most rays of either kind a final gather may ask for per image sample.
 pub const MAX_GATHER_RAYS: u32 = 4096;
 

@@ -295,6 +295,25 @@ impl Prepared {
         })
     }
 
+    /// The dense matrix with its geometry, computed first (for Gauss-Seidel) if the scene is
+    /// prepared for the hierarchical solver: what a caller that needs the matrix itself
+    /// (surface view factors, the bench) asks for, with no case to rule out.
+    pub fn dense_parts(&mut self, scene: &Scene, monitor: Monitor<'_>) -> Result<DenseParts<'_>> {
+        if !matches!(self.transport, Transport::Dense { .. }) {
+            self.set_solver(scene, SolverKind::GaussSeidel, monitor)?;
+        }
+        let Transport::Dense { form_factors, .. } = &self.transport else {
+            unreachable!("set_solver(gauss-seidel) left a dense transport")
+        };
+        Ok(DenseParts {
+            mesh: &self.mesh,
+            rays: &self.rays,
+            occluders: &self.occluders,
+            form_factors,
+            times: &self.times,
+        })
+    }
+
     /// Prepares the scene for `solver` ([`SolverKind::Auto`] resolved against the mesh): the
     /// explicit conversion between the transports. A dense solver on a scene prepared for the
     /// hierarchical one computes its matrix (refused, like [`prepare`], when it does not fit
@@ -850,6 +869,10 @@ mod tests {
             .unwrap();
         assert!(prepared.form_factors().is_none());
         assert_eq!(prepared.solver(), SolverKind::Hierarchical);
+        // What needs the matrix itself asks for it and gets it, with nothing to rule out.
+        let dense = prepared.dense_parts(&scene, Monitor::none()).unwrap();
+        assert_eq!(dense.form_factors.len(), elements);
+        assert_eq!(prepared.solver(), SolverKind::GaussSeidel);
     }
 
     #[test]

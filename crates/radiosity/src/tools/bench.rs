@@ -116,10 +116,8 @@ pub fn run_case(
         form_factors: *form_factors,
         ..case_options(elements, SolverKind::GaussSeidel)
     };
-    let prepared = prepare(scene, &options, monitor)?;
-    let Some(dense) = prepared.dense() else {
-        unreachable!("prepared for gauss-seidel, which holds its matrix")
-    };
+    let mut prepared = prepare(scene, &options, monitor)?;
+    let dense = prepared.dense_parts(scene, monitor)?;
     let (mesh, rays, ff) = (dense.mesh, dense.rays, dense.form_factors);
     let (mesh_seconds, bvh_seconds) = (dense.times.mesh, dense.times.bvh);
     let occlusion_rays_per_second = occlusion_rate(mesh, dense.occluders, 2_000_000);
