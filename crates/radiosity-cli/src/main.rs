@@ -26,7 +26,7 @@ fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             // The core names options as `max_iterations`: spelt here as the flags.
-            let message = format!("{error:#}");
+            let message = paragraph(&error);
             eprintln!(
                 "error: {}",
                 render_options(&message, OptionStyle::CommandLine)
@@ -46,6 +46,24 @@ fn configure_threads(threads: Option<usize>) -> anyhow::Result<()> {
             .build_global()?;
     }
     Ok(())
+}
+
+/// The error and its causes as one paragraph, each cause once. The core's messages already
+/// quote their I/O cause ("reading the scene failed: No such file or directory (os error
+/// 2). Fix ..."), which anyhow's `{:#}` would then append a second time.
+fn paragraph(error: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in error.chain() {
+        let part = cause.to_string();
+        if text.contains(&part) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&part);
+    }
+    text
 }
 
 /// A closed pipe (`radiosity solve … | head`) is not an error worth reporting.

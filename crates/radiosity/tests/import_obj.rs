@@ -868,3 +868,33 @@ fn group_names_come_from_the_file_and_its_stem() {
     assert!(!w.contains("0 faces"), "{w}");
     assert!(!w.contains("trailing"), "{w}");
 }
+
+#[test]
+fn one_texture_under_several_spellings_is_decoded_once() {
+    // Five spellings of one large texture once decoded it five times and exhausted memory
+    // (issue 16): the cache is keyed by the file, not by how the MTL spells it.
+    let dir = scratch_dir("texture-spellings");
+    std::fs::create_dir(dir.join("sub")).unwrap();
+    write_checker(&dir.join("checker.png"));
+    let spellings = [
+        "checker.png",
+        "./checker.png",
+        "sub/../checker.png",
+        "./sub/../checker.png",
+    ];
+    let mut mtl = String::new();
+    let mut obj =
+        String::from("mtllib looks.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\n");
+    for (k, spelling) in spellings.iter().enumerate() {
+        mtl.push_str(&format!("newmtl m{k}\nKd 1 1 1\nmap_Kd {spelling}\n"));
+        obj.push_str(&format!("usemtl m{k}\nf 1/1 2/2 3/3\n"));
+    }
+    std::fs::write(dir.join("looks.mtl"), mtl).unwrap();
+    std::fs::write(dir.join("looks.obj"), obj).unwrap();
+    let mesh = read_obj(&dir.join("looks.obj")).unwrap();
+    assert_eq!(mesh.textures.len(), 1, "{:?}", mesh.warnings);
+    for k in 0..spellings.len() {
+        let textured = material(&mesh, &format!("m{k}")).reflectance_texture;
+        assert_eq!(textured, Some(0), "m{k}");
+    }
+}

@@ -4,5 +4,6 @@ pub mod atomic;
 pub mod export;
 pub mod image_file;
 pub mod import;
+pub mod input;
 pub mod scene_file;
 pub mod solution_file;

@@ -65,15 +65,26 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         };
         return Scene::from_desc_in(&desc, &name, &source, Some(includes(base_dir)));
     }
-    let text = std::fs::read_to_string(path).map_err(|source| match source.kind() {
-        std::io::ErrorKind::NotFound => missing(path),
-        _ => Error::Io {
-            path: path.to_path_buf(),
-            action: "reading the scene",
-            fix: "check that the file is readable",
-            source,
-        },
-    })?;
+    let text = crate::io::input::read_regular_file(path)
+        .and_then(|bytes| {
+            // The message `read_to_string` gave before, for the same cause.
+            String::from_utf8(bytes).map_err(|_| {
+                std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    "stream did not contain valid UTF-8",
+                )
+            })
+        })
+        .map_err(|source| match source.kind() {
+            std::io::ErrorKind::NotFound => missing(path),
+            _ => Error::Io {
+                path: path.to_path_buf(),
+                action: "reading the scene",
+                fix: crate::io::input::fix_for(&source)
+                    .unwrap_or("check that the file is readable"),
+                source,
+            },
+        })?;
     let desc = parse_scene_desc(&text, &source)?;
     Scene::from_desc_in(&desc, &name, &source, Some(includes(base_dir)))
 }

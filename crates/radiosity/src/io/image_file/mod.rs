@@ -161,8 +161,11 @@ fn too_large_to_write(path: &Path, image: &Image, format: ImageFormat) -> Error 
 /// [`Error::Image`], both naming the file.
 pub fn read_image(path: &Path) -> Result<Image> {
     let format = format_from_path(path)?;
-    let bytes = std::fs::read(path).map_err(|source| {
+    let bytes = super::input::read_regular_file(path).map_err(|source| {
         let fix = match source.kind() {
+            std::io::ErrorKind::InvalidInput | std::io::ErrorKind::OutOfMemory => {
+                super::input::fix_for(&source).unwrap_or("check the path")
+            }
             std::io::ErrorKind::NotFound => "check the path: no file exists there",
             std::io::ErrorKind::PermissionDenied => "check that the file is readable",
             std::io::ErrorKind::IsADirectory => "give the path of an image file, not a directory",

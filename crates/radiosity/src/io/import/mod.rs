@@ -50,35 +50,45 @@ pub(crate) fn read_mesh_bytes(
     action: &'static str,
     fix: impl Fn(&std::io::Error) -> &'static str,
 ) -> Result<Vec<u8>> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    let bytes = super::input::read_regular_file(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         action,
-        fix: fix(&source),
+        fix: match source.kind() {
+            std::io::ErrorKind::InvalidInput | std::io::ErrorKind::OutOfMemory => {
+                super::input::fix_for(&source).unwrap_or(fix(&source))
+            }
+            _ => fix(&source),
+        },
         source,
     })?;
     if !is_gzip(path) {
         return Ok(bytes);
     }
-    let mut text = Vec::new();
-    std::io::Read::read_to_end(
-        &mut flate2::read::MultiGzDecoder::new(bytes.as_slice()),
-        &mut text,
-    )
-    .map_err(|e| {
-        let what = match e.kind() {
-            std::io::ErrorKind::UnexpectedEof => {
-                "it is truncated (the gzip stream ends early)".into()
+    super::input::read_to_end_within_memory(flate2::read::MultiGzDecoder::new(bytes.as_slice()))
+        .map_err(|e| {
+            if e.kind() == std::io::ErrorKind::OutOfMemory {
+                return Error::Io {
+                    path: path.to_path_buf(),
+                    action: "decompressing the mesh file",
+                    fix: super::input::fix_for(&e).unwrap_or("free memory"),
+                    source: e,
+                };
             }
-            _ => format!("its gzip data is corrupt ({e})"),
-        };
-        Error::InvalidScene {
-            file: path.display().to_string(),
-            element: "gzip compression".into(),
-            problem: format!("the name ends in .gz but the file cannot be decompressed: {what}"),
-            fix: "re-create it from the original file with `gzip -9 -n`, or give the \
+            let what = match e.kind() {
+                std::io::ErrorKind::UnexpectedEof => {
+                    "it is truncated (the gzip stream ends early)".into()
+                }
+                _ => format!("its gzip data is corrupt ({e})"),
+            };
+            Error::InvalidScene {
+                file: path.display().to_string(),
+                element: "gzip compression".into(),
+                problem: format!(
+                    "the name ends in .gz but the file cannot be decompressed: {what}"
+                ),
+                fix: "re-create it from the original file with `gzip -9 -n`, or give the \
                   uncompressed file"
-                .into(),
-        }
-    })?;
-    Ok(text)
+                    .into(),
+            }
+        })
 }

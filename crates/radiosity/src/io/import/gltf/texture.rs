@@ -22,6 +22,7 @@ pub(super) fn decode_texture(bytes: &[u8], source: String) -> std::result::Resul
         None => return Err("it is neither a PNG nor a JPEG image".to_owned()),
     }
     let decoded = reader.decode().map_err(|e| e.to_string())?;
+    crate::io::input::check_texture_fits(decoded.width().into(), decoded.height().into())?;
     let (width, height) = (decoded.width() as usize, decoded.height() as usize);
     let count = width
         .checked_mul(height)

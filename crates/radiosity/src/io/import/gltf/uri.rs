@@ -1,6 +1,5 @@
 //! URIs (`data:`, `file:`, relative paths) and the buffers they hold.
 
-use std::fs;
 use std::path::{Path, PathBuf};
 
 use ::gltf::Document;
@@ -51,7 +50,7 @@ pub(super) fn read_uri(uri: &str, base: &Path) -> std::result::Result<Vec<u8>, U
         ))
     })?;
     let path = base.join(decoded);
-    fs::read(&path).map_err(|e| UriError::Io(path, e))
+    crate::io::input::read_regular_file(&path).map_err(|e| UriError::Io(path, e))
 }
 
 /// The scheme of an absolute URI (`http`, `https`, ...), if it has one. A single letter

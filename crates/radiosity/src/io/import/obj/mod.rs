@@ -99,7 +99,7 @@ pub fn read_obj(path: &Path) -> Result<MeshDesc> {
     let mut read_libraries = Vec::new();
     for name in &scan.libraries {
         for candidate in library_paths(base, name) {
-            match std::fs::read(&candidate) {
+            match crate::io::input::read_regular_file(&candidate) {
                 Ok(bytes) => {
                     read_libraries.push(candidate.display().to_string());
                     library.read_mtl(&bytes, &candidate, &mut warnings);

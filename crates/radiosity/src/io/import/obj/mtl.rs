@@ -218,14 +218,17 @@ impl Library {
     /// The index of the decoded texture at `written` (relative to `base`), decoding it once.
     fn texture(&mut self, base: &Path, written: &str) -> std::result::Result<usize, String> {
         let path = resolve(base, written);
-        if let Some(cached) = self.texture_cache.get(&path) {
+        // Keyed by the file itself, not the spelling: `a.png`, `./a.png` and `sub/../a.png`
+        // decode once (five spellings of a large texture exhausted memory).
+        let key = std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone());
+        if let Some(cached) = self.texture_cache.get(&key) {
             return cached.clone();
         }
         let decoded = decode_texture(&path).map(|texture| {
             self.textures.push(texture);
             self.textures.len() - 1
         });
-        self.texture_cache.insert(path, decoded.clone());
+        self.texture_cache.insert(key, decoded.clone());
         decoded
     }
 
@@ -334,13 +337,15 @@ fn pop_token(text: &str) -> (&str, &str) {
 
 /// Decodes a texture file to linear RGB (sRGB decoded), row-major from the top-left.
 fn decode_texture(path: &Path) -> std::result::Result<Texture, String> {
-    let reader = image::ImageReader::open(path)
-        .map_err(|e| format!("cannot be read: {e}"))?
+    let bytes =
+        crate::io::input::read_regular_file(path).map_err(|e| format!("cannot be read: {e}"))?;
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| format!("cannot be read: {e}"))?;
     let image = reader
         .decode()
         .map_err(|e| format!("cannot be decoded: {e}; only PNG and JPEG textures are read"))?;
+    crate::io::input::check_texture_fits(image.width().into(), image.height().into())?;
     let rgb = image.to_rgb32f();
     let (width, height) = rgb.dimensions();
     let pixels = rgb
