@@ -92,3 +92,13 @@ pub(crate) fn read_mesh_bytes(
             }
         })
 }
+
+/// An [`Error::InvalidScene`] for this file: the one constructor every importer uses.
+fn invalid(file: &str, element: impl Into<String>, problem: impl Into<String>, fix: &str) -> Error {
+    Error::InvalidScene {
+        file: file.to_owned(),
+        element: element.into(),
+        problem: problem.into(),
+        fix: fix.to_owned(),
+    }
+}

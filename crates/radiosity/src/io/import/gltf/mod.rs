@@ -45,6 +45,7 @@ use self::accessor::{components_of, read_accessor, view_bytes};
 use self::container::parse;
 use self::texture::decode_texture;
 use self::uri::{load_buffers, read_uri, uri_problem};
+use super::invalid;
 use super::{ImportedMaterial, ImportedPolygon, MeshDesc};
 use crate::error::{Error, Result};
 
@@ -104,16 +105,6 @@ pub fn read_gltf(path: &Path) -> Result<MeshDesc> {
     importer.walk_scene()?;
     importer.finish_warnings();
     Ok(importer.desc)
-}
-
-/// An [`Error::InvalidScene`] for this file.
-fn invalid(file: &str, element: impl Into<String>, problem: impl Into<String>, fix: &str) -> Error {
-    Error::InvalidScene {
-        file: file.to_owned(),
-        element: element.into(),
-        problem: problem.into(),
-        fix: fix.to_owned(),
-    }
 }
 
 // ---------------------------------------------------------------------------------------------

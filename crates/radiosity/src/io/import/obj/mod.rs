@@ -48,7 +48,8 @@ use self::assemble::assemble;
 use self::mtl::{Library, add_undefined_materials, library_paths};
 use self::scan::scan_obj;
 use super::MeshDesc;
-use crate::error::{Error, Result};
+use super::invalid;
+use crate::error::Result;
 
 /// Reflectance of a material without `Kd`, and of faces without any material: a light grey,
 /// as in Blender's default material.
@@ -133,16 +134,6 @@ pub fn read_obj(path: &Path) -> Result<MeshDesc> {
         polygons: assembly.polygons,
         warnings,
     })
-}
-
-/// An [`Error::InvalidScene`] for this file.
-fn invalid(file: &str, element: impl Into<String>, problem: impl Into<String>, fix: &str) -> Error {
-    Error::InvalidScene {
-        file: file.to_owned(),
-        element: element.into(),
-        problem: problem.into(),
-        fix: fix.to_owned(),
-    }
 }
 
 /// What to do about a file that cannot be read, by the kind of failure.
