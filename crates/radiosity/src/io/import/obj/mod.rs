@@ -35,8 +35,8 @@
 //! corners kept (degenerate and duplicate ones included; [`super::clean`] drops those for every
 //! format). Faces with fewer than three corners, lines, points and free-form geometry have no
 //! area and are skipped with a warning. A missing MTL file or texture, a material used but not
-//! defined, unsupported maps: warnings. An unreadable OBJ is an [`Error::Io`], a malformed one
-//! an [`Error::InvalidScene`] naming the file and line; nothing panics.
+//! defined, unsupported maps: warnings. An unreadable OBJ is an [`Error::Io`](crate::error::Error::Io), a malformed one
+//! an [`Error::InvalidScene`](crate::error::Error::InvalidScene) naming the file and line; nothing panics.
 
 mod assemble;
 mod mtl;
@@ -74,7 +74,7 @@ const DEFAULT_MATERIAL: &str = "default";
 /// with reflectance 0.8; both with a warning.
 ///
 /// # Errors
-/// [`Error::Io`] if the OBJ file cannot be read; [`Error::InvalidScene`] if it is binary, has a
+/// [`Error::Io`](crate::error::Error::Io) if the OBJ file cannot be read; [`Error::InvalidScene`](crate::error::Error::InvalidScene) if it is binary, has a
 /// malformed statement (with its line and column) or has no faces at all.
 ///
 /// [`ImportedPolygon`]: super::ImportedPolygon
