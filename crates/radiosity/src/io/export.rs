@@ -130,13 +130,29 @@ pub struct ExportMesh<'a> {
     /// One group per material that has geometry, in scene order; materials no surface uses
     /// have no group (a glTF primitive cannot be empty).
     pub groups: Vec<MaterialGroup>,
+    /// The mesh vertex each exported vertex is (several sheets never share one), so that any
+    /// other vertex radiosity over the same mesh maps onto the export ([`ExportMesh::radiance_of`]).
+    pub mesh_vertices: Vec<VertexId>,
 }
 
 impl<'a> ExportMesh<'a> {
     /// Collects the solved mesh: every sheet's triangles, its vertices with their normals and
     /// radiance.
     pub fn new(scene: &'a Scene, solved: &Solved) -> ExportMesh<'a> {
-        let mesh = solved.prepared().mesh();
+        ExportMesh::from_vertex_radiosity(
+            scene,
+            solved.prepared().mesh(),
+            solved.vertex_radiosity(),
+        )
+    }
+
+    /// Collects `mesh` (built from `scene`) with any radiosity per mesh vertex, W/m²: what a
+    /// solve in progress shows ([`crate::shade::vertex_radiosity`] of its display radiosity).
+    pub fn from_vertex_radiosity(
+        scene: &'a Scene,
+        mesh: &Mesh,
+        vertex_radiosity: &[[f64; 3]],
+    ) -> ExportMesh<'a> {
         let mut surfaces_of: Vec<Vec<usize>> = vec![Vec::new(); scene.materials.len()];
         for (index, surface) in scene.surfaces.iter().enumerate() {
             surfaces_of[surface.material.0 as usize].push(index);
@@ -148,6 +164,7 @@ impl<'a> ExportMesh<'a> {
             radiance: Vec::new(),
             triangles: Vec::new(),
             groups: Vec::new(),
+            mesh_vertices: Vec::new(),
         };
         // Mesh vertex → exported index. Vertices belong to one sheet, hence to one material,
         // so one table serves every group.
@@ -158,9 +175,8 @@ impl<'a> ExportMesh<'a> {
             for &surface in surfaces {
                 for &element in &mesh.surface_elements[surface] {
                     for_each_sheet_triangle(mesh, element, |triangle| {
-                        let indices = triangle.map(|v| {
-                            out.vertex(mesh, solved.vertex_radiosity(), &mut exported, v, element)
-                        });
+                        let indices = triangle
+                            .map(|v| out.vertex(mesh, vertex_radiosity, &mut exported, v, element));
                         out.triangles.push(indices);
                     });
                 }
@@ -206,12 +222,44 @@ impl<'a> ExportMesh<'a> {
                     .as_vec3()
                     .to_array(),
             );
-            // `max` also turns a NaN into 0. Negative values can only be solver round-off
-            // (radiosity is never negative), and a negative colour means nothing to a viewer.
-            self.radiance
-                .push(vertex_radiosity[v.0 as usize].map(|b| (b / PI).max(0.0) as f32));
+            self.radiance.push(radiance(vertex_radiosity[v.0 as usize]));
+            self.mesh_vertices.push(v);
         }
         *slot
+    }
+
+    /// Outgoing radiance per exported vertex, in the export's vertex order, of another
+    /// radiosity per vertex of the same mesh (W/m²): a later state of a progressive solve,
+    /// or one light group's share.
+    pub fn radiance_of(&self, vertex_radiosity: &[[f64; 3]]) -> Vec<[f32; 3]> {
+        self.mesh_vertices
+            .iter()
+            .map(|v| radiance(vertex_radiosity[v.0 as usize]))
+            .collect()
+    }
+
+    /// The binary glTF (`.glb`) of the export, in memory, as [`ExportMesh::write`] writes it
+    /// to a `.glb` file (`name` only names it in messages).
+    pub fn glb_bytes(&self, name: &Path) -> Result<Vec<u8>> {
+        self.require_triangles()?;
+        let (root, bin) = self.gltf_document(None);
+        let json = root
+            .to_vec()
+            .map_err(|e| write_error(name, "writing the glTF binary", io::Error::other(e)))?;
+        glb_container(name, &json, &bin)
+    }
+
+    /// Refuses to export a mesh without triangles (a glTF file of it would be invalid).
+    fn require_triangles(&self) -> Result<()> {
+        if self.groups.is_empty() {
+            return Err(Error::InvalidScene {
+                file: self.scene.source.clone(),
+                element: "the scene".into(),
+                problem: "the mesh has no triangles to export".into(),
+                fix: "give the scene at least one surface with an area".into(),
+            });
+        }
+        Ok(())
     }
 
     /// Writes the export to `path` in the format its extension names; returns the files
@@ -221,23 +269,11 @@ impl<'a> ExportMesh<'a> {
     /// written, the first is removed again, so that a failed export leaves nothing behind.
     pub fn write(&self, path: &Path) -> Result<Vec<PathBuf>> {
         let format = ExportFormat::from_path(path)?;
-        if self.groups.is_empty() {
-            return Err(Error::InvalidScene {
-                file: self.scene.source.clone(),
-                element: "the scene".into(),
-                problem: "the mesh has no triangles to export".into(),
-                fix: "give the scene at least one surface with an area".into(),
-            });
-        }
+        self.require_triangles()?;
         match format {
             ExportFormat::Glb => {
-                let action = "writing the glTF binary";
-                let (root, bin) = self.gltf_document(None);
-                let json = root
-                    .to_vec()
-                    .map_err(|e| write_error(path, action, io::Error::other(e)))?;
-                let glb = glb_container(path, &json, &bin)?;
-                write_bytes_atomically(path, action, &glb)?;
+                let glb = self.glb_bytes(path)?;
+                write_bytes_atomically(path, "writing the glTF binary", &glb)?;
                 Ok(vec![path.to_path_buf()])
             }
             ExportFormat::Gltf => {
@@ -480,6 +516,13 @@ impl<'a> ExportMesh<'a> {
             Ok(())
         })
     }
+}
+
+/// Outgoing radiance L = B/π, W/(m²·sr). `max` also turns a NaN into 0. Negative values can
+/// only be solver round-off (radiosity is never negative), and a negative colour means
+/// nothing to a viewer.
+fn radiance(radiosity: [f64; 3]) -> [f32; 3] {
+    radiosity.map(|b| (b / PI).max(0.0) as f32)
 }
 
 /// Writes an already solved scene to `path`, in the format its extension names (`.glb`,
