@@ -317,6 +317,7 @@ fn a_speck_smaller_than_an_element_stays_one_cluster_and_keeps_the_furnace() {
             polygon: corners.to_vec(),
             holes: Vec::new(),
             two_sided: true,
+            group: None,
         });
     }
     let scene = scene(&desc);

@@ -15,7 +15,10 @@ use crate::render::{RenderOptions, Shaded, render};
 use crate::scene::{Camera, Scene};
 use crate::shade::vertex_radiosity;
 use crate::solve::adaptive::{RefineOptions, gradient_marks, refine_at_shadows};
-use crate::solve::hierarchical::{HierarchicalOptions, HierarchyReport, solve_hierarchical};
+use crate::solve::groups::{GroupSolutions, group_emissions, solve_each_emission};
+use crate::solve::hierarchical::{
+    FinalLinks, HierarchicalOptions, HierarchyReport, solve_hierarchical,
+};
 use crate::solve::{
     Progressive, ProgressiveState, Solution, SolveOptions, SolveReport, SolverKind, System, solve,
     solve_progressive_steps,
@@ -136,6 +139,8 @@ pub struct Solved {
     /// Radiosity at each mesh vertex (docs/method.md's rules), W/m², of what is shown
     /// ([`Solved::shown_radiosity`]).
     vertex_radiosity: Vec<[f64; 3]>,
+    /// With two light groups or more, each group's own solution over the same mesh.
+    groups: Option<GroupSolutions>,
 }
 
 impl Solved {
@@ -164,6 +169,22 @@ impl Solved {
     /// ([`Solved::shown_radiosity`]).
     pub fn vertex_radiosity(&self) -> &[[f64; 3]] {
         &self.vertex_radiosity
+    }
+
+    /// Each light group's own solution over this mesh, when the scene has two groups or
+    /// more (`None` with one group, which is the solution itself, and for an intermediate
+    /// progressive state). [`GroupSolutions::mix`] relights the scene without a new solve.
+    pub fn groups(&self) -> Option<&GroupSolutions> {
+        self.groups.as_ref()
+    }
+
+    /// Radiosity at each mesh vertex of light group `g`'s own solution (docs/method.md's
+    /// rules), W/m²: what a viewer mixes per vertex. `None` without [`Solved::groups`] or
+    /// for a group that does not exist.
+    pub fn group_vertex_radiosity(&self, g: usize) -> Option<Vec<[f64; 3]>> {
+        let groups = self.groups.as_ref()?;
+        let radiosity = groups.radiosity.get(g)?;
+        Some(vertex_radiosity(&self.prepared.mesh, radiosity))
     }
 
     /// The prepared scene back, to solve again with new materials.
@@ -377,7 +398,7 @@ pub fn solve_prepared(
     scene.require_emitter()?;
     prepared.set_solver(scene, options.solver, monitor)?;
     prepared.times.solve = 0.0;
-    let (solution, hierarchy) = if prepared.solver().is_dense() {
+    let (solution, hierarchy, links) = if prepared.solver().is_dense() {
         let mut solution = solve_dense(scene, &mut prepared, options, monitor)?;
         // Gradient rounds: split where the solution changes fast, then solve the finer mesh.
         let refine = prepared.refine;
@@ -416,12 +437,14 @@ pub fn solve_prepared(
         }
         // Done: solving this mesh again (new materials) reuses it and its matrix.
         prepared.refine.gradient_rounds = 0;
-        (solution, None)
+        (solution, None, None)
     } else {
-        let (solution, hierarchy) =
+        let (solution, hierarchy, links) =
             solve_hierarchical_subdividing(scene, &mut prepared, options, monitor)?;
-        (solution, Some(hierarchy))
+        (solution, Some(hierarchy), Some(links))
     };
+    let groups = solve_light_groups(scene, &mut prepared, links.as_ref(), options, monitor)?;
+    drop(links);
     let vertex_radiosity = vertex_radiosity(&prepared.mesh, &solution.radiosity);
     Ok(Solved {
         prepared,
@@ -429,7 +452,66 @@ pub fn solve_prepared(
         hierarchy,
         progressive: None,
         vertex_radiosity,
+        groups,
     })
+}
+
+/// With two light groups or more, each group's own solution on the final mesh: over the
+/// dense matrix, or over the hierarchy's final `links`, with the solver and tolerance of
+/// `options` (one iteration per group; the form factors are shared). `None` with fewer groups.
+fn solve_light_groups(
+    scene: &Scene,
+    prepared: &mut Prepared,
+    links: Option<&FinalLinks>,
+    options: &SolveOptions,
+    monitor: Monitor<'_>,
+) -> Result<Option<GroupSolutions>> {
+    let light_groups = scene.light_groups();
+    if light_groups.len() < 2 {
+        return Ok(None);
+    }
+    let t = Instant::now();
+    let emissions = group_emissions(scene, &prepared.mesh, &light_groups);
+    let (radiosity, iterations) = match (&prepared.transport, links) {
+        (
+            Transport::Dense {
+                solver,
+                form_factors,
+            },
+            _,
+        ) => {
+            let mut system = System::new(scene, &prepared.mesh, form_factors);
+            let options = SolveOptions {
+                solver: *solver,
+                ..*options
+            };
+            solve_each_emission(&mut system, emissions, &options, monitor)?
+                .into_iter()
+                .map(|s| (s.radiosity, s.report.iterations))
+                .unzip()
+        }
+        (Transport::Hierarchical, Some(links)) => {
+            let mut radiosity = Vec::with_capacity(emissions.len());
+            let mut iterations = Vec::with_capacity(emissions.len());
+            for emission in &emissions {
+                let (b, sweeps) = links.solve_emission(emission, options, monitor)?;
+                radiosity.push(b);
+                iterations.push(sweeps);
+            }
+            (radiosity, iterations)
+        }
+        (Transport::Hierarchical, None) => {
+            unreachable!("a hierarchical solve hands its final links to the light groups")
+        }
+    };
+    let seconds = t.elapsed().as_secs_f64();
+    prepared.times.solve += seconds;
+    Ok(Some(GroupSolutions {
+        names: light_groups.names,
+        radiosity,
+        iterations,
+        seconds,
+    }))
 }
 
 /// The hierarchical solve with its subdivision below the mesh: solve, split the elements the
@@ -442,7 +524,7 @@ fn solve_hierarchical_subdividing(
     prepared: &mut Prepared,
     options: &SolveOptions,
     monitor: Monitor<'_>,
-) -> Result<(Solution, HierarchyReport)> {
+) -> Result<(Solution, HierarchyReport, FinalLinks)> {
     let first_leaves = prepared.mesh.len();
     let most = (first_leaves as f64 * prepared.hierarchical.max_subdivision_growth) as usize;
     prepared.times.form_factors = 0.0;
@@ -490,7 +572,7 @@ fn solve_hierarchical_subdividing(
                     ..h.report
                 },
             };
-            return Ok((solution, hierarchy));
+            return Ok((solution, hierarchy, h.links));
         };
         rounds += 1;
         prepared.mesh = mesh;
@@ -587,6 +669,8 @@ pub fn solve_prepared_progressive(
         hierarchy: None,
         progressive: Some(state),
         vertex_radiosity: Vec::new(),
+        // Groups are solutions; a stepped solve shows one state of the whole scene.
+        groups: None,
     };
     solved.vertex_radiosity = vertex_radiosity(&solved.prepared.mesh, solved.shown_radiosity());
     Ok(solved)

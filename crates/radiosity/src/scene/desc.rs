@@ -95,6 +95,11 @@ pub struct MaterialDesc {
     /// Emitted exitance E in W/m² per channel, ≥ 0 (radiance is E/π). Default 0.
     #[serde(default)]
     pub emission: Option<Spectrum>,
+    /// The light group of an emitting material: the emitters a viewer dims together
+    /// (`radiosity view`, the export's per-group radiance, Python `Solution.mix`). Default:
+    /// the material's own name. Only emitting materials may name one.
+    #[serde(default)]
+    pub group: Option<String>,
 }
 
 /// One planar polygon of the scene.
@@ -114,6 +119,10 @@ pub struct SurfaceDesc {
     /// is black and opaque.
     #[serde(default)]
     pub two_sided: bool,
+    /// The light group of this surface, in place of its material's (see
+    /// [`MaterialDesc::group`]); only a surface whose material emits may name one.
+    #[serde(default)]
+    pub group: Option<String>,
 }
 
 /// A pinhole camera.

@@ -193,6 +193,7 @@ fn append(
                             polygon,
                             two_sided,
                             texture,
+                            light_group: None,
                         });
                         *counter += 1;
                         true
@@ -273,6 +274,7 @@ fn append_materials(
                     name: m.name.clone(),
                     reflectance,
                     emission,
+                    light_group: None,
                 }
             }
         };
@@ -285,6 +287,7 @@ fn append_materials(
             name: format!("{source} default"),
             reflectance: [0.8; 3],
             emission: [0.0; 3],
+            light_group: None,
         });
     }
     Ok(ids)

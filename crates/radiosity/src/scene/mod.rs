@@ -8,6 +8,7 @@ pub mod clean;
 pub mod desc;
 mod duplicates;
 pub mod imported;
+pub mod light_groups;
 mod mesh_include;
 pub mod polygon;
 pub mod shapes;
@@ -38,6 +39,9 @@ pub struct Material {
     pub reflectance: [f64; 3],
     /// Emitted exitance E in W/m² per RGB channel; radiance is E/π.
     pub emission: [f64; 3],
+    /// The light group the scene file names for it ([`Scene::light_groups`]); `None`: the
+    /// material's own name.
+    pub light_group: Option<String>,
 }
 
 impl Material {
@@ -60,6 +64,9 @@ pub struct Surface {
     pub two_sided: bool,
     /// A texture that multiplies the material's reflectance, averaged over each element.
     pub texture: Option<SurfaceTexture>,
+    /// The light group the scene file names for this surface, in place of its material's
+    /// ([`Scene::light_groups`]).
+    pub light_group: Option<String>,
 }
 
 /// A texture mapped onto a surface.
@@ -237,6 +244,24 @@ impl Scene {
                         sentence(problem.fix()),
                     )
                 })?;
+            if s.group.is_some() && !parts.materials[material.0 as usize].is_emitter() {
+                return Err(invalid(
+                    element,
+                    format!(
+                        "the surface names light group {:?}, but its material {:?} emits nothing",
+                        s.group.as_deref().unwrap_or_default(),
+                        s.material
+                    ),
+                    "remove \"group\", or give the material an \"emission\"".into(),
+                ));
+            }
+            if s.group.as_deref() == Some("") {
+                return Err(invalid(
+                    element,
+                    "the light group's name is empty".into(),
+                    "give \"group\" a name, or remove it".into(),
+                ));
+            }
             parts.names.insert(s.name.clone());
             parts.surfaces.push(Surface {
                 name: s.name.clone(),
@@ -244,6 +269,7 @@ impl Scene {
                 polygon,
                 two_sided: s.two_sided,
                 texture: None,
+                light_group: s.group.clone(),
             });
         }
 
@@ -437,11 +463,23 @@ pub(crate) fn material_from_desc(
             "give emission as an exitance of 0 or more W/m² per channel".into(),
         ));
     }
-    Ok(Material {
+    let material = Material {
         name: name.to_string(),
         reflectance,
         emission,
-    })
+        light_group: mat.group.clone(),
+    };
+    match mat.group.as_deref() {
+        Some("") => Err((
+            "the light group's name is empty".into(),
+            "give \"group\" a name, or remove it".into(),
+        )),
+        Some(group) if !material.is_emitter() => Err((
+            format!("the material names light group {group:?} but emits nothing"),
+            "remove \"group\", or give the material an \"emission\"".into(),
+        )),
+        _ => Ok(material),
+    }
 }
 
 fn validate_camera(cam: &CameraDesc, scale: f64) -> std::result::Result<Camera, (&str, &str)> {

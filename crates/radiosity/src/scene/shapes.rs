@@ -8,6 +8,7 @@ fn grey(reflectance: f64, emission: f64) -> MaterialDesc {
     MaterialDesc {
         reflectance: Some(Spectrum::Grey(reflectance)),
         emission: Some(Spectrum::Grey(emission)),
+        group: None,
     }
 }
 
@@ -18,6 +19,7 @@ fn surface(name: &str, material: &str, polygon: Vec<[f64; 3]>) -> SurfaceDesc {
         polygon,
         holes: Vec::new(),
         two_sided: false,
+        group: None,
     }
 }
 

@@ -6,6 +6,7 @@
 
 pub mod adaptive;
 mod direct;
+pub mod groups;
 pub mod hierarchical;
 mod iterative;
 pub mod power_bound;

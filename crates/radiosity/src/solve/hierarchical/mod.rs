@@ -208,6 +208,74 @@ pub struct HierarchicalSolution {
     pub report: SolveReport,
     /// What the hierarchy built and cast.
     pub hierarchy: HierarchyReport,
+    /// The final links, to gather other emissions over ([`FinalLinks::solve_emission`]).
+    pub links: FinalLinks,
+}
+
+/// The links of a finished hierarchical solve with the tree they join: the hierarchy's
+/// counterpart of the dense matrix, so that other emissions over the same geometry (light
+/// groups) are solved by iteration alone, linear in the emission because the links stay.
+pub struct FinalLinks {
+    tree: Tree,
+    rows: LinkRows,
+    sender_scales: Vec<f64>,
+    reflectance: Vec<[f64; 3]>,
+}
+
+impl FinalLinks {
+    /// Radiosity per element with `emission` (per element, W/m²) in place of the scene's,
+    /// over the same links, iterated to `solve.tolerance`.
+    pub fn solve_emission(
+        &self,
+        emission: &[[f64; 3]],
+        solve: &SolveOptions,
+        monitor: Monitor<'_>,
+    ) -> Result<(Vec<[f64; 3]>, usize)> {
+        let mut state = iterate::State::new(&self.tree, emission, &self.reflectance);
+        state.set_sender_scales(self.sender_scales.clone());
+        let mut sweeps = 0;
+        iterate_to_tolerance(
+            &mut state,
+            &self.tree,
+            &self.rows,
+            solve,
+            &mut sweeps,
+            &mut Vec::new(),
+            monitor,
+        )?;
+        Ok((state.per_element(&self.tree).0, sweeps))
+    }
+}
+
+/// Sweeps until the relative residual is at most the tolerance; refused (not converged) at
+/// the sweep limit or on a non-finite residual. `sweeps` and `history` count on from what
+/// they hold.
+fn iterate_to_tolerance(
+    state: &mut iterate::State,
+    tree: &Tree,
+    rows: &LinkRows,
+    solve: &SolveOptions,
+    sweeps: &mut usize,
+    history: &mut Vec<f64>,
+    monitor: Monitor<'_>,
+) -> Result<()> {
+    loop {
+        monitor.check("hierarchical solve")?;
+        let residual = state.sweep(tree, rows);
+        *sweeps += 1;
+        history.push(residual);
+        if residual.is_finite() && residual <= solve.tolerance {
+            return Ok(());
+        }
+        if *sweeps >= solve.max_iterations || !residual.is_finite() {
+            return Err(Error::NotConverged {
+                solver: "hierarchical",
+                iterations: *sweeps,
+                residual,
+                tolerance: solve.tolerance,
+            });
+        }
+    }
 }
 
 /// Links grouped by receiver (compressed rows).
@@ -317,6 +385,7 @@ pub fn solve_hierarchical(
     let mut refinement_passes = 0usize;
     let mut rows: Option<LinkRows> = None;
     let mut cap = conserve::CapReport::default();
+    let mut final_scales = Vec::new();
     monitor
         .progress
         .start("hierarchical solve", options.max_refinements as u64 + 1);
@@ -345,6 +414,7 @@ pub fn solve_hierarchical(
         drop(rows.take());
         let new_rows = LinkRows::new(tree.nodes.len(), parts);
         let (scales, caps) = conserve::sender_scales(&tree, &new_rows, &node_rho);
+        final_scales.clone_from(&scales);
         state.set_sender_scales(scales);
         cap = caps;
         rows = Some(new_rows);
@@ -354,23 +424,15 @@ pub fn solve_hierarchical(
         let Some(current) = rows.as_ref() else {
             break;
         };
-        loop {
-            monitor.check("hierarchical solve")?;
-            let residual = state.sweep(&tree, current);
-            sweeps += 1;
-            history.push(residual);
-            if residual.is_finite() && residual <= solve.tolerance {
-                break;
-            }
-            if sweeps >= solve.max_iterations || !residual.is_finite() {
-                return Err(Error::NotConverged {
-                    solver: "hierarchical",
-                    iterations: sweeps,
-                    residual,
-                    tolerance: solve.tolerance,
-                });
-            }
-        }
+        iterate_to_tolerance(
+            &mut state,
+            &tree,
+            current,
+            solve,
+            &mut sweeps,
+            &mut history,
+            monitor,
+        )?;
         iterate_seconds += t.elapsed().as_secs_f64();
         monitor.progress.advance(1);
     }
@@ -413,6 +475,12 @@ pub fn solve_hierarchical(
             power_bound: None,
         },
         hierarchy,
+        links: FinalLinks {
+            tree,
+            rows,
+            sender_scales: final_scales,
+            reflectance,
+        },
     })
 }
 
