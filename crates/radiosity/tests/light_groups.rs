@@ -56,7 +56,6 @@ fn options(solver: SolverKind) -> PipelineOptions {
             // points (each is within the tolerance of its own exact answer).
             tolerance: 1e-9,
             max_iterations: 100_000,
-            ..Default::default()
         },
         ..Default::default()
     }
