@@ -701,9 +701,21 @@ fn the_khronos_validator_reports_no_errors() {
     let dir = Scratch::new("validator");
     export_ok(&dir, "cornell", "box.glb", &["--quiet"]);
     export_ok(&dir, "cornell", "box.gltf", &["--quiet"]);
+    // With light groups: an attribute per group.
+    let groups = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/two-groups.json");
+    export_ok(
+        &dir,
+        groups.to_str().expect("UTF-8"),
+        "groups.glb",
+        &["--quiet"],
+    );
     let out = Command::new("node")
         .arg(tool.join("validate.mjs"))
-        .args([dir.path("box.glb"), dir.path("box.gltf")])
+        .args([
+            dir.path("box.glb"),
+            dir.path("box.gltf"),
+            dir.path("groups.glb"),
+        ])
         .output()
         .expect("run the validator");
     let report = describe(&out);
@@ -716,8 +728,8 @@ fn the_khronos_validator_reports_no_errors() {
     // Warnings are allowed, but print them: `cargo test -- --nocapture` shows the report.
     assert_eq!(
         stdout.matches(": 0 errors,").count(),
-        2,
-        "both files validated:\n{report}"
+        3,
+        "all three files validated:\n{report}"
     );
     println!("{report}");
 }
@@ -758,4 +770,132 @@ fn a_gltf_that_cannot_be_written_leaves_no_buffer_behind() {
         describe(&out)
     );
     assert_eq!(dir.entries(), ["box.gltf"], "only the blocking directory");
+}
+
+/// A scene of two light groups exports one radiance attribute per group beside the total
+/// (the groups sum to it, since each is the same system with its emitters alone), each
+/// vertex's surface, and a summary naming the groups' attributes and the surfaces; the
+/// Khronos validator accepts the file.
+#[test]
+fn light_groups_and_surfaces_are_exported_per_vertex() {
+    let dir = Scratch::new("groups");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/two-groups.json");
+    let scene = scene.to_str().expect("a UTF-8 path");
+    // A tight tolerance, so that the solves' stopping points (each within the tolerance of
+    // its own exact answer) do not hide a wrong attribute.
+    let tight = ["--quiet", "--tolerance", "1e-9"];
+    export_ok(&dir, scene, "room.glb", &tight);
+    let (doc, bin) = read_glb(&dir.path("room.glb"));
+    // The same room with the ceiling lamp all but off (a billionth: still an emitter, so that
+    // the form factors get the same emitter rays and the matrix is the same): its radiance is
+    // the desk group's share.
+    let text = fs::read_to_string(scene).expect("read the scene");
+    let desk_only = text.replace("[40, 36, 30]", "[4e-8, 3.6e-8, 3e-8]");
+    assert_ne!(desk_only, text);
+    fs::write(dir.path("desk-only.json"), desk_only).expect("write the variant");
+    export_ok(&dir, "desk-only.json", "desk.glb", &tight);
+    let (desk_doc, desk_bin) = read_glb(&dir.path("desk.glb"));
+    let summary = &doc["asset"]["extras"]["radiosity"];
+    assert_eq!(summary["version"], 1);
+    assert_eq!(summary["units"], "m");
+    let groups = summary["groups"].as_array().expect("groups");
+    let names: Vec<&str> = groups.iter().map(|g| g["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["ceiling", "desk"]);
+    assert_eq!(groups[0]["attribute"], "_RADIANCE_G0");
+    assert_eq!(groups[1]["attribute"], "_RADIANCE_G1");
+    assert_eq!(groups[1]["emitters"][0], "desk lamp");
+    // The desk lamp: 0.2 × 0.2 m² at [60, 30, 10] W/m².
+    let power = f64s::<3>(&groups[1]["power_w"]);
+    for (p, e) in power.iter().zip([60.0, 30.0, 10.0]) {
+        assert!((p - 0.04 * e).abs() < 1e-9, "{power:?}");
+    }
+    let surfaces = summary["surfaces"].as_array().expect("surfaces");
+    assert_eq!(surfaces.len(), 9);
+    assert_eq!(summary["cameras"].as_array().map(Vec::len), Some(2));
+
+    let mut vertices = 0;
+    let desk_primitives = desk_doc["meshes"][0]["primitives"]
+        .as_array()
+        .expect("primitives");
+    for (p, primitive) in doc["meshes"][0]["primitives"]
+        .as_array()
+        .expect("primitives")
+        .iter()
+        .enumerate()
+    {
+        let attribute = |name: &str| usize_of(&primitive["attributes"][name]);
+        let desk = read_vec3(
+            &desk_doc,
+            &desk_bin,
+            usize_of(&desk_primitives[p]["attributes"]["_RADIANCE"]),
+        );
+        let total = read_vec3(&doc, &bin, attribute("_RADIANCE"));
+        let g0 = read_vec3(&doc, &bin, attribute("_RADIANCE_G0"));
+        let g1 = read_vec3(&doc, &bin, attribute("_RADIANCE_G1"));
+        let positions = read_vec3(&doc, &bin, attribute("POSITION"));
+        let largest = total.iter().flatten().fold(0.0f32, |m, &x| m.max(x));
+        for k in 0..total.len() {
+            for c in 0..3 {
+                // The desk group's share is the room with only the desk lamp on (the mesh is
+                // the same: emission does not change the draft preset's uniform mesh).
+                assert!(
+                    (g1[k][c].max(0.0) - desk[k][c]).abs() <= 1e-5 * largest,
+                    "vertex {k}: desk share {} ≠ desk-only {}",
+                    g1[k][c],
+                    desk[k][c]
+                );
+                // The shares are linear (a boundary vertex's may dip below 0); their sum,
+                // clipped at 0, is the vertex's radiance.
+                let sum = (g0[k][c] + g1[k][c]).max(0.0);
+                assert!(
+                    (sum - total[k][c]).abs() <= 1e-5 * largest,
+                    "vertex {k}: {} + {} ≠ {}",
+                    g0[k][c],
+                    g1[k][c],
+                    total[k][c]
+                );
+            }
+        }
+        // `_SURFACE`: a float scalar per vertex naming a surface whose plane holds the vertex
+        // (the room is axis-aligned: each surface is flat in one coordinate).
+        let acc = &doc["accessors"][attribute("_SURFACE")];
+        assert_eq!(acc["type"], "SCALAR");
+        assert_eq!(usize_of(&acc["count"]), positions.len());
+        let view = &doc["bufferViews"][usize_of(&acc["bufferView"])];
+        let base = usize_of(&view["byteOffset"]) + acc.get("byteOffset").map_or(0, usize_of);
+        for (k, p) in positions.iter().enumerate() {
+            let s = f32_at(&bin, base + 4 * k);
+            assert_eq!(s.fract(), 0.0);
+            let name = surfaces[s as usize]["name"].as_str().unwrap();
+            let expected = match name {
+                "floor" => Some((1, 0.0)),
+                "ceiling" => Some((1, 2.5)),
+                "west wall" => Some((0, 0.0)),
+                "east wall" => Some((0, 4.0)),
+                "north wall" => Some((2, 0.0)),
+                "south wall" => Some((2, 4.0)),
+                "table top" => Some((1, 0.75)),
+                "ceiling lamp" => Some((1, 2.48)),
+                "desk lamp" => Some((1, 1.2)),
+                _ => None,
+            };
+            let (axis, at) = expected.expect("a surface of the scene");
+            assert!((p[axis] - at).abs() < 1e-5, "vertex {k} of {name} at {p:?}");
+        }
+        vertices += positions.len();
+    }
+    assert!(vertices > 0);
+    // The per-surface shares sum to the surface's radiosity too.
+    for s in surfaces {
+        let total = f64s::<3>(&s["radiosity_w_m2"]);
+        let shares = s["group_radiosity_w_m2"].as_array().expect("shares");
+        assert_eq!(shares.len(), 2);
+        let (a, b) = (f64s::<3>(&shares[0]), f64s::<3>(&shares[1]));
+        for c in 0..3 {
+            assert!(
+                (a[c] + b[c] - total[c]).abs() <= 1e-5 * total[c].max(1e-3),
+                "{s}"
+            );
+        }
+    }
 }

@@ -28,6 +28,8 @@ use crate::io::atomic::{write_atomically, write_bytes_atomically, write_error};
 use crate::mesh::{ElementId, Mesh, Side, VertexId};
 use crate::pipeline::Solved;
 use crate::scene::{MaterialId, Scene};
+
+mod summary;
 use glam::DVec3;
 use gltf_json as json;
 use json::validation::Checked::Valid;
@@ -57,6 +59,17 @@ const EMISSIVE_STRENGTH: &str = "KHR_materials_emissive_strength";
 
 /// Bytes of one vertex attribute (three f32) and of one triangle (three u32).
 const VEC3_BYTES: usize = 12;
+
+/// Bytes of one scalar f32 vertex attribute (`_SURFACE`).
+const SCALAR_BYTES: usize = 4;
+
+/// The attribute (after `gltf-json`'s underscore: `_SURFACE`) holding each vertex's surface.
+const SURFACE_ATTRIBUTE: &str = "SURFACE";
+
+/// The attribute name (without the underscore) of light group `g`'s radiance.
+fn group_attribute(g: usize) -> String {
+    format!("{RADIANCE_ATTRIBUTE}_G{g}")
+}
 
 /// An output format, from the output path's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -133,17 +146,39 @@ pub struct ExportMesh<'a> {
     /// The mesh vertex each exported vertex is (several sheets never share one), so that any
     /// other vertex radiosity over the same mesh maps onto the export ([`ExportMesh::radiance_of`]).
     pub mesh_vertices: Vec<VertexId>,
+    /// The scene surface each vertex belongs to (a vertex belongs to one sheet of one
+    /// surface): glTF's `_SURFACE`, an index into the viewer summary's `surfaces`.
+    pub surfaces: Vec<u32>,
+    /// With two light groups or more, each group's own radiance per vertex (same units and
+    /// order as `radiance`): glTF's `_RADIANCE_G0`, `_RADIANCE_G1`, …. Linear shares, not
+    /// clipped: Σ_g w_g L_g clipped at 0 is the radiance of the scene with group g dimmed by
+    /// w_g (with every w_g = 1, `radiance` itself).
+    pub group_radiance: Vec<Vec<[f32; 3]>>,
+    /// What a viewer needs beside the mesh (groups, surfaces, cameras, units): glTF's
+    /// `asset.extras.radiosity`, documented in docs/viewer.md.
+    pub summary: serde_json::Value,
 }
 
 impl<'a> ExportMesh<'a> {
     /// Collects the solved mesh: every sheet's triangles, its vertices with their normals and
     /// radiance.
     pub fn new(scene: &'a Scene, solved: &Solved) -> ExportMesh<'a> {
-        ExportMesh::from_vertex_radiosity(
+        let mesh = solved.prepared().mesh();
+        let mut out = ExportMesh::from_vertex_radiosity(scene, mesh, solved.vertex_radiosity());
+        if let Some(groups) = solved.groups() {
+            out.group_radiance = (0..groups.names.len())
+                .filter_map(|g| solved.group_vertex_radiosity(g))
+                .map(|vertex| out.linear_radiance_of(&vertex))
+                .collect();
+        }
+        out.summary = summary::viewer_summary(
             scene,
-            solved.prepared().mesh(),
-            solved.vertex_radiosity(),
-        )
+            mesh,
+            Some(solved.shown_radiosity()),
+            solved.groups(),
+            Some(solved.prepared().solver().name()),
+        );
+        out
     }
 
     /// Collects `mesh` (built from `scene`) with any radiosity per mesh vertex, W/m²: what a
@@ -165,6 +200,9 @@ impl<'a> ExportMesh<'a> {
             triangles: Vec::new(),
             groups: Vec::new(),
             mesh_vertices: Vec::new(),
+            surfaces: Vec::new(),
+            group_radiance: Vec::new(),
+            summary: summary::viewer_summary(scene, mesh, None, None, None),
         };
         // Mesh vertex → exported index. Vertices belong to one sheet, hence to one material,
         // so one table serves every group.
@@ -224,6 +262,7 @@ impl<'a> ExportMesh<'a> {
             );
             self.radiance.push(radiance(vertex_radiosity[v.0 as usize]));
             self.mesh_vertices.push(v);
+            self.surfaces.push(mesh.element(element).surface.0);
         }
         *slot
     }
@@ -235,6 +274,21 @@ impl<'a> ExportMesh<'a> {
         self.mesh_vertices
             .iter()
             .map(|v| radiance(vertex_radiosity[v.0 as usize]))
+            .collect()
+    }
+
+    /// [`ExportMesh::radiance_of`] without the clip at 0: a light group's share, which may
+    /// dip below 0 at a boundary vertex where the share's extrapolation undershoots; the sum
+    /// of the shares, clipped, is the vertex's radiance.
+    fn linear_radiance_of(&self, vertex_radiosity: &[[f64; 3]]) -> Vec<[f32; 3]> {
+        self.mesh_vertices
+            .iter()
+            .map(|v| {
+                vertex_radiosity[v.0 as usize].map(|b| {
+                    let l = (b / PI) as f32;
+                    if l.is_finite() { l } else { 0.0 }
+                })
+            })
             .collect()
     }
 
@@ -321,13 +375,23 @@ impl<'a> ExportMesh<'a> {
             .iter()
             .map(|l| l.map(|x| x.min(1.0)))
             .collect();
-        let mut bin = Vec::with_capacity(4 * n * VEC3_BYTES + self.triangles.len() * VEC3_BYTES);
-        for array in [&self.positions, &self.normals, &clamped, &self.radiance] {
+        let vec3_arrays = 4 + self.group_radiance.len();
+        let mut bin = Vec::with_capacity(
+            vec3_arrays * n * VEC3_BYTES + n * SCALAR_BYTES + self.triangles.len() * VEC3_BYTES,
+        );
+        let mut arrays = vec![&self.positions, &self.normals, &clamped, &self.radiance];
+        arrays.extend(self.group_radiance.iter());
+        for array in arrays {
             for v in array.iter() {
                 for x in v {
                     bin.extend_from_slice(&x.to_le_bytes());
                 }
             }
+        }
+        // f32 represents every surface index exactly up to 2^24 surfaces; three.js and most
+        // viewers read float attributes without conversion.
+        for &surface in &self.surfaces {
+            bin.extend_from_slice(&(surface as f32).to_le_bytes());
         }
         // Each primitive's attribute accessors start at its own first vertex, so its indices
         // count from there. The groups cover the triangles in order, so this writes them all.
@@ -348,9 +412,12 @@ impl<'a> ExportMesh<'a> {
             extras: None,
         });
         let vertex_bytes = n * VEC3_BYTES;
-        let mut view = |offset: usize, length: usize, target: json::buffer::Target| {
-            let stride = (target == json::buffer::Target::ArrayBuffer)
-                .then_some(json::buffer::Stride(VEC3_BYTES));
+        let mut view = |offset: usize, length: usize, stride: Option<usize>| {
+            let target = match stride {
+                Some(_) => json::buffer::Target::ArrayBuffer,
+                None => json::buffer::Target::ElementArrayBuffer,
+            };
+            let stride = stride.map(json::buffer::Stride);
             root.push(json::buffer::View {
                 buffer,
                 byte_length: USize64::from(length),
@@ -362,15 +429,20 @@ impl<'a> ExportMesh<'a> {
                 extras: None,
             })
         };
-        use json::buffer::Target::{ArrayBuffer, ElementArrayBuffer};
-        let position_view = view(0, vertex_bytes, ArrayBuffer);
-        let normal_view = view(vertex_bytes, vertex_bytes, ArrayBuffer);
-        let colour_view = view(2 * vertex_bytes, vertex_bytes, ArrayBuffer);
-        let radiance_view = view(3 * vertex_bytes, vertex_bytes, ArrayBuffer);
+        let vec3 = Some(VEC3_BYTES);
+        let position_view = view(0, vertex_bytes, vec3);
+        let normal_view = view(vertex_bytes, vertex_bytes, vec3);
+        let colour_view = view(2 * vertex_bytes, vertex_bytes, vec3);
+        let radiance_view = view(3 * vertex_bytes, vertex_bytes, vec3);
+        let group_views: Vec<_> = (0..self.group_radiance.len())
+            .map(|g| view((4 + g) * vertex_bytes, vertex_bytes, vec3))
+            .collect();
+        let surface_offset = vec3_arrays * vertex_bytes;
+        let surface_view = view(surface_offset, n * SCALAR_BYTES, Some(SCALAR_BYTES));
         let index_view = view(
-            4 * vertex_bytes,
+            surface_offset + n * SCALAR_BYTES,
             self.triangles.len() * VEC3_BYTES,
-            ElementArrayBuffer,
+            None,
         );
 
         let mut uses_emissive_strength = false;
@@ -393,6 +465,18 @@ impl<'a> ExportMesh<'a> {
             let normals = attribute(normal_view, None);
             let colours = attribute(colour_view, None);
             let radiance = attribute(radiance_view, None);
+            let group_accessors: Vec<_> = group_views
+                .iter()
+                .map(|&view| attribute(view, None))
+                .collect();
+            let surfaces = root.push(accessor(
+                surface_view,
+                vertices.start * SCALAR_BYTES,
+                vertices.len(),
+                json::accessor::ComponentType::F32,
+                json::accessor::Type::Scalar,
+                None,
+            ));
             let triangles = group.triangles.start as usize..group.triangles.end as usize;
             let indices = root.push(accessor(
                 index_view,
@@ -413,6 +497,16 @@ impl<'a> ExportMesh<'a> {
             attributes.insert(
                 Valid(json::mesh::Semantic::Extras(RADIANCE_ATTRIBUTE.into())),
                 radiance,
+            );
+            for (g, accessor) in group_accessors.into_iter().enumerate() {
+                attributes.insert(
+                    Valid(json::mesh::Semantic::Extras(group_attribute(g))),
+                    accessor,
+                );
+            }
+            attributes.insert(
+                Valid(json::mesh::Semantic::Extras(SURFACE_ATTRIBUTE.into())),
+                surfaces,
             );
             primitives.push(json::mesh::Primitive {
                 attributes,
@@ -448,7 +542,7 @@ impl<'a> ExportMesh<'a> {
         }
         root.asset = json::Asset {
             generator: Some(format!("radiosity {}", env!("CARGO_PKG_VERSION"))),
-            extras: asset_extras(self.scene),
+            extras: asset_extras(self.scene, &self.summary),
             ..Default::default()
         };
         (root, bin)
@@ -656,11 +750,12 @@ fn gltf_material(material: &crate::scene::Material) -> (json::Material, bool) {
 }
 
 /// The asset's `extras`: the units note and where the scene came from.
-fn asset_extras(scene: &Scene) -> json::Extras {
+fn asset_extras(scene: &Scene, summary: &serde_json::Value) -> json::Extras {
     let extras = serde_json::json!({
         "units": UNITS_NOTE,
         "scene": scene.name,
         "source": scene.source,
+        "radiosity": summary,
     });
     // Serialising a `Value` cannot fail (its keys are strings); should it ever, the file is
     // still valid without its extras.

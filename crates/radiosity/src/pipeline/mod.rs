@@ -179,12 +179,16 @@ impl Solved {
     }
 
     /// Radiosity at each mesh vertex of light group `g`'s own solution (docs/method.md's
-    /// rules), W/m²: what a viewer mixes per vertex. `None` without [`Solved::groups`] or
-    /// for a group that does not exist.
+    /// rules before the clip at 0: [`crate::shade::vertex_radiosity_linear`]), W/m²: what a
+    /// viewer mixes per vertex, then clips, to show exactly the vertex radiosity of the mixed
+    /// solution. `None` without [`Solved::groups`] or for a group that does not exist.
     pub fn group_vertex_radiosity(&self, g: usize) -> Option<Vec<[f64; 3]>> {
         let groups = self.groups.as_ref()?;
         let radiosity = groups.radiosity.get(g)?;
-        Some(vertex_radiosity(&self.prepared.mesh, radiosity))
+        Some(crate::shade::vertex_radiosity_linear(
+            &self.prepared.mesh,
+            radiosity,
+        ))
     }
 
     /// The prepared scene back, to solve again with new materials.

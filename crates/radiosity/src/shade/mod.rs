@@ -39,6 +39,18 @@ impl Shading {
 
 /// Radiosity at every mesh vertex, in W/m² per channel.
 pub fn vertex_radiosity(mesh: &Mesh, element_radiosity: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let mut values = vertex_radiosity_linear(mesh, element_radiosity);
+    for value in &mut values {
+        // Extrapolation to the boundary can undershoot below 0 where light falls off fast.
+        *value = value.map(|b| b.max(0.0));
+    }
+    values
+}
+
+/// [`vertex_radiosity`] before negative values are clipped to 0: linear in the element
+/// radiosity, so that the vertex values of light groups' solutions mix (Σ_g w_g B_g, then
+/// clipped) to exactly the vertex values of the mixed solution.
+pub fn vertex_radiosity_linear(mesh: &Mesh, element_radiosity: &[[f64; 3]]) -> Vec<[f64; 3]> {
     let adjacency = &mesh.adjacency;
     let mean_of = |v: VertexId| -> [f64; 3] {
         let around = adjacency.elements_at(v);
@@ -66,7 +78,7 @@ pub fn vertex_radiosity(mesh: &Mesh, element_radiosity: &[[f64; 3]]) -> Vec<[f64
         let mean = values[v];
         let interior = values[vi.0 as usize];
         for c in 0..3 {
-            values[v][c] = (2.0 * mean[c] - interior[c]).max(0.0);
+            values[v][c] = 2.0 * mean[c] - interior[c];
         }
     }
     values
