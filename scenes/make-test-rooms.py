@@ -2,7 +2,8 @@
 """Writes the hierarchical solver's test rooms (no dependencies beyond Python 3):
 
 - scenes/panel-room.json: a 12 x 8 x 3 m room lit by 32 small down-facing panels hanging 2 cm
-  below the ceiling, with a table, a partition and a cabinet in it;
+  below the ceiling, with a table, a partition and a cabinet in it; each row of eight panels
+  is a light group;
 - scenes/curved-room.json: an 8 x 6 x 3 m room with a tessellated sphere, pillar and torus,
   lit by six panels hanging 2 cm below the ceiling;
 - crates/radiosity/tests/data/panel_room_doubled.json: the panel room with every furniture
@@ -92,7 +93,10 @@ def panel_room():
     k = 0
     for i in range(8):
         for j in range(4):
-            surfaces.append(panel(f"panel_{k}", 0.75 + 1.5 * i, 1.0 + 2.0 * j, h - 0.02, 0.25))
+            lamp = panel(f"panel_{k}", 0.75 + 1.5 * i, 1.0 + 2.0 * j, h - 0.02, 0.25)
+            # Each row of panels (along x) is a light group, dimmed together in the viewer.
+            lamp["group"] = f"row {j + 1}"
+            surfaces.append(lamp)
             k += 1
     furniture = []
     furniture += table("table", 2.0, 2.5, 4.4, 3.7)

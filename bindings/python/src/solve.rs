@@ -300,6 +300,65 @@ pub fn solve<'py>(
     })
 }
 
+impl PySolution {
+    /// Each group's radiosity per element: the solved groups, or with one group the solution.
+    fn per_group(&self, py: Python<'_>) -> PyResult<Vec<Vec<[f64; 3]>>> {
+        if self.solved.is_intermediate() {
+            return Err(invalid_option(
+                py,
+                "an intermediate progressive state has no light groups (it is one state of the \
+                 whole scene)"
+                    .into(),
+                "solve to the tolerance (no `shots`) to relight by group",
+            ));
+        }
+        Ok(match self.solved.groups() {
+            Some(groups) => groups.radiosity.clone(),
+            None => vec![self.solved.solution().radiosity.clone()],
+        })
+    }
+}
+
+/// Reads mix weights: a sequence (one per group) or a dict by group name (others stay 1), each
+/// a number or an RGB triple.
+fn group_weights(
+    py: Python<'_>,
+    names: &[String],
+    weights: &Bound<'_, PyAny>,
+) -> PyResult<Vec<[f64; 3]>> {
+    let weight = |value: &Bound<'_, PyAny>| -> PyResult<[f64; 3]> {
+        if let Ok(w) = value.extract::<f64>() {
+            return Ok([w; 3]);
+        }
+        value.extract::<[f64; 3]>().map_err(|_| {
+            invalid_option(
+                py,
+                format!("a light group's weight is {value}"),
+                "give each weight as a number or as an RGB triple of numbers",
+            )
+        })
+    };
+    if let Ok(by_name) = weights.cast::<PyDict>() {
+        let mut out = vec![[1.0; 3]; names.len()];
+        for (key, value) in by_name.iter() {
+            let key: String = key.extract()?;
+            let Some(g) = names.iter().position(|n| *n == key) else {
+                return Err(invalid_option(
+                    py,
+                    format!("there is no light group {key:?}"),
+                    format!("use one of: {}", names.join(", ")),
+                ));
+            };
+            out[g] = weight(&value)?;
+        }
+        return Ok(out);
+    }
+    weights
+        .try_iter()?
+        .map(|item| weight(&item?))
+        .collect::<PyResult<Vec<_>>>()
+}
+
 #[pymethods]
 impl PySolution {
     /// Radiosity B of each element in W/m², shape (n_elements, 3) RGB, float64.
@@ -350,6 +409,50 @@ impl PySolution {
         .map(|s| s.front)
         .collect();
         rows3(py, &rows)
+    }
+
+    /// The scene's light groups, by name, in order: the emitters dimmed together (a
+    /// `"group"` on an emitting material or surface; by default each emitting material).
+    #[getter]
+    fn groups(&self) -> Vec<String> {
+        self.scene.light_groups().names
+    }
+
+    /// Each light group's own radiosity per element in W/m², shape (n_groups, n_elements, 3):
+    /// the solve with only that group's emitters on. With one group, the solution itself.
+    /// Raises for an intermediate progressive state, which is one state of the whole scene.
+    #[getter]
+    fn group_radiosity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray3<f64>>> {
+        let per_group = self.per_group(py)?;
+        let elements = self.solved.prepared().mesh().len();
+        let flat: Vec<f64> = per_group.iter().flatten().flatten().copied().collect();
+        PyArray1::from_vec(py, flat).reshape([per_group.len(), elements, 3])
+    }
+
+    /// Radiosity per element in W/m², shape (n_elements, 3), with each light group's emission
+    /// scaled by its weight: B = Σ_g w_g B_g, no new solve (the equation is linear in E).
+    /// `weights`: one per group, in `groups` order, or a dict by group name (groups it leaves
+    /// out stay at 1); a weight is a number or an RGB triple (a dimmer times a colour).
+    fn mix<'py>(
+        &self,
+        py: Python<'py>,
+        weights: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let names = self.scene.light_groups().names;
+        let weights = group_weights(py, &names, weights)?;
+        let mixed = match self.solved.groups() {
+            Some(groups) => groups.mix(&weights).map_err(py_err(py))?,
+            None => {
+                let one = radiosity::solve::groups::GroupSolutions {
+                    names,
+                    radiosity: self.per_group(py)?,
+                    iterations: Vec::new(),
+                    seconds: 0.0,
+                };
+                one.mix(&weights).map_err(py_err(py))?
+            }
+        };
+        rows3(py, &mixed)
     }
 
     /// The solve report: solver, iterations, residuals, seconds.

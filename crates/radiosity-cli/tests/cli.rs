@@ -1077,3 +1077,52 @@ fn solve_presets_mesh_as_documented() {
         face(&draft)
     );
 }
+
+/// With two light groups, `solve` lists them and gives each surface each group's share, which
+/// sum to its radiosity; the summary says the groups were solved.
+#[test]
+fn solve_reports_each_light_groups_share() {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/two-groups.json");
+    let dir = tempdir();
+    let out = run_in(
+        dir.path(),
+        &[
+            "solve",
+            scene.to_str().expect("a UTF-8 path"),
+            "--quality",
+            "draft",
+            "--elements",
+            "200",
+            "--tolerance",
+            "1e-9",
+            "-o",
+            "room.json",
+        ],
+    );
+    assert_success(&out);
+    assert!(
+        stderr_of(&out).contains("2 light groups"),
+        "{}",
+        describe(&out)
+    );
+    let doc = read_json(&dir.path().join("room.json"));
+    assert_eq!(doc["light_groups"], json!(["ceiling", "desk"]));
+    for surface in array(&doc["surfaces"], "surfaces") {
+        let shares = array(&surface["group_radiosity"], "group_radiosity");
+        assert_eq!(shares.len(), 2);
+        for c in 0..3 {
+            let total = number(&surface["radiosity"][c], "radiosity");
+            let sum = number(&shares[0][c], "share") + number(&shares[1][c], "share");
+            assert!(relative_difference(sum, total) < 1e-6, "{surface}");
+        }
+    }
+    // One group: no list, no shares (the document is as it always was).
+    let out = run_in(
+        dir.path(),
+        &["solve", "cornell", "--quality", "draft", "-o", "box.json"],
+    );
+    assert_success(&out);
+    let doc = read_json(&dir.path().join("box.json"));
+    assert!(doc.get("light_groups").is_none());
+    assert!(doc["surfaces"][0].get("group_radiosity").is_none());
+}

@@ -4,7 +4,7 @@ Defaults written `...` are the core's (`DEFAULT_*` below, and the core's option 
 repeated here.
 """
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from typing import final
 
 import numpy as np
@@ -177,6 +177,17 @@ class Solution:
     @property
     def surface_radiosity(self) -> npt.NDArray[np.float64]:
         """Area-averaged radiosity of the front of each surface in W/m², (n_surfaces, 3)."""
+    @property
+    def groups(self) -> list[str]:
+        """The scene's light groups by name: the emitters dimmed together."""
+    @property
+    def group_radiosity(self) -> npt.NDArray[np.float64]:
+        """Each group's own radiosity in W/m², shape (n_groups, n_elements, 3)."""
+    def mix(
+        self,
+        weights: Sequence[float | Sequence[float]] | Mapping[str, float | Sequence[float]],
+    ) -> npt.NDArray[np.float64]:
+        """Radiosity per element with group g's emission scaled by weights[g]: Σ w_g B_g."""
     @property
     def report(self) -> SolveReport:
         """The solve report."""

@@ -85,8 +85,15 @@ pub fn summary(solved: &Solved) -> String {
             b.capped_senders, b.max_share
         )
     });
+    let groups = solved.groups().map_or(String::new(), |g| {
+        format!(
+            "; {} light groups solved in {:.2} s more",
+            g.names.len(),
+            g.seconds
+        )
+    });
     format!(
-        "{} elements; {transport}; {} {} sweeps to residual {:.1e} in {:.2} s{bound}",
+        "{} elements; {transport}; {} {} sweeps to residual {:.1e} in {:.2} s{bound}{groups}",
         solved.prepared().mesh().len(),
         r.solver,
         r.iterations,

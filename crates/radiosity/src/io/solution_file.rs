@@ -23,6 +23,10 @@ pub struct SolutionDocument<'a> {
     pub form_factors: Option<&'a FormFactorReport>,
     /// Nodes, links and rays of a hierarchical solve (`None` for a dense one).
     pub hierarchy: Option<&'a HierarchyReport>,
+    /// With two light groups or more, their names, in the order of each surface's
+    /// `group_radiosity` (a solve per group: [`crate::solve::groups`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub light_groups: Option<&'a [String]>,
     /// Peak resident memory of the process so far (Linux `VmHWM`), in bytes, for sizing runs.
     pub peak_memory_bytes: Option<u64>,
     /// What the solver did: iterations, residuals, time.
@@ -47,6 +51,10 @@ pub struct SurfaceEntry<'a> {
     /// Mean radiosity of the back side of a two-sided surface, W/m² per channel (RGB).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub back_radiosity: Option<[f64; 3]>,
+    /// With two light groups or more, the front's mean radiosity of each group alone, in the
+    /// order of the document's `light_groups` (they sum to `radiosity`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub group_radiosity: Option<Vec<[f64; 3]>>,
     /// The surface's name in the scene.
     pub name: &'a str,
     /// Mean radiosity of the front side, W/m² per channel (RGB).
@@ -67,13 +75,25 @@ impl<'a> SolutionDocument<'a> {
     pub fn new(scene: &'a Scene, solved: &'a Solved) -> SolutionDocument<'a> {
         let mesh = solved.prepared().mesh();
         let per_surface = surface_radiosity(mesh, &solved.solution().radiosity);
+        let per_group: Vec<_> = solved
+            .groups()
+            .map(|g| {
+                g.radiosity
+                    .iter()
+                    .map(|b| surface_radiosity(mesh, b))
+                    .collect()
+            })
+            .unwrap_or_default();
         let surfaces = scene
             .surfaces
             .iter()
             .zip(per_surface)
-            .map(|(s, r)| SurfaceEntry {
+            .enumerate()
+            .map(|(i, (s, r))| SurfaceEntry {
                 area: r.area,
                 back_radiosity: r.back,
+                group_radiosity: (!per_group.is_empty())
+                    .then(|| per_group.iter().map(|g: &Vec<_>| g[i].front).collect()),
                 name: &s.name,
                 radiosity: r.front,
             })
@@ -83,6 +103,7 @@ impl<'a> SolutionDocument<'a> {
             elements: mesh.len(),
             form_factors: solved.prepared().form_factors().map(|ff| &ff.report),
             hierarchy: solved.hierarchy(),
+            light_groups: solved.groups().map(|g| g.names.as_slice()),
             peak_memory_bytes: crate::memory::peak_resident_bytes(),
             report: &solved.solution().report,
             scene: &scene.name,
