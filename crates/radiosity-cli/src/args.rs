@@ -66,6 +66,9 @@ pub enum Command {
     Bench(BenchArgs),
     /// Solve a scene and export the lit mesh (.glb, .gltf or .ply) with per-vertex radiance.
     Export(ExportArgs),
+    /// Solve a scene (or open a .glb that `radiosity export` wrote) and show it in the browser,
+    /// served on 127.0.0.1 only; with --solver progressive, the solve is shown while it runs.
+    View(ViewArgs),
     /// Compare two images (EXR, PFM, HDR or PNG): relative errors, worst tiles, a difference image.
     Compare(CompareArgs),
     /// Solve a scene, then path trace it independently: every surface's radiosity with a
@@ -297,9 +300,41 @@ pub struct CompareArgs {
 pub struct ExportArgs {
     /// A scene file, or the name of a built-in scene.
     pub scene: String,
-    /// Output file: .glb, .gltf (with a .bin beside it) or .ply.
-    #[arg(short, long)]
-    pub output: PathBuf,
+    /// Output file: .glb, .gltf (with a .bin beside it) or .ply (required unless --html is
+    /// given).
+    #[arg(short, long, required_unless_present = "html")]
+    pub output: Option<PathBuf>,
+    /// Also (or instead of -o) write the viewer's page as static files into DIR, the model
+    /// beside it as DIR/model.glb: it works from any static web server. DIR must be missing,
+    /// empty or an earlier such export (which is replaced whole).
+    #[arg(long, value_name = "DIR")]
+    pub html: Option<PathBuf>,
+    #[command(flatten)]
+    pub quality: SolutionQualityArgs,
+    #[command(flatten)]
+    pub mesh: MeshArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+/// Shots between the frames `radiosity view --solver progressive` publishes.
+pub const DEFAULT_FRAME_SHOTS: usize = 200;
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    /// A scene file, the name of a built-in scene, or a .glb file that `radiosity export`
+    /// wrote (served as it is, without solving). Default: cornell.
+    pub scene: Option<String>,
+    /// Port to listen on, on 127.0.0.1 only (0: a free port).
+    #[arg(long, default_value_t = 0)]
+    pub port: u16,
+    /// Do not open the page in the default browser (only print its address).
+    #[arg(long)]
+    pub no_open: bool,
+    /// With --solver progressive: send the page the solution so far every N shots (with the
+    /// ambient term of the light not yet shot), and its shots and residual.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_FRAME_SHOTS, value_parser = at_least_one("--frame-shots"))]
+    pub frame_shots: usize,
     #[command(flatten)]
     pub quality: SolutionQualityArgs,
     #[command(flatten)]

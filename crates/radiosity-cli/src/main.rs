@@ -7,6 +7,7 @@ mod args;
 mod commands;
 mod progress;
 mod scene_arg;
+mod view;
 
 use clap::Parser;
 use radiosity::error::{OptionStyle, render_options};

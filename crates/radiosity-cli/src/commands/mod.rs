@@ -8,6 +8,7 @@ mod options;
 mod render;
 mod scenes;
 mod solve;
+mod view;
 mod viewfactors;
 
 use crate::args::Command;
@@ -21,6 +22,7 @@ pub fn run(command: Command) -> Result<()> {
         Command::Scenes => scenes::run(),
         Command::Bench(args) => bench::run(&args),
         Command::Export(args) => export::run(&args),
+        Command::View(args) => view::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Check(args) => check::run(&args),
     }
