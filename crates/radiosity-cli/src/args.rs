@@ -440,11 +440,18 @@ mod tests {
         let Command::Compare(compare_args) = parse(&["compare", "a.exr", "b.exr"]) else {
             unreachable!()
         };
+        let Command::View(view) = parse(&["view"]) else {
+            unreachable!()
+        };
         let solve = SolveOptions::default();
         let form_factors = FormFactorOptions::default();
         let hierarchical = HierarchicalOptions::default();
         let image = RenderOptions::default();
-        for (solver, mesh) in [(&render.solver, &render.mesh), (&check.solver, &check.mesh)] {
+        for (solver, mesh) in [
+            (&render.solver, &render.mesh),
+            (&check.solver, &check.mesh),
+            (&view.solver, &view.mesh),
+        ] {
             assert_eq!(solver.solver, solve.solver);
             assert_eq!(solver.tolerance, solve.tolerance);
             assert_eq!(solver.max_iterations, solve.max_iterations);
@@ -477,6 +484,8 @@ mod tests {
         assert_eq!(render.height, image.height);
         assert_eq!(render.quality, Quality::default());
         assert_eq!(check.quality.quality, Quality::default());
+        assert_eq!(view.quality.quality, Quality::default());
+        assert_eq!((view.port, view.no_open, view.scene), (0, false, None));
         assert_eq!(
             check.target_error,
             CheckOptions::default().target_relative_error

@@ -13,7 +13,9 @@ use crate::view::live::{Live, radiance_bytes};
 use anyhow::{Context, Result, bail};
 use radiosity::io::export::ExportMesh;
 use radiosity::io::input::{fix_for, read_regular_file};
-use radiosity::pipeline::{PipelineOptions, Prepared, prepare, solve_prepared_progressive, solve_scene};
+use radiosity::pipeline::{
+    PipelineOptions, Prepared, prepare, solve_prepared_progressive, solve_scene,
+};
 use radiosity::progress::{CancelToken, Monitor};
 use radiosity::scene::Scene;
 use radiosity::shade::vertex_radiosity;
@@ -70,7 +72,10 @@ fn is_cancelled(error: &anyhow::Error) -> bool {
 fn serve_glb(path: &Path, args: &ViewArgs, stop: &AtomicBool) -> Result<()> {
     let bytes = read_regular_file(path).map_err(|e| {
         let fix = fix_for(&e).unwrap_or("check the path and its permissions");
-        anyhow::anyhow!("{}: could not read the model: {e}. Fix: {fix}", path.display())
+        anyhow::anyhow!(
+            "{}: could not read the model: {e}. Fix: {fix}",
+            path.display()
+        )
     })?;
     if bytes.len() < 12 || &bytes[..4] != b"glTF" {
         bail!(
@@ -79,9 +84,10 @@ fn serve_glb(path: &Path, args: &ViewArgs, stop: &AtomicBool) -> Result<()> {
             path.display()
         );
     }
-    let name = path
-        .file_stem()
-        .map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned());
+    let name = path.file_stem().map_or_else(
+        || path.display().to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    );
     let server = Server::bind(args.port, bytes, None)?;
     announce(&server, &name, args.no_open)?;
     server.run(stop);
@@ -230,9 +236,9 @@ fn solve_live(
             }
         }
         Err(radiosity::Error::Cancelled { .. }) => {}
-        Err(error) => eprintln!(
-            "error: the solve stopped: {error}; the page keeps showing its last frame"
-        ),
+        Err(error) => {
+            eprintln!("error: the solve stopped: {error}; the page keeps showing its last frame")
+        }
     }
 }
 

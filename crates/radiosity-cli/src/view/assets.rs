@@ -68,14 +68,21 @@ mod tests {
     #[test]
     fn the_page_is_embedded() {
         assert!(get("index.html").is_some());
-        assert!(table().keys().all(|k| !k.contains('\\') && !k.starts_with('/')));
+        assert!(
+            table()
+                .keys()
+                .all(|k| !k.contains('\\') && !k.starts_with('/'))
+        );
     }
 
     #[test]
     fn content_types() {
         assert_eq!(content_type("a/b.JS"), "text/javascript; charset=utf-8");
         assert_eq!(content_type("model.glb"), "model/gltf-binary");
-        assert_eq!(content_type("vendor/three/LICENSE"), "text/plain; charset=utf-8");
+        assert_eq!(
+            content_type("vendor/three/LICENSE"),
+            "text/plain; charset=utf-8"
+        );
         assert_eq!(content_type("x.svg"), "image/svg+xml");
     }
 }

@@ -73,7 +73,14 @@ impl Live {
     }
 
     /// Publishes a new frame (numbered from 1) and wakes the event streams.
-    pub fn publish(&self, shots: usize, residual: f64, radiance: Vec<u8>, converged: bool, last: bool) {
+    pub fn publish(
+        &self,
+        shots: usize,
+        residual: f64,
+        radiance: Vec<u8>,
+        converged: bool,
+        last: bool,
+    ) {
         let mut state = self.lock();
         let frame = state.frames.len() + 1;
         state.frames.push(Frame {
@@ -207,7 +214,9 @@ mod tests {
             _ => panic!("expected a frame"),
         }
         assert_eq!(live.radiance(), (2, Arc::new(vec![2; 12])));
-        let others: Vec<Client> = (1..MAX_EVENT_CLIENTS).filter_map(|_| live.client()).collect();
+        let others: Vec<Client> = (1..MAX_EVENT_CLIENTS)
+            .filter_map(|_| live.client())
+            .collect();
         assert_eq!(others.len(), MAX_EVENT_CLIENTS - 1);
         assert!(live.client().is_none());
         drop(others);

@@ -116,11 +116,16 @@ fn busy(text: &str) -> Reply {
 
 fn handle(site: &Site, request: tiny_http::Request) {
     let method = request.method().as_str().to_owned();
-    let host = request
+    // Exactly one Host header: with two, which one a proxy or the browser meant is unclear.
+    let hosts: Vec<&tiny_http::Header> = request
         .headers()
         .iter()
-        .find(|h| h.field.equiv("Host"))
-        .map(|h| h.value.as_str().to_owned());
+        .filter(|h| h.field.equiv("Host"))
+        .collect();
+    let host = match hosts.as_slice() {
+        [host] => Some(host.value.as_str().to_owned()),
+        _ => None,
+    };
     let reply = routes::route(site, &method, request.url(), host.as_deref());
     if matches!(reply.body, Body::Events) && method == "GET" {
         stream_events(site, request, &reply);
@@ -151,7 +156,12 @@ fn headers(site: &Site, reply: &Reply) -> Vec<(&'static str, String)> {
         ("Content-Type", reply.content_type.to_owned()),
         (
             "Cache-Control",
-            if reply.no_store { "no-store" } else { "no-cache" }.to_owned(),
+            if reply.no_store {
+                "no-store"
+            } else {
+                "no-cache"
+            }
+            .to_owned(),
         ),
         ("X-Content-Type-Options", "nosniff".to_owned()),
         ("Content-Security-Policy", site.csp.clone()),
@@ -205,7 +215,11 @@ fn stream_events(site: &Site, request: tiny_http::Request, reply: &Reply) {
     }
     // `retry`: a browser that loses the stream waits before reconnecting instead of looping.
     head.push_str("\r\nretry: 10000\n\n");
-    if writer.write_all(head.as_bytes()).and_then(|()| writer.flush()).is_err() {
+    if writer
+        .write_all(head.as_bytes())
+        .and_then(|()| writer.flush())
+        .is_err()
+    {
         return;
     }
     loop {
@@ -214,7 +228,11 @@ fn stream_events(site: &Site, request: tiny_http::Request, reply: &Reply) {
             Next::Idle => ": keep-alive\n\n".to_owned(),
             Next::Stop => return,
         };
-        if writer.write_all(text.as_bytes()).and_then(|()| writer.flush()).is_err() {
+        if writer
+            .write_all(text.as_bytes())
+            .and_then(|()| writer.flush())
+            .is_err()
+        {
             return;
         }
     }

@@ -179,7 +179,10 @@ mod tests {
     fn the_page_and_the_model_are_served() {
         assert_eq!(status("GET", "/", HOST), 200);
         assert_eq!(status("GET", "/index.html", HOST), 200);
-        assert_eq!(status("HEAD", "/model.glb?x=1", Some("localhost:8123")), 200);
+        assert_eq!(
+            status("HEAD", "/model.glb?x=1", Some("localhost:8123")),
+            200
+        );
         assert_eq!(status("GET", "/events", HOST), 404);
         assert_eq!(status("POST", "/", HOST), 405);
     }
