@@ -398,6 +398,55 @@ fn the_server_listens_on_loopback_only() {
     }
 }
 
+/// A port in use is an error that says what to do.
+#[test]
+fn a_port_in_use_is_refused() {
+    let dir = Scratch::new("view-port");
+    let viewer = Viewer::start(dir.dir(), &[&["cornell"], SMALL].concat());
+    let port = viewer.port.to_string();
+    let second = run_in(
+        dir.dir(),
+        &[&["view", "--no-open", "--port", &port, "cornell"], SMALL].concat(),
+    );
+    assert_eq!(second.status.code(), Some(1), "{}", describe(&second));
+    let stderr = stderr_of(&second);
+    assert!(
+        stderr.contains(&format!("127.0.0.1:{port}")) && stderr.contains("--port 0"),
+        "{stderr}"
+    );
+}
+
+/// At most 16 event streams at once: the next is answered 503 (a server that cannot be made
+/// to hold unbounded threads).
+#[test]
+fn event_streams_are_capped() {
+    let dir = Scratch::new("view-cap");
+    let viewer = Viewer::start(
+        dir.dir(),
+        &[&["cornell", "--solver", "progressive"][..], SMALL].concat(),
+    );
+    let streams: Vec<TcpStream> = (0..16)
+        .map(|_| {
+            let mut stream = connect(viewer.port);
+            stream
+                .write_all(request("GET", "/events", viewer.port).as_bytes())
+                .expect("send");
+            let mut head = [0u8; 12];
+            stream
+                .read_exact(&mut head)
+                .expect("the stream's first bytes");
+            assert_eq!(&head, b"HTTP/1.1 200");
+            stream
+        })
+        .collect();
+    let refused = viewer.get("/events");
+    assert_eq!(refused.status, 503);
+    assert!(refused.header("Retry-After").is_some());
+    // Other requests are still answered.
+    assert_eq!(viewer.get("/progress.json").status, 200);
+    drop(streams);
+}
+
 /// Nothing but the embedded page and the model can be read, however the path is spelt.
 #[test]
 fn no_path_reaches_the_file_system() {
@@ -522,19 +571,22 @@ fn a_glb_is_served_as_it_is() {
 #[test]
 fn a_progressive_solve_is_shown_while_it_runs() {
     let dir = Scratch::new("view-live");
+    // 600 elements, a frame every 5 shots: a solve of a few hundred frames, long enough
+    // (tenths of a second) for the event stream, opened first, to see several.
     let viewer = Viewer::start(
         dir.dir(),
         &[
-            &["cornell", "--solver", "progressive", "--frame-shots", "25"][..],
-            &["--tolerance", "1e-6"],
-            SMALL,
+            &["cornell", "--solver", "progressive", "--frame-shots", "5"][..],
+            &["--quality", "draft", "--elements", "600", "--quiet"],
         ]
         .concat(),
     );
+    let port = viewer.port;
+    let stream = std::thread::spawn(move || frames(port, LIMIT));
     let model = viewer.get("/model.glb").body;
     let vertices = glb_vertex_count(&model);
     let first = viewer.get("/radiance.bin");
-    let events = frames(viewer.port, LIMIT);
+    let events = stream.join().expect("the event stream's reader");
     assert!(events.len() >= 2, "at least two frames: {events:?}");
     let residual = |f: &Value| f["residual"].as_f64().expect("a residual");
     let (head, last) = (&events[0], &events[events.len() - 1]);
@@ -662,6 +714,25 @@ fn export_html_writes_the_page_and_the_model() {
         ["box.glb", "mine", "site"],
         "nothing left behind"
     );
+
+    // With -o too, a failed --html takes the -o file with it.
+    let both = run_in(
+        dir.dir(),
+        &[
+            &[
+                "export",
+                "cornell",
+                "-o",
+                "other.glb",
+                "--html",
+                "missing/site",
+            ],
+            SMALL,
+        ]
+        .concat(),
+    );
+    assert_eq!(both.status.code(), Some(1), "{}", describe(&both));
+    assert_eq!(dir.entries(), ["box.glb", "mine", "site"], "no other.glb");
 
     // Neither -o nor --html: a usage error.
     let usage = run_in(dir.dir(), &["export", "cornell"]);

@@ -27,7 +27,16 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     }
     if let Some(dir) = &args.html {
         let model = export.glb_bytes(&dir.join("model.glb"))?;
-        let count = crate::view::static_site::write(dir, &model)?;
+        let count = match crate::view::static_site::write(dir, &model) {
+            Ok(count) => count,
+            Err(error) => {
+                // Both outputs or neither: the model written above goes too.
+                for file in &files {
+                    let _ = std::fs::remove_file(file);
+                }
+                return Err(error);
+            }
+        };
         if !args.mesh.quiet {
             eprintln!(
                 "wrote the viewer's page to {} ({count} files with model.glb, {}): open it from \

@@ -26,14 +26,18 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 pub fn run(args: &ViewArgs) -> Result<()> {
-    // Ctrl-C stops the server, or the solve before it (at its next check).
+    // Ctrl-C stops the server, or the solve before it (at its next check); a second Ctrl-C,
+    // for a stage that does not check soon, stops the program at once.
     let stop = Arc::new(AtomicBool::new(false));
     let cancel = CancelToken::new();
     {
         let (stop, cancel) = (Arc::clone(&stop), cancel.clone());
         ctrlc::set_handler(move || {
+            if stop.swap(true, Ordering::SeqCst) {
+                eprintln!("stopped at once (second Ctrl-C)");
+                std::process::exit(130);
+            }
             cancel.cancel();
-            stop.store(true, Ordering::SeqCst);
         })
         .context("could not install the Ctrl-C handler")?;
     }

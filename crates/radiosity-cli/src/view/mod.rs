@@ -22,7 +22,7 @@ const MAX_IN_FLIGHT: usize = 64;
 
 /// How long an idle event stream waits before a keep-alive comment (which finds closed
 /// connections).
-const KEEP_ALIVE: Duration = Duration::from_secs(10);
+const KEEP_ALIVE: Duration = Duration::from_secs(5);
 
 pub struct Server {
     http: tiny_http::Server,
