@@ -187,6 +187,16 @@ mod tests {
         assert_eq!(status("POST", "/", HOST), 405);
     }
 
+    /// A page file whose name the router refuses (a space, `+`, `@`...) would be a 404.
+    #[test]
+    fn every_embedded_file_is_reachable() {
+        for (name, bytes) in assets::table() {
+            let reply = route(&site(), "GET", &format!("/{name}"), HOST);
+            assert_eq!(reply.status, 200, "{name}");
+            assert!(matches!(reply.body, Body::Static(b) if b == *bytes), "{name}");
+        }
+    }
+
     #[test]
     fn nothing_else_is_reachable() {
         for target in [
