@@ -80,23 +80,10 @@ impl Viewer {
     }
 
     /// Sends SIGINT (as Ctrl-C does) and waits, at most `limit`, for the exit.
+    #[cfg(unix)]
     fn interrupt(mut self, limit: Duration) -> (std::process::ExitStatus, String, String) {
-        let sent = Command::new("kill")
-            .args(["-INT", &self.child.id().to_string()])
-            .status()
-            .expect("run kill");
-        assert!(sent.success(), "kill -INT failed");
-        let start = Instant::now();
-        let status = loop {
-            if let Some(status) = self.child.try_wait().expect("poll the child") {
-                break status;
-            }
-            assert!(
-                start.elapsed() < limit,
-                "radiosity view did not exit within {limit:?} of SIGINT"
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        };
+        sigint(&self.child);
+        let status = wait_for(&mut self.child, limit);
         let mut stdout = String::new();
         while let Ok(line) = self.lines.recv_timeout(Duration::from_secs(2)) {
             stdout.push_str(&line);
@@ -753,6 +740,7 @@ fn collect_files(dir: &Path, prefix: &str, out: &mut Vec<String>) {
 
 /// Ctrl-C (SIGINT) stops the server: `stopped`, exit status 0, within seconds; also while a
 /// progressive solve is running, without a panic.
+#[cfg(unix)]
 #[test]
 fn ctrl_c_stops_the_server_cleanly() {
     let dir = Scratch::new("view-ctrl-c");
@@ -788,4 +776,84 @@ fn ctrl_c_stops_the_server_cleanly() {
     assert!(status.success(), "{status:?}\n{stdout}\n{stderr}");
     assert_eq!(stdout, "stopped\n");
     assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+/// Sends SIGINT to a process.
+#[cfg(unix)]
+fn sigint(child: &Child) {
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("run kill");
+    assert!(sent.success(), "kill -INT failed");
+}
+
+/// Waits, at most `limit`, for `child` to exit.
+#[cfg(unix)]
+fn wait_for(child: &mut Child, limit: Duration) -> std::process::ExitStatus {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("poll the child") {
+            return status;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("no exit within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Ctrl-C before the page is served (during a long solve) stops the solve: `stopped`, status
+/// 0; a second Ctrl-C stops at once (status 130), for stages that check rarely.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_during_the_solve_stops_it() {
+    let dir = Scratch::new("view-ctrl-c-solve");
+    // A hierarchical solve of 200 000 elements: seconds of meshing and links.
+    let long = [
+        "view",
+        "--no-open",
+        "cornell",
+        "--solver",
+        "hierarchical",
+        "--elements",
+        "200000",
+        "--quality",
+        "draft",
+        "--quiet",
+    ];
+    let start = |dir: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_radiosity"))
+            .args(long)
+            .current_dir(dir)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start radiosity view")
+    };
+    let mut child = start(dir.dir());
+    std::thread::sleep(Duration::from_millis(500));
+    sigint(&child);
+    let status = wait_for(&mut child, LIMIT);
+    let output = child.wait_with_output().expect("output");
+    assert!(status.success(), "{status:?} {}", describe(&output));
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.ends_with("stopped\n"), "{stdout}");
+    assert!(
+        !stderr_of(&output).contains("panicked"),
+        "{}",
+        describe(&output)
+    );
+
+    let mut child = start(dir.dir());
+    std::thread::sleep(Duration::from_millis(500));
+    sigint(&child);
+    std::thread::sleep(Duration::from_millis(200));
+    sigint(&child);
+    let status = wait_for(&mut child, Duration::from_secs(5));
+    // 130 when the second Ctrl-C came before the solve noticed the first; 0 otherwise.
+    assert!(status.code() == Some(130) || status.success(), "{status:?}");
 }

@@ -29,23 +29,33 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     // Ctrl-C stops the server, or the solve before it (at its next check); a second Ctrl-C,
     // for a stage that does not check soon, stops the program at once.
     let stop = Arc::new(AtomicBool::new(false));
+    let serving = Arc::new(AtomicBool::new(false));
     let cancel = CancelToken::new();
     {
-        let (stop, cancel) = (Arc::clone(&stop), cancel.clone());
+        let (stop, cancel, serving) = (Arc::clone(&stop), cancel.clone(), Arc::clone(&serving));
         ctrlc::set_handler(move || {
             if stop.swap(true, Ordering::SeqCst) {
                 eprintln!("stopped at once (second Ctrl-C)");
                 std::process::exit(130);
+            }
+            if !serving.load(Ordering::SeqCst) {
+                eprintln!("stopping at the solve's next check (Ctrl-C again to stop at once)");
             }
             cancel.cancel();
         })
         .context("could not install the Ctrl-C handler")?;
     }
     let argument = args.scene.as_deref().unwrap_or("cornell");
+    let run = Run {
+        args,
+        stop: &stop,
+        serving: &serving,
+        cancel: &cancel,
+    };
     let result = if is_glb(argument) {
-        serve_glb(Path::new(argument), args, &stop)
+        serve_glb(Path::new(argument), &run)
     } else {
-        serve_scene(argument, args, &stop, &cancel)
+        serve_scene(argument, &run)
     };
     match result {
         Err(error) if !is_cancelled(&error) => Err(error),
@@ -73,7 +83,8 @@ fn is_cancelled(error: &anyhow::Error) -> bool {
 }
 
 /// Serves a `.glb` file as it is (read whole, only if it is a regular file).
-fn serve_glb(path: &Path, args: &ViewArgs, stop: &AtomicBool) -> Result<()> {
+fn serve_glb(path: &Path, run: &Run<'_>) -> Result<()> {
+    let args = run.args;
     let bytes = read_regular_file(path).map_err(|e| {
         let fix = fix_for(&e).unwrap_or("check the path and its permissions");
         anyhow::anyhow!(
@@ -93,18 +104,14 @@ fn serve_glb(path: &Path, args: &ViewArgs, stop: &AtomicBool) -> Result<()> {
         |s| s.to_string_lossy().into_owned(),
     );
     let server = Server::bind(args.port, bytes, None)?;
-    announce(&server, &name, args.no_open)?;
-    server.run(stop);
+    run.announce(&server, &name)?;
+    server.run(run.stop);
     Ok(())
 }
 
 /// Solves the scene and serves its export; a progressive solve is served while it runs.
-fn serve_scene(
-    argument: &str,
-    args: &ViewArgs,
-    stop: &AtomicBool,
-    cancel: &CancelToken,
-) -> Result<()> {
+fn serve_scene(argument: &str, run: &Run<'_>) -> Result<()> {
+    let args = run.args;
     let scene = scene_arg::load(argument, &args.mesh)?;
     let preset = args.quality.quality;
     let options = options::pipeline_with_elements(
@@ -114,12 +121,12 @@ fn serve_scene(
         preset.solve_refine(),
     );
     if args.solver.solver == SolverKind::Progressive {
-        return serve_progressive(&scene, &options, args, stop, cancel);
+        return serve_progressive(&scene, &options, run);
     }
     let bars = Bars::new(args.mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
-        cancel: Some(cancel),
+        cancel: Some(run.cancel),
     };
     let solved = solve_scene(&scene, &options, monitor)?;
     if !args.mesh.quiet {
@@ -131,8 +138,8 @@ fn serve_scene(
     let glb = ExportMesh::new(&scene, &solved).glb_bytes(&model_name(&scene))?;
     drop(solved);
     let server = Server::bind(args.port, glb, None)?;
-    announce(&server, &scene.name, args.no_open)?;
-    server.run(stop);
+    run.announce(&server, &scene.name)?;
+    server.run(run.stop);
     Ok(())
 }
 
@@ -144,13 +151,8 @@ fn model_name(scene: &Scene) -> std::path::PathBuf {
 /// Meshes and computes the form factors, serves the mesh lit by its emitters (frame 0), then
 /// solves on a worker thread that publishes a frame every `--frame-shots` shots and the end
 /// state, which is served until Ctrl-C.
-fn serve_progressive(
-    scene: &Scene,
-    options: &PipelineOptions,
-    args: &ViewArgs,
-    stop: &AtomicBool,
-    cancel: &CancelToken,
-) -> Result<()> {
+fn serve_progressive(scene: &Scene, options: &PipelineOptions, run: &Run<'_>) -> Result<()> {
+    let (args, cancel) = (run.args, run.cancel);
     scene.require_emitter()?;
     options
         .solve
@@ -178,10 +180,10 @@ fn serve_progressive(
     let glb = export.glb_bytes(&model_name(scene))?;
     let live = Arc::new(Live::new(radiance_bytes(&export.radiance)));
     let server = Server::bind(args.port, glb, Some(Arc::clone(&live)))?;
-    announce(&server, &scene.name, args.no_open)?;
+    run.announce(&server, &scene.name)?;
     std::thread::scope(|threads| {
         threads.spawn(|| solve_live(scene, prepared, options, args, &export, &live, cancel));
-        server.run(stop);
+        server.run(run.stop);
         // The solve stops at its next check; the scope waits for it.
         cancel.cancel();
     });
@@ -246,14 +248,31 @@ fn solve_live(
     }
 }
 
-/// Prints the page's address (the line tests and scripts read) and opens the browser.
-fn announce(server: &Server, name: &str, no_open: bool) -> Result<()> {
-    let url = server.url();
-    let mut stdout = std::io::stdout();
-    writeln!(stdout, "serving {name} at {url} (Ctrl-C to stop)")?;
-    stdout.flush()?;
-    if !no_open && let Err(error) = webbrowser::open(&url) {
-        eprintln!("warning: could not open a browser ({error}); open {url} in one");
+/// One run of the command: its arguments and what Ctrl-C sets.
+struct Run<'a> {
+    args: &'a ViewArgs,
+    /// Set by Ctrl-C: the server stops.
+    stop: &'a AtomicBool,
+    /// Set once the page is served (Ctrl-C before it says that the solve stops at its next
+    /// check).
+    serving: &'a AtomicBool,
+    /// Cancelled by Ctrl-C: the solve stops at its next check.
+    cancel: &'a CancelToken,
+}
+
+impl Run<'_> {
+    /// Prints the page's address (the line tests and scripts read) and opens the browser.
+    fn announce(&self, server: &Server, name: &str) -> Result<()> {
+        let url = server.url();
+        let mut stdout = std::io::stdout();
+        writeln!(stdout, "serving {name} at {url} (Ctrl-C to stop)")?;
+        stdout.flush()?;
+        self.serving.store(true, Ordering::SeqCst);
+        if !self.args.no_open
+            && let Err(error) = webbrowser::open(&url)
+        {
+            eprintln!("warning: could not open a browser ({error}); open {url} in one");
+        }
+        Ok(())
     }
-    Ok(())
 }

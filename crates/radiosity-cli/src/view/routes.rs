@@ -193,7 +193,10 @@ mod tests {
         for (name, bytes) in assets::table() {
             let reply = route(&site(), "GET", &format!("/{name}"), HOST);
             assert_eq!(reply.status, 200, "{name}");
-            assert!(matches!(reply.body, Body::Static(b) if b == *bytes), "{name}");
+            assert!(
+                matches!(reply.body, Body::Static(b) if b == *bytes),
+                "{name}"
+            );
         }
     }
 
