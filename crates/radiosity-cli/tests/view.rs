@@ -542,6 +542,18 @@ fn a_glb_is_served_as_it_is() {
     assert!(served.body == file, "the served model is the file");
 
     // A file that is not a GLB, and a missing one, are refused with a message naming them.
+    // A device behind a .glb name is refused before a byte is read (no endless read).
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink("/dev/zero", dir.path("zero.glb")).expect("symlink");
+        let output = run_in(dir.dir(), &["view", "--no-open", "zero.glb"]);
+        assert_eq!(output.status.code(), Some(1), "{}", describe(&output));
+        let stderr = stderr_of(&output);
+        assert!(
+            stderr.contains("zero.glb") && stderr.contains("regular file"),
+            "{stderr}"
+        );
+    }
     std::fs::write(dir.path("fake.glb"), "not a model").expect("write");
     for (name, text) in [
         ("fake.glb", "not a binary glTF"),
