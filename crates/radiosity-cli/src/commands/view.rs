@@ -269,10 +269,38 @@ impl Run<'_> {
         stdout.flush()?;
         self.serving.store(true, Ordering::SeqCst);
         if !self.args.no_open
-            && let Err(error) = webbrowser::open(&url)
+            && let Err(error) = open_in_browser(&url)
         {
             eprintln!("warning: could not open a browser ({error}); open {url} in one");
         }
         Ok(())
     }
+}
+
+/// Hands `url` to the desktop's opener, which starts the default browser: `xdg-open` (the
+/// freedesktop.org standard on Linux and the BSDs), `open` on macOS, `start` on Windows.
+/// The `webbrowser` crate does the same through 40 more crates (url, idna, icu_*: 550 lines of
+/// Cargo.lock, measured when it was replaced) for what is one process spawn here.
+fn open_in_browser(url: &str) -> std::io::Result<()> {
+    let mut command = if cfg!(target_os = "macos") {
+        std::process::Command::new("open")
+    } else if cfg!(windows) {
+        let mut start = std::process::Command::new("cmd");
+        // `start`'s first quoted argument is the window title: give an empty one.
+        start.args(["/C", "start", ""]);
+        start
+    } else {
+        std::process::Command::new("xdg-open")
+    };
+    // Its output is discarded so that it cannot write into the server's terminal; it is
+    // reaped by a thread of its own (it may run as long as the browser on some desktops), so
+    // that it neither holds up the server nor lingers as a zombie.
+    let mut child = command
+        .arg(url)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()?;
+    std::thread::spawn(move || child.wait());
+    Ok(())
 }
