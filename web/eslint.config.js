@@ -13,6 +13,7 @@ export default [
   },
   {
     files: ['web/tests/**/*.mjs', 'web/eslint.config.js', 'web/tests/**/*.js'],
-    languageOptions: { ecmaVersion: 2022, sourceType: 'module', globals: globals.node },
+    // The tests' page.evaluate callbacks run in the page: browser globals too.
+    languageOptions: { ecmaVersion: 2022, sourceType: 'module', globals: { ...globals.node, ...globals.browser } },
   },
 ];

@@ -90,7 +90,7 @@ test('false colour shows the colour map with a log W/m² scale that fits the mod
   assert.ok(scale.max > 10 && scale.max < 200, `top of the bar ${scale.max} W/m²`);
   const labels = await page.$$eval('#colour-bar-labels span', (s) => s.map((e) => [e.textContent, Number(e.dataset.value)]));
   assert.equal(labels.length, 4);
-  labels.forEach(([text, value]) => assert.match(text, /^[\d.e+-]+ W\/m²$/, text));
+  labels.forEach(([text]) => assert.match(text, /^[\d.e+-]+ W\/m²$/, text));
   assert.ok(Math.abs(labels[0][1] - scale.max) < 1e-9 * scale.max, 'the top label is the scale maximum');
   assert.match(await page.textContent('#colour-bar-title'), /log/);
   // The brightest pixel in the normal view (the lamp) is at the top of the colour map, and a
