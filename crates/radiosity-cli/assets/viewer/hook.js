@@ -10,6 +10,7 @@ export function installHook(api, ready) {
     setView: api.setView,
     groups: api.groups,
     readPixels: api.readPixels,
+    // progress() also says radianceFrame, the frame whose radiance is drawn (beyond the contract).
     progress: api.progress,
     // Beyond the contract, for tests of the colour bar: the false colour scale in W/m².
     falseColourScale: api.falseColourScale,

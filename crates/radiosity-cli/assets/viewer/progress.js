@@ -3,7 +3,10 @@
 // radiance, little-endian f32 RGB per vertex in the global vertex order) and hands it on.
 // A static export has no ./events: the page then just shows the model file.
 export function watchProgress({ vertexCount, onFrame, onRadiance, onEnd }) {
-  const state = { frames: [], shots: null, residual: null, converged: false, live: false };
+  const state = {
+    frames: [], shots: null, residual: null, converged: false, live: false,
+    radianceFrame: null, // the frame whose radiance is on screen (null: the model file's)
+  };
   let source = null;
   let fetching = false;
   let wanted = -1; // the newest frame announced
@@ -33,6 +36,7 @@ export function watchProgress({ vertexCount, onFrame, onRadiance, onEnd }) {
       // as the file is, but say so if that ever changes rather than show garbage.
       if (new Uint8Array(new Uint16Array([1]).buffer)[0] !== 1) throw new Error('big-endian platform');
       shown = Math.max(frame, wanted);
+      state.radianceFrame = frame;
       onRadiance(new Float32Array(bytes), frame);
     } catch (e) {
       console.warn('radiosity view: live radiance:', e);

@@ -217,7 +217,10 @@ async function main() {
       emitters: g.emitters, weight: mix.weights[k], colour: mix.colours[k] })),
     readPixels: () => readFramebuffer(renderer, draw),
     progress: () => ({ frames: progress.frames.length, shots: progress.shots,
-      residual: progress.residual, converged: progress.converged }),
+      frame: progress.frames.at(-1)?.frame ?? null, // beyond the contract: the last frame's number
+      residual: progress.residual, converged: progress.converged,
+      // Beyond the contract: which frame's radiance is drawn (null: the model file's).
+      radianceFrame: progress.radianceFrame }),
     falseColourScale: () => ({ ...view.scale }),
   }, ready);
   draw();

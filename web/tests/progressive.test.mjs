@@ -1,0 +1,52 @@
+// Watching the solve: under `radiosity view --solver progressive` the server pushes frames
+// (./events) and radiance (./radiance.bin); the page's residual must fall and its image change.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { startView, launchBrowser, openViewer, readPixels, meanAbsDiff } from './helpers.mjs';
+
+let server; let browser; let page;
+before(async () => {
+  // A tight tolerance keeps the solve going long enough (many frames) for the page, which
+  // loads while it runs, to see the residual fall.
+  server = await startView('scenes/cornell.json',
+    ['--quality', 'draft', '--solver', 'progressive', '--tolerance', '1e-7']);
+  browser = await launchBrowser();
+  ({ page } = await openViewer(browser, server.url));
+});
+after(async () => {
+  await browser?.close();
+  await server?.stop();
+});
+
+const progress = () => page.evaluate(() => window.radiosityViewer.progress());
+
+test('the residual reported by the page falls and the image follows the solve', async () => {
+  const seen = [];
+  const images = [];
+  const deadline = Date.now() + 1000 * Number(process.env.RADIOSITY_PROGRESSIVE_TIMEOUT_S ?? 300);
+  for (;;) {
+    const p = await progress();
+    if (p.residual != null && (seen.length === 0 || p.frames > seen[seen.length - 1].frames)) seen.push(p);
+    // The images of the live radiance, not of the model file shown before the first frame.
+    if (p.radianceFrame != null && images.length === 0) images.push(await readPixels(page));
+    if (p.converged || Date.now() > deadline) break;
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  assert.ok(seen.length >= 3, `the page saw ${seen.length} frames (${JSON.stringify(seen)})`);
+  const first = seen[0]; const last = seen[seen.length - 1];
+  assert.ok(last.shots > first.shots, `shots ${first.shots} → ${last.shots}`);
+  assert.ok(last.residual < first.residual, `residual ${first.residual} → ${last.residual}`);
+  // Shooting only removes unshot power: the residual never rises from frame to frame.
+  seen.slice(1).forEach((p, k) => assert.ok(p.residual <= seen[k].residual,
+    `residual rose from ${seen[k].residual} to ${p.residual}`));
+  assert.equal(last.converged, true, 'the solve converged before the deadline');
+  // The radiance of the last frame arrives after its event: wait for it, then compare.
+  await page.waitForFunction((n) => window.radiosityViewer.progress().radianceFrame >= n, last.frame);
+  assert.equal(images.length, 1, 'the page drew a live frame before the end');
+  const final = await readPixels(page);
+  const diff = meanAbsDiff(images[0], final);
+  assert.ok(diff > 1, `the image changed by ${diff} codes from the first frame seen to the end`);
+  // The HUD and the plot say the same as the hook.
+  assert.equal(await page.textContent('#shots'), String(last.shots));
+  assert.equal(await page.isVisible('#plot'), true);
+});
