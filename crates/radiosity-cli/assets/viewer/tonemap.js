@@ -3,7 +3,7 @@
 // map (crates/radiosity/src/io/image_file/png.rs): L × 2^exposure, clamp to [0, 1], the sRGB
 // transfer curve of IEC 61966-2-1, and writes the encoded value raw; the 8-bit framebuffer
 // rounds it to the nearest of 256 levels as the PNG encoder does.
-import { ShaderMaterial, DoubleSide } from 'three';
+import { ShaderMaterial, FrontSide } from 'three';
 import { viridisGlsl } from './colourmap.js';
 
 /** Rec. 709 luminance weights: the scalar the false colour shows is π·(w · L). */
@@ -50,9 +50,11 @@ export function createRadianceMaterial() {
       log10Min: { value: -3 },
       log10Max: { value: 0 },
     },
-    // Radiosity surfaces are one-sided, but a viewer walking through a wall should still see
-    // it rather than a hole; the back shows the front's radiance.
-    side: DoubleSide,
+    // Radiosity surfaces are one-sided: each side that receives light is its own element,
+    // and a floor often has a down-facing twin at the same place (the living room's has).
+    // Drawing back faces would z-fight the lit side against its unlit twin, so only the front
+    // (the side the radiance leaves from) is drawn, as the solve sees it.
+    side: FrontSide,
     toneMapped: false,
   });
 }
