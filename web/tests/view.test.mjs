@@ -104,3 +104,30 @@ test('false colour shows the colour map with a log W/m² scale that fits the mod
   await page.click('#false-colour');
   assert.ok(meanAbsDiff(normal, await readPixels(page)) < 0.5, 'turning false colour off restores the image');
 });
+
+test('the walk moves at its speed in metres per second, at its eye height', async () => {
+  await page.evaluate(() => window.radiosityViewer.setView({ eye: [0.278, 0.4, -0.8], target: [0.278, 0.4, 0] }));
+  await page.click('#walk');
+  await page.waitForFunction(() => document.pointerLockElement !== null);
+  const camera = async () => {
+    await page.waitForTimeout(600); // the HUD updates twice a second
+    const m = (await page.textContent('#hud')).match(/walking ([\d.]+) m\/s, eye ([\d.]+) m; camera at \(([-\d.]+), ([-\d.]+), ([-\d.]+)\) m/);
+    assert.ok(m, 'the HUD shows the walk');
+    return m.slice(1).map(Number);
+  };
+  const [speed, eye, x0, y0, z0] = await camera();
+  // Nothing is below the eye in front of the open box: the floor is the model's lowest point, y = 0.
+  assert.ok(Math.abs(y0 - eye) < 0.011, `eye at y ${y0}, eye height ${eye}`);
+  const t0 = Date.now();
+  await page.keyboard.down('KeyW');
+  await page.waitForTimeout(1000);
+  await page.keyboard.up('KeyW');
+  const held = (Date.now() - t0) / 1000;
+  const [, , x1, y1, z1] = await camera();
+  const walked = Math.hypot(x1 - x0, z1 - z0);
+  assert.ok(z1 > z0 && Math.abs(x1 - x0) < 0.05, `walked forward (+z) from ${z0} to ${z1}`);
+  assert.ok(walked > 0.5 * speed * held && walked < 1.5 * speed * held,
+    `walked ${walked} m in ${held} s at ${speed} m/s`);
+  assert.ok(Math.abs(y1 - y0) < 0.011, 'the eye height stayed');
+  await page.keyboard.press('Escape');
+});

@@ -2,7 +2,7 @@
 // and wires the panels (groups, cameras, walk, wireframe, pick, live progress) and the test hook.
 import {
   WebGLRenderer, Scene, PerspectiveCamera, Color, Vector3, LineSegments, LineBasicMaterial,
-  WireframeGeometry, NoToneMapping, LinearSRGBColorSpace, Timer,
+  WireframeGeometry, NoToneMapping, LinearSRGBColorSpace, Timer, Raycaster,
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { loadModel } from './model.js';
@@ -125,7 +125,15 @@ async function main() {
   cameras.forEach((c, k) => $('cameras').append(new Option(c.name, String(k))));
   $('cameras').addEventListener('change', (e) => useCamera(Number(e.target.value)));
 
-  const walk = new Walk(camera, renderer.domElement, model.box.min.y);
+  // The floor under the walker: the first surface below, searched from the eye's height
+  // (a little above, so the floor just walked on is found again).
+  const down = new Raycaster();
+  const floorBelow = (p) => {
+    down.set(new Vector3(p.x, p.y + 0.1, p.z), new Vector3(0, -1, 0));
+    const hit = down.intersectObjects(model.meshes.map((m) => m.mesh), false)[0];
+    return hit ? hit.point.y : model.box.min.y;
+  };
+  const walk = new Walk(camera, renderer.domElement, floorBelow);
   // The default eye height is a person's, unless the model is smaller than a person (a
   // Cornell box): then 60 % of its height.
   walk.eyeHeight = Math.min(1.6, 0.6 * (model.box.max.y - model.box.min.y));
