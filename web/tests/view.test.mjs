@@ -2,8 +2,10 @@
 // exposure and false-colour controls do what they say, checked numerically on read-back pixels.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { resolve } from 'node:path';
 import {
-  startView, launchBrowser, openViewer, readPixels, meanAbsDiff, linearInterval,
+  repoRoot, startView, launchBrowser, openViewer, readPixels, meanAbsDiff, linearInterval,
 } from './helpers.mjs';
 
 let server; let browser; let page; let errors;
@@ -85,9 +87,12 @@ test('false colour shows the colour map with a log W/m² scale that fits the mod
   const scale = await page.evaluate(() => window.radiosityViewer.falseColourScale());
   assert.equal(scale.log, true);
   assert.ok(Math.abs(scale.max / scale.min - 1000) < 1e-6, `the bar spans ${scale.max / scale.min}`);
-  // The Cornell box's lamp: 53 W/m² red... an area-averaged radiance around 10 W/(m²·sr);
-  // the scale's top is the brightest vertex's radiosity, so it must be in that range.
-  assert.ok(scale.max > 10 && scale.max < 200, `top of the bar ${scale.max} W/m²`);
+  // The top of the bar is the brightest vertex's radiosity: the Cornell box's lamp, which
+  // reflects nothing, so its radiosity is its exitance from the scene file, luminance-weighted.
+  const scene = JSON.parse(readFileSync(resolve(repoRoot, 'scenes/cornell.json'), 'utf8'));
+  const e = scene.materials.light.emission;
+  const lamp = 0.2126 * e[0] + 0.7152 * e[1] + 0.0722 * e[2];
+  assert.ok(Math.abs(scale.max / lamp - 1) < 0.01, `top of the bar ${scale.max} W/m², the lamp ${lamp} W/m²`);
   const labels = await page.$$eval('#colour-bar-labels span', (s) => s.map((e) => [e.textContent, Number(e.dataset.value)]));
   assert.equal(labels.length, 4);
   labels.forEach(([text]) => assert.match(text, /^[\d.e+-]+ W\/m²$/, text));
