@@ -24,23 +24,26 @@ export function watchProgress({ vertexCount, onFrame, onRadiance, onEnd }) {
   const fetchRadiance = async () => {
     if (fetching || wanted <= shown) return;
     fetching = true;
+    const asked = wanted;
     try {
-      const response = await fetch(`./radiance.bin?frame=${wanted}`, { cache: 'no-store' });
+      const response = await fetch(`./radiance.bin?frame=${asked}`, { cache: 'no-store' });
       if (!response.ok) throw new Error(`./radiance.bin: HTTP ${response.status}`);
       const bytes = await response.arrayBuffer();
       if (bytes.byteLength !== 12 * vertexCount) {
         throw new Error(`./radiance.bin has ${bytes.byteLength} bytes, the model ${vertexCount} vertices`);
       }
-      const frame = Number(response.headers.get('X-Radiosity-Frame') ?? wanted);
+      // The server answers with its latest frame, at least the one asked for; a frame
+      // announced while this one was in flight is fetched next.
+      const frame = Number(response.headers.get('X-Radiosity-Frame') ?? asked);
       // Float32Array reads the platform's byte order; every browser platform is little-endian,
       // as the file is, but say so if that ever changes rather than show garbage.
       if (new Uint8Array(new Uint16Array([1]).buffer)[0] !== 1) throw new Error('big-endian platform');
-      shown = Math.max(frame, wanted);
+      shown = Math.max(frame, asked); // never ask again for what was asked (no retry loop)
       state.radianceFrame = frame;
       onRadiance(new Float32Array(bytes), frame);
     } catch (e) {
       console.warn('radiosity view: live radiance:', e);
-      shown = wanted; // do not retry the same frame in a loop
+      shown = asked; // do not retry the same frame in a loop
     } finally {
       fetching = false;
     }
