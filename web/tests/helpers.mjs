@@ -66,8 +66,18 @@ export async function openViewer(browser, url, { width = 480, height = 360 } = {
   const page = await browser.newPage({ viewport: { width, height } });
   const errors = [];
   page.on('pageerror', (e) => errors.push(e));
-  await page.goto(`${url}?antialias=0`);
-  await page.evaluate(() => window.radiosityViewer.ready);
+  // On a timeout, say which requests the server left unanswered (the page cannot load
+  // without every module).
+  const pending = new Set();
+  page.on('request', (r) => pending.add(r.url()));
+  page.on('requestfinished', (r) => pending.delete(r.url()));
+  page.on('requestfailed', (r) => pending.delete(r.url()));
+  try {
+    await page.goto(`${url}?antialias=0`);
+    await page.evaluate(() => window.radiosityViewer.ready);
+  } catch (e) {
+    throw new Error(`${e.message}\nrequests still unanswered: ${[...pending].join(', ') || 'none'}`, { cause: e });
+  }
   return { page, errors };
 }
 
