@@ -12,7 +12,7 @@ export default [
     languageOptions: { ecmaVersion: 2022, sourceType: 'module', globals: globals.browser },
   },
   {
-    files: ['web/tests/**/*.mjs', 'web/eslint.config.js', 'web/tests/**/*.js'],
+    files: ['web/tests/**/*.mjs', 'web/tools/**/*.mjs', 'web/eslint.config.js'],
     // The tests' page.evaluate callbacks run in the page: browser globals too.
     languageOptions: { ecmaVersion: 2022, sourceType: 'module', globals: { ...globals.node, ...globals.browser } },
   },
