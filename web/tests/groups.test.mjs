@@ -51,7 +51,10 @@ test('pixels of a mix are the linear mix of the single-group images', async () =
     for (let i = 0; i < mix.data.length; i += 4) {
       for (let c = 0; c < 3; c++) {
         const m = mix.data[i + c];
-        if (m >= 254 || g0.data[i + c] >= 254 || g1.data[i + c] >= 254) continue; // clamped
+        // Clamped at 1, or possibly at 0: a group's share may dip below 0 at a boundary
+        // vertex (docs/viewer.md) and a single group's image then shows 0, not the share.
+        const clamped = (v) => v >= 254 || v === 0;
+        if (clamped(m) || clamped(g0.data[i + c]) || clamped(g1.data[i + c])) continue;
         const [lo0, hi0] = linearInterval(g0.data[i + c]);
         const [lo1, hi1] = linearInterval(g1.data[i + c]);
         const [lo, hi] = linearInterval(m);

@@ -39,7 +39,7 @@ pub struct Reply {
 }
 
 impl Reply {
-    fn text(status: u16, text: impl Into<String>) -> Reply {
+    pub fn text(status: u16, text: impl Into<String>) -> Reply {
         Reply {
             status,
             content_type: "text/plain; charset=utf-8",
