@@ -13,7 +13,11 @@
 //!   because the specification requires COLOR_0 to lie in [0, 1], clamped to 1 as COLOR_0
 //!   (what a viewer would show of brighter values anyway);
 //! - per vertex the surface normal, and (glTF) one primitive per scene material carrying the
-//!   material's reflectance and emission, so the scene can be re-lit or re-solved elsewhere.
+//!   material's reflectance and emission, so the scene can be re-lit or re-solved elsewhere;
+//! - (glTF) per vertex its scene surface (`_SURFACE`) and, with two light groups or more, each
+//!   group's share of the radiance (`_RADIANCE_G0`, …: linear, so a viewer relights by mixing
+//!   them), with a summary of the groups, surfaces and cameras in `asset.extras.radiosity`
+//!   (docs/viewer.md lists every field). PLY, a plain vertex-colour format, has neither.
 //!
 //! Note that glTF defines COLOR_0 as a multiplier of the base colour, so a PBR viewer that
 //! honours it shows reflectance × COLOR_0 under its own lights, not the solution as computed;
