@@ -1,4 +1,4 @@
-// The light-group mix on the CPU: L = max(0, Σ_g w_g c_g ⊙ L_g) into one array (any number of
+// The light-group mix on the CPU: L = Σ_g w_g c_g ⊙ L_g into one array (any number of
 // groups, no per-vertex attribute limit), and the false colour scale of the result.
 import { LUMINANCE } from './tonemap.js';
 
@@ -14,9 +14,10 @@ export function mixGroups(out, groups, weights, colours) {
       out[i + 2] += f[2] * d[i + 2];
     }
   });
-  // The groups' shares are linear and may dip below 0 at a boundary vertex; the mix, like the
-  // engine's own vertex radiance, is clipped at 0 (docs/viewer.md).
-  for (let i = 0; i < out.length; i++) if (out[i] < 0) out[i] = 0;
+  // Not clipped here: the groups' shares are linear and may dip below 0 at a boundary vertex,
+  // and the fragment shader clamps each pixel at 0, so that every pixel not at 0 or 1 is the
+  // exact linear mix of the groups (which the browser tests check). Clipping per vertex would
+  // bend the pixels around such a vertex.
 }
 
 // Decades the false colour bar spans below its top: enough for a lit room's walls and corners
