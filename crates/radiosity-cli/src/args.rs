@@ -173,7 +173,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub camera: Option<String>,
     /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure.
-    #[arg(long, default_value_t = DEFAULT_EXPOSURE, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT_EXPOSURE, allow_negative_numbers = true, value_parser = finite_stops)]
     pub exposure: f32,
     /// Anti-aliasing samples per pixel (stratified, box filter) [default: from --quality].
     #[arg(long)]
@@ -365,6 +365,16 @@ fn at_least_one(option: &'static str) -> impl Fn(&str) -> Result<usize, String> 
         Err(_) => Err(format!(
             "{option} takes a whole number of shots, at least 1"
         )),
+    }
+}
+
+/// The exposure's parser: a finite number of stops. NaN would write a black PNG and an
+/// infinity a white one, both with exit 0; refused as usage errors instead.
+fn finite_stops(text: &str) -> Result<f32, String> {
+    match text.parse::<f32>() {
+        Ok(stops) if stops.is_finite() => Ok(stops),
+        Ok(_) => Err("--exposure takes a finite number of stops (0: as solved)".into()),
+        Err(_) => Err("--exposure takes a number of stops, e.g. 1 or -0.5".into()),
     }
 }
 

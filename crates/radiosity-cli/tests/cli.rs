@@ -1126,3 +1126,17 @@ fn solve_reports_each_light_groups_share() {
     assert!(doc.get("light_groups").is_none());
     assert!(doc["surfaces"][0].get("group_radiosity").is_none());
 }
+
+/// A non-finite exposure would write a black (NaN) or white (inf) PNG: a usage error, before
+/// any work, and nothing is written.
+#[test]
+fn a_non_finite_exposure_is_a_usage_error() {
+    let dir = tempdir();
+    for exposure in ["NaN", "inf", "-inf", "bright"] {
+        let option = format!("--exposure={exposure}");
+        let out = run_in(dir.path(), &["render", "cornell", "-o", "x.png", &option]);
+        assert_eq!(out.status.code(), Some(2), "{exposure}: {}", describe(&out));
+        assert!(stderr_of(&out).contains("--exposure"), "{}", describe(&out));
+        assert!(!dir.path().join("x.png").exists());
+    }
+}

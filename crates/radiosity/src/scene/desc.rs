@@ -179,6 +179,9 @@ pub struct TransformDesc {
 
 /// Parses scene JSON into plain data without validating it.
 pub fn parse_scene_desc(json: &str, source: &str) -> crate::error::Result<SceneDesc> {
+    // A byte-order mark (written by some Windows editors) carries no meaning in UTF-8 and JSON
+    // forbids it: skipped, so that it does not fail as "expected value" at line 1, column 1.
+    let json = json.strip_prefix('\u{feff}').unwrap_or(json);
     serde_json::from_str(json).map_err(|e| crate::error::Error::Parse {
         file: source.to_string(),
         line: e.line(),
@@ -192,5 +195,23 @@ fn strip_position(message: &str) -> String {
     match message.rfind(" at line ") {
         Some(at) => message[..at].to_string(),
         None => message.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_scene_desc;
+
+    /// A UTF-8 byte-order mark before the JSON is skipped; one anywhere else is still an error
+    /// with its position.
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let json = r#"{"materials": {"m": {"emission": 1}}, "surfaces": []}"#;
+        let desc = parse_scene_desc(&format!("\u{feff}{json}"), "bom.json").expect("parses");
+        assert_eq!(desc.materials.len(), 1);
+        let error = parse_scene_desc(&format!("{{\u{feff}{}", &json[1..]), "bom.json")
+            .expect_err("a mark inside the object is not JSON")
+            .to_string();
+        assert!(error.starts_with("bom.json:1:"), "{error}");
     }
 }

@@ -5,6 +5,9 @@ use ::gltf::{Document, Gltf};
 use super::{FIX_BROKEN, invalid};
 use crate::error::{Error, Result};
 
+/// The UTF-8 encoding of U+FEFF, the byte-order mark.
+const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
+
 /// Parses and validates the document. The GLB header is checked here first, because the
 /// `gltf` crate subtracts 12 from the header's length without checking it.
 pub(super) fn parse(bytes: &[u8], file: &str) -> Result<Gltf> {
@@ -16,7 +19,9 @@ pub(super) fn parse(bytes: &[u8], file: &str) -> Result<Gltf> {
             "export the model again as .gltf or .glb",
         ));
     }
-    let mut slice = bytes;
+    // A .gltf saved by an editor that writes a UTF-8 byte-order mark: JSON forbids it, but it
+    // carries no meaning, so it is skipped (as the OBJ and scene readers do).
+    let mut slice = bytes.strip_prefix(UTF8_BOM).unwrap_or(bytes);
     if bytes.starts_with(b"glTF") {
         let word = |at: usize| {
             bytes
@@ -219,4 +224,21 @@ fn validation_error(
         problem.push_str(&format!(" (and {more} more)"));
     }
     invalid(file, "glTF JSON", problem, FIX_BROKEN)
+}
+
+#[cfg(test)]
+mod tests {
+    /// A .gltf that starts with a UTF-8 byte-order mark parses as the same file without it.
+    #[test]
+    fn a_byte_order_mark_before_the_json_is_skipped() {
+        let json = br#"{"asset": {"version": "2.0"}}"#;
+        let mut marked = super::UTF8_BOM.to_vec();
+        marked.extend_from_slice(json);
+        let plain = super::parse(json, "plain.gltf").expect("parses");
+        let with_mark = super::parse(&marked, "marked.gltf").expect("parses with the mark");
+        assert_eq!(
+            plain.document.as_json().asset.version,
+            with_mark.document.as_json().asset.version
+        );
+    }
 }
