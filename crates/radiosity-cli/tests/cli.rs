@@ -1140,3 +1140,108 @@ fn a_non_finite_exposure_is_a_usage_error() {
         assert!(!dir.path().join("x.png").exists());
     }
 }
+
+/// An output that is the scene itself is refused before any work, and the scene is left as it
+/// was, through any spelling of the path or a link to it.
+#[test]
+fn an_output_onto_the_scene_is_refused() {
+    let (dir, scene) = scene_dir(&scene_text(&lit_scene()));
+    let before = fs::read(&scene).expect("read the scene");
+    let name = scene
+        .file_name()
+        .and_then(|n| n.to_str())
+        .expect("a name")
+        .to_string();
+    let dotted = format!("./{name}");
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&scene, dir.path().join("link.json")).expect("symlink");
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["solve", &name, "-o", &name],
+        vec!["solve", &name, "-o", &dotted],
+        vec!["solve", &name, "--elements-out", &name],
+        vec!["viewfactors", &name, "-o", &name],
+        #[cfg(unix)]
+        vec!["solve", &name, "-o", "link.json"],
+    ];
+    for args in cases {
+        let out = run_in(dir.path(), &args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", describe(&out));
+        assert!(
+            stderr_of(&out).contains("itself"),
+            "{args:?}: {}",
+            describe(&out)
+        );
+        assert_eq!(
+            fs::read(&scene).expect("read the scene"),
+            before,
+            "{args:?}"
+        );
+    }
+    // A model exported once and given back as the scene: `export` may not write over it.
+    let made = run_in(
+        dir.path(),
+        &[
+            "export",
+            "cornell",
+            "--quality",
+            "draft",
+            "--elements",
+            "100",
+            "-o",
+            "room.glb",
+        ],
+    );
+    assert_success(&made);
+    let model = fs::read(dir.path().join("room.glb")).expect("read the model");
+    let out = run_in(dir.path(), &["export", "room.glb", "-o", "room.glb"]);
+    assert_eq!(out.status.code(), Some(1), "{}", describe(&out));
+    assert!(stderr_of(&out).contains("itself"), "{}", describe(&out));
+    assert_eq!(fs::read(dir.path().join("room.glb")).expect("read"), model);
+}
+
+/// `-o` through a symbolic link writes the file it points to (the link stays a link), and
+/// `-o` a FIFO writes into the pipe instead of replacing it with a file (a FIFO rather than
+/// `/dev/null`, so that a regression cannot replace the machine's /dev/null).
+#[cfg(unix)]
+#[test]
+fn outputs_follow_links_and_write_into_pipes() {
+    let dir = tempdir();
+    fs::create_dir(dir.path().join("real")).expect("mkdir");
+    std::os::unix::fs::symlink("real/box.json", dir.path().join("box.json")).expect("symlink");
+    let solve = [
+        "solve",
+        "cornell",
+        "--quality",
+        "draft",
+        "--elements",
+        "100",
+        "-o",
+    ];
+    let out = run_in(dir.path(), &[&solve[..], &["box.json"]].concat());
+    assert_success(&out);
+    let link = fs::symlink_metadata(dir.path().join("box.json")).expect("the link");
+    assert!(link.file_type().is_symlink(), "the link was replaced");
+    assert!(read_json(&dir.path().join("real/box.json"))["surfaces"].is_array());
+
+    let fifo = dir.path().join("pipe.json");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    assert!(
+        made.is_ok_and(|s| s.success()),
+        "mkfifo (coreutils) makes the pipe"
+    );
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || fs::read_to_string(fifo))
+    };
+    let out = run_in(dir.path(), &[&solve[..], &["pipe.json"]].concat());
+    assert_success(&out);
+    let text = reader.join().expect("the reader").expect("read the pipe");
+    assert!(serde_json::from_str::<Value>(&text).is_ok_and(|v| v["surfaces"].is_array()));
+    use std::os::unix::fs::FileTypeExt as _;
+    let kind = fs::symlink_metadata(&fifo).expect("the pipe").file_type();
+    assert!(kind.is_fifo(), "the pipe is still a pipe");
+    assert!(
+        entries(dir.path()).iter().all(|e| !e.contains(".tmp-")),
+        "no temporaries left"
+    );
+}

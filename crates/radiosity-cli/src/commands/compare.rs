@@ -16,6 +16,9 @@ use std::io::Write as _;
 pub fn run(args: &CompareArgs) -> Result<()> {
     if let Some(path) = &args.output {
         check_png_path(path)?;
+        for input in [&args.a, &args.b] {
+            radiosity::io::atomic::refuse_overwriting_input(path, input, "image")?;
+        }
     }
     if args.tile == 0 {
         anyhow::bail!("--tile 0 cuts the image into nothing. Fix: give --tile 1 or more");

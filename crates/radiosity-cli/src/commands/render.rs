@@ -15,7 +15,15 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 pub fn run(args: &RenderArgs) -> Result<()> {
-    let scene = scene_arg::load(args.scene.as_deref().unwrap_or("cornell"), &args.mesh)?;
+    let argument = args.scene.as_deref().unwrap_or("cornell");
+    if let Some(output) = &args.output {
+        radiosity::io::atomic::refuse_overwriting_input(
+            output,
+            std::path::Path::new(argument),
+            "scene",
+        )?;
+    }
+    let scene = scene_arg::load(argument, &args.mesh)?;
     let output = args
         .output
         .clone()

@@ -5,9 +5,11 @@ use crate::args::SolveArgs;
 use crate::scene_arg;
 use anyhow::Result;
 use radiosity::check::CheckOptions;
+use radiosity::io::atomic::refuse_overwriting_input;
 use radiosity::io::solution_file::SolutionDocument;
 use radiosity::pipeline::Solved;
 use radiosity::scene::Scene;
+use std::path::Path;
 
 pub fn run(args: &SolveArgs) -> Result<()> {
     let check = args.check.then(|| CheckOptions {
@@ -20,6 +22,12 @@ pub fn run(args: &SolveArgs) -> Result<()> {
     if let Some(options) = &check {
         // Refuse bad check options before the solve spends time.
         options.validate()?;
+    }
+    for path in args.output.iter().chain(&args.elements_out) {
+        refuse_overwriting_input(path, Path::new(&args.scene), "scene")?;
+    }
+    if let (Some(output), Some(elements)) = (&args.output, &args.elements_out) {
+        refuse_overwriting_input(elements, output, "--output file")?;
     }
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
     let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver, &args.quality)?;

@@ -77,7 +77,11 @@ fn temp_prefix(file_name: &std::ffi::OsStr) -> String {
 /// The new file gets the permissions a plain `File::create` would give it (0o666 less the
 /// umask on Unix), not the owner-only ones `tempfile` uses by default.
 ///
-/// If `path` is a symbolic link, the link itself is replaced by the new file.
+/// If `path` is a symbolic link, the file it points to is written (in the target's own
+/// folder, so the rename stays atomic) and the link stays a link. A character device or a FIFO
+/// (`-o /dev/null`, a pipe) is written directly, as a stream cannot be replaced by a rename
+/// (which would turn the node into a plain file); a block device, a socket or a folder is
+/// refused.
 pub fn write_atomically(
     path: &Path,
     action: &'static str,
@@ -91,14 +95,19 @@ pub fn write_atomically(
             source: io::Error::new(ErrorKind::InvalidInput, "the path has no file name"),
         });
     };
-    if path.is_dir() {
-        return Err(write_error(
-            path,
-            action,
-            io::Error::new(ErrorKind::IsADirectory, "the path is a directory"),
-        ));
-    }
-    let dir = temp_dir(path);
+    let target = match output_target(path, action)? {
+        Target::File(target) => target,
+        Target::Stream(stream) => {
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(&stream)
+                .map_err(|e| write_error(path, action, e))?;
+            let mut writer = BufWriter::new(file);
+            write(&mut writer)?;
+            return writer.flush().map_err(|e| write_error(path, action, e));
+        }
+    };
+    let dir = temp_dir(&target);
 
     let prefix = temp_prefix(file_name);
     let mut builder = tempfile::Builder::new();
@@ -130,7 +139,7 @@ pub fn write_atomically(
     // On failure `persist` hands the `TempPath` back inside the error; dropping it removes the
     // temporary file.
     temp_path
-        .persist(path)
+        .persist(&target)
         .map_err(|e| write_error(path, action, e.error))?;
 
     // Make the rename itself durable. Not possible everywhere (directories cannot be opened as
@@ -138,6 +147,91 @@ pub fn write_atomically(
     #[cfg(unix)]
     if let Ok(dir) = File::open(dir) {
         let _ = dir.sync_all();
+    }
+    Ok(())
+}
+
+/// Where an output goes.
+enum Target {
+    /// A regular file (or one to create), replaced atomically.
+    File(std::path::PathBuf),
+    /// A character device or FIFO, written to as it is.
+    Stream(std::path::PathBuf),
+}
+
+/// Where an output to `path` goes: `path` itself, or for a symbolic link (followed through any
+/// chain) what it points to, which may not exist yet. Refused: a folder, a block device and a
+/// socket.
+fn output_target(path: &Path, action: &'static str) -> Result<Target> {
+    let mut target = path.to_path_buf();
+    // A chain of links ends within a few steps; a loop does not, and is refused like the
+    // system refuses one (ELOOP after 40).
+    for _ in 0..40 {
+        let metadata = match std::fs::symlink_metadata(&target) {
+            Ok(metadata) => metadata,
+            Err(e) if e.kind() == ErrorKind::NotFound => return Ok(Target::File(target)),
+            Err(e) => return Err(write_error(path, action, e)),
+        };
+        let kind = metadata.file_type();
+        if kind.is_symlink() {
+            let link = std::fs::read_link(&target).map_err(|e| write_error(path, action, e))?;
+            target = if link.is_absolute() {
+                link
+            } else {
+                temp_dir(&target).join(link)
+            };
+            continue;
+        }
+        if kind.is_dir() {
+            return Err(write_error(
+                path,
+                action,
+                io::Error::new(ErrorKind::IsADirectory, "the path is a directory"),
+            ));
+        }
+        if kind.is_file() {
+            return Ok(Target::File(target));
+        }
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt as _;
+            if kind.is_char_device() || kind.is_fifo() {
+                return Ok(Target::Stream(target));
+            }
+        }
+        return Err(Error::Io {
+            path: path.to_path_buf(),
+            action,
+            fix: "give the path of a regular file, or of one that does not exist yet",
+            source: io::Error::new(
+                ErrorKind::InvalidInput,
+                "it is neither a regular file nor a stream (a block device or a socket?)",
+            ),
+        });
+    }
+    Err(write_error(
+        path,
+        action,
+        io::Error::new(ErrorKind::InvalidInput, "too many levels of symbolic links"),
+    ))
+}
+
+/// Refuses to write `output` when it is the same file as `input` (through any spelling or
+/// link): the output would replace what it was made from. Either may be missing (then they
+/// differ).
+pub fn refuse_overwriting_input(output: &Path, input: &Path, what: &str) -> Result<()> {
+    let (Ok(out), Ok(inp)) = (std::fs::canonicalize(output), std::fs::canonicalize(input)) else {
+        return Ok(());
+    };
+    if out == inp {
+        return Err(Error::InvalidOption {
+            problem: format!(
+                "the output {} is the {what} {} itself, which it would overwrite",
+                output.display(),
+                input.display()
+            ),
+            fix: "give the output another name".into(),
+        });
     }
     Ok(())
 }
@@ -328,5 +422,30 @@ mod tests {
         let mode = |p: &Path| fs::metadata(p).expect("metadata").permissions().mode() & 0o777;
         assert_eq!(mode(&path), mode(&plain));
         let _ = fs::remove_dir_all(&dir);
+    }
+
+    /// A dangling link is followed to the file it names, which is created; a loop of links
+    /// is refused, with nothing written.
+    #[cfg(unix)]
+    #[test]
+    fn links_are_followed_and_loops_refused() {
+        let dir = scratch_dir("links");
+        std::os::unix::fs::symlink("made.txt", dir.join("link.txt")).expect("symlink");
+        write_bytes_atomically(&dir.join("link.txt"), "writing", b"hello").expect("write");
+        assert_eq!(
+            fs::read(dir.join("made.txt")).expect("the target"),
+            b"hello"
+        );
+        assert!(
+            fs::symlink_metadata(dir.join("link.txt"))
+                .expect("link")
+                .is_symlink()
+        );
+        std::os::unix::fs::symlink("b", dir.join("a")).expect("symlink");
+        std::os::unix::fs::symlink("a", dir.join("b")).expect("symlink");
+        let error = write_bytes_atomically(&dir.join("a"), "writing", b"x").expect_err("a loop");
+        assert!(error.to_string().contains("symbolic links"), "{error}");
+        assert_eq!(entries(&dir), ["a", "b", "link.txt", "made.txt"]);
+        fs::remove_dir_all(&dir).ok();
     }
 }
