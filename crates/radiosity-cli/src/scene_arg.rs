@@ -7,6 +7,18 @@ use radiosity::scene::Scene;
 use radiosity::scene::builtin::{BUILTIN_SCENES, builtin_scene};
 use std::path::Path;
 
+/// Refuses any of `outputs` that is the scene file `argument` names (a built-in scene's
+/// name is no file, so nothing is refused for it): before the work, so that the scene survives.
+pub fn refuse_outputs_onto<'a>(
+    argument: &str,
+    outputs: impl IntoIterator<Item = &'a std::path::PathBuf>,
+) -> Result<()> {
+    for output in outputs {
+        radiosity::io::atomic::refuse_overwriting_input(output, Path::new(argument), "scene")?;
+    }
+    Ok(())
+}
+
 /// Loads the scene and prints its warnings (unless `--quiet`).
 pub fn load(argument: &str, args: &MeshArgs) -> Result<Scene> {
     let scene = load_quietly(argument, args)?;

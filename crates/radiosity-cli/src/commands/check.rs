@@ -20,13 +20,7 @@ pub fn run(args: &CheckArgs) -> Result<()> {
     };
     // Refuse bad check options before the solve spends time.
     options.validate()?;
-    if let Some(output) = &args.output {
-        radiosity::io::atomic::refuse_overwriting_input(
-            output,
-            std::path::Path::new(&args.scene),
-            "scene",
-        )?;
-    }
+    scene_arg::refuse_outputs_onto(&args.scene, &args.output)?;
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
     let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver, &args.quality)?;
     let report = run_check(&scene, &solved, &options, args.mesh.quiet)?;

@@ -8,9 +8,7 @@ use crate::args::ExportArgs;
 use crate::scene_arg;
 use anyhow::Result;
 use radiosity::error::human_bytes;
-use radiosity::io::atomic::refuse_overwriting_input;
 use radiosity::io::export::{ExportFormat, ExportMesh};
-use std::path::Path;
 
 pub fn run(args: &ExportArgs) -> Result<()> {
     // Check the output name before the long work: a typo should not cost a solve.
@@ -20,9 +18,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     if let Some(dir) = &args.html {
         crate::view::static_site::check_target(dir)?;
     }
-    if let Some(output) = &args.output {
-        refuse_overwriting_input(output, Path::new(&args.scene), "scene")?;
-    }
+    scene_arg::refuse_outputs_onto(&args.scene, &args.output)?;
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
     let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver, &args.quality)?;
     let export = ExportMesh::new(&scene, &solved);

@@ -16,13 +16,7 @@ use std::time::Instant;
 
 pub fn run(args: &RenderArgs) -> Result<()> {
     let argument = args.scene.as_deref().unwrap_or("cornell");
-    if let Some(output) = &args.output {
-        radiosity::io::atomic::refuse_overwriting_input(
-            output,
-            std::path::Path::new(argument),
-            "scene",
-        )?;
-    }
+    scene_arg::refuse_outputs_onto(argument, &args.output)?;
     let scene = scene_arg::load(argument, &args.mesh)?;
     let output = args
         .output

@@ -9,7 +9,6 @@ use radiosity::io::atomic::refuse_overwriting_input;
 use radiosity::io::solution_file::SolutionDocument;
 use radiosity::pipeline::Solved;
 use radiosity::scene::Scene;
-use std::path::Path;
 
 pub fn run(args: &SolveArgs) -> Result<()> {
     let check = args.check.then(|| CheckOptions {
@@ -23,9 +22,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         // Refuse bad check options before the solve spends time.
         options.validate()?;
     }
-    for path in args.output.iter().chain(&args.elements_out) {
-        refuse_overwriting_input(path, Path::new(&args.scene), "scene")?;
-    }
+    scene_arg::refuse_outputs_onto(&args.scene, args.output.iter().chain(&args.elements_out))?;
     if let (Some(output), Some(elements)) = (&args.output, &args.elements_out) {
         refuse_overwriting_input(elements, output, "--output file")?;
     }

@@ -11,13 +11,7 @@ use radiosity::progress::Monitor;
 use std::fmt::Write as _;
 
 pub fn run(args: &ViewFactorArgs) -> Result<()> {
-    if let Some(output) = &args.output {
-        radiosity::io::atomic::refuse_overwriting_input(
-            output,
-            std::path::Path::new(&args.scene),
-            "scene",
-        )?;
-    }
+    scene_arg::refuse_outputs_onto(&args.scene, &args.output)?;
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
     let format = args.format.unwrap_or_else(|| match &args.output {
         Some(p)

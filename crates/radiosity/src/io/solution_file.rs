@@ -75,15 +75,9 @@ impl<'a> SolutionDocument<'a> {
     pub fn new(scene: &'a Scene, solved: &'a Solved) -> SolutionDocument<'a> {
         let mesh = solved.prepared().mesh();
         let per_surface = surface_radiosity(mesh, &solved.solution().radiosity);
-        let per_group: Vec<_> = solved
+        let per_group = solved
             .groups()
-            .map(|g| {
-                g.radiosity
-                    .iter()
-                    .map(|b| surface_radiosity(mesh, b))
-                    .collect()
-            })
-            .unwrap_or_default();
+            .map_or_else(Vec::new, |g| g.surface_radiosity(mesh));
         let surfaces = scene
             .surfaces
             .iter()

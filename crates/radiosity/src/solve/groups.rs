@@ -6,7 +6,7 @@
 //! on the geometry and the reflectances, so each group costs one more iteration over it:
 //! the form factors, the expensive part, are shared.
 
-use super::{Solution, SolveOptions, System, solve};
+use super::{Solution, SolveOptions, SurfaceRadiosity, System, solve};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 use crate::progress::Monitor;
@@ -66,6 +66,17 @@ impl GroupSolutions {
             }
         }
         Ok(mixed)
+    }
+}
+
+impl GroupSolutions {
+    /// Each group's area-averaged radiosity per surface over `mesh` (the mesh it was solved
+    /// on), in group order: what the solution document and the viewer summary list.
+    pub fn surface_radiosity(&self, mesh: &Mesh) -> Vec<Vec<SurfaceRadiosity>> {
+        self.radiosity
+            .iter()
+            .map(|b| super::surface_radiosity(mesh, b))
+            .collect()
     }
 }
 

@@ -24,14 +24,7 @@ pub fn viewer_summary(
     solver: Option<&str>,
 ) -> Value {
     let per_surface = element_radiosity.map(|b| surface_radiosity(mesh, b));
-    let per_group: Vec<_> = groups
-        .map(|g| {
-            g.radiosity
-                .iter()
-                .map(|b| surface_radiosity(mesh, b))
-                .collect()
-        })
-        .unwrap_or_default();
+    let per_group = groups.map_or_else(Vec::new, |g| g.surface_radiosity(mesh));
     let surfaces: Vec<Value> = scene
         .surfaces
         .iter()
