@@ -10,6 +10,7 @@ mod duplicates;
 pub mod imported;
 pub mod light_groups;
 mod mesh_include;
+pub mod photometry;
 pub mod polygon;
 pub mod shapes;
 
