@@ -111,11 +111,17 @@ impl CandelaDistribution {
         let Some((v0, v1, t)) = self.vertical_cell(gamma) else {
             return 0.0;
         };
-        let c = direction
-            .y
-            .atan2(direction.x)
-            .to_degrees()
-            .rem_euclid(360.0);
+        // Straight up or down C is undefined; take C = 0 there, whatever the zeros' signs
+        // (atan2(0, −0) would be 180).
+        let c = if direction.x == 0.0 && direction.y == 0.0 {
+            0.0
+        } else {
+            direction
+                .y
+                .atan2(direction.x)
+                .to_degrees()
+                .rem_euclid(360.0)
+        };
         let (h0, h1, s) = self.horizontal_cell(c);
         let along = |h: usize| self.candela[h][v0] * (1.0 - t) + self.candela[h][v1] * t;
         along(h0) * (1.0 - s) + along(h1) * s
