@@ -75,11 +75,11 @@ pub fn parse_ies(text: &str, file: &str) -> Result<Photometry> {
     let mut tilt = None;
     for (index, line) in lines.iter().enumerate() {
         let trimmed = line.trim();
-        if trimmed.to_ascii_uppercase().starts_with("TILT") {
-            if let Some((_, value)) = trimmed.split_once('=') {
-                tilt = Some((index, value.trim()));
-                break;
-            }
+        if trimmed.to_ascii_uppercase().starts_with("TILT")
+            && let Some((_, value)) = trimmed.split_once('=')
+        {
+            tilt = Some((index, value.trim()));
+            break;
         }
         if let Some(rest) = trimmed.strip_prefix('[')
             && let Some((key, value)) = rest.split_once(']')

@@ -267,12 +267,10 @@ fn ascending_within(min: f64, max: f64) -> impl Fn(f64, Option<f64>) -> Option<S
     move |value, before| {
         if !(min..=max).contains(&value) {
             Some(format!("the angle {value} is outside {min}..{max} degrees"))
-        } else if let Some(before) = before.filter(|b| value <= *b) {
-            Some(format!(
-                "the angle {value} does not ascend from the one before it, {before}"
-            ))
         } else {
-            None
+            before.filter(|b| value <= *b).map(|before| {
+                format!("the angle {value} does not ascend from the one before it, {before}")
+            })
         }
     }
 }
