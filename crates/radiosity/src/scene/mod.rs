@@ -12,6 +12,7 @@ pub mod light_groups;
 mod mesh_include;
 pub mod polygon;
 pub mod shapes;
+pub mod sky;
 
 use crate::error::{Error, Result};
 use desc::{CameraDesc, MaterialDesc, SceneDesc, Spectrum};
