@@ -13,6 +13,7 @@ mod mesh_include;
 pub mod photometry;
 pub mod polygon;
 pub mod shapes;
+pub mod sky;
 
 use crate::error::{Error, Result};
 use desc::{CameraDesc, MaterialDesc, SceneDesc, Spectrum};
