@@ -28,6 +28,7 @@ LAYERS = [
     "scene",
     "mesh",
     "accel",
+    "sources",
     "formfactor",
     "solve",
     "shade",

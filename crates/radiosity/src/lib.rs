@@ -57,6 +57,9 @@ pub mod mesh;
 // Ray casting.
 pub mod accel;
 
+// Direct light from point sources, suns and skies.
+pub mod sources;
+
 // Form factors with occlusion.
 pub mod formfactor;
 

@@ -17,6 +17,11 @@
 //!   Russian roulette after [`ROULETTE_AFTER`] bounces (Arvo & Kirk 1990: unbiased). Emission
 //!   at the hits is not counted (the direct term has it), hits on the ray's own surface are
 //!   passed through, and the back of a one-sided surface is black, as in the solve.
+//! - lights that are not surfaces ([`crate::scene::lights`]): a point source adds
+//!   I(ω)·cos θ / d² and a sun E·cos θ, each with one shadow ray (next-event estimation,
+//!   exact where unshadowed); a sky is met by the cosine-weighted rays that leave the scene,
+//!   each bringing π·L_sky along it (no separate sampling of the sky, so nothing of the
+//!   solve's own sky estimate is shared).
 
 use super::light::{Light, Sample, lights};
 use crate::accel::{Occluders, RayCaster, RayQuery, SEGMENT_EPSILON, Visibility};
@@ -29,6 +34,7 @@ use crate::sampling::cosine_direction;
 use crate::sampling::emitters::by_running_area;
 use crate::sampling::rng::{Pcg32, splitmix64, stratified_2d};
 use crate::scene::Scene;
+use crate::scene::lights::LightKind;
 use glam::DVec3;
 
 /// Bounces after which a path may end by Russian roulette: the first bounces carry most of
@@ -50,6 +56,16 @@ const CANCEL_EVERY: usize = 256;
 /// renderer's under the same `--seed` ("path" in ASCII).
 const SALT: u64 = 0x7061_7468;
 
+/// Where a ray went.
+enum Traced {
+    /// A live side: position, its normal, surface, element.
+    Hit((DVec3, DVec3, usize, ElementId)),
+    /// Out of the scene.
+    Escaped,
+    /// The back of a one-sided surface.
+    Black,
+}
+
 /// One surface's area-averaged radiosity by one batch, per channel (W/m²).
 pub(super) type BatchMean = [f64; 3];
 
@@ -59,6 +75,10 @@ pub(super) struct PathTracer<'a> {
     rays: &'a RayCaster,
     occluders: &'a Occluders,
     lights: Vec<Light>,
+    /// The scene's point sources, suns and skies, as the scene defines them.
+    sources: Vec<crate::scene::lights::Light>,
+    /// Length of a ray that surely leaves the scene (m).
+    far: f64,
     /// ρ and E per element: the material's, ρ times the element's mean texture (as the solve
     /// sees the materials; nothing of the solution).
     reflectance: Vec<[f64; 3]>,
@@ -81,6 +101,8 @@ impl<'a> PathTracer<'a> {
             rays,
             occluders,
             lights: lights(scene, mesh.scale),
+            sources: scene.lights.clone(),
+            far: 4.0 * mesh.scale,
             reflectance: element_reflectances(scene, mesh),
             emission: element_emissions(scene, mesh),
             epsilon: SEGMENT_EPSILON * mesh.scale,
@@ -114,7 +136,54 @@ impl<'a> PathTracer<'a> {
                 *h += e * visible;
             }
         }
+        let start = p + n * self.epsilon;
+        for source in &self.sources {
+            match &source.kind {
+                LightKind::Point { position, .. } => {
+                    let to = *position - p;
+                    let d2 = to.length_squared();
+                    let cos = n.dot(to);
+                    if cos > 0.0 && d2 > 0.0 && self.occluders.segment_clear(start, *position) {
+                        let d = d2.sqrt();
+                        let i = source.intensity_towards(-to / d);
+                        for c in 0..3 {
+                            h[c] += i[c] * cos / (d * d2);
+                        }
+                    }
+                }
+                LightKind::Sun {
+                    direction,
+                    irradiance,
+                } => {
+                    let cos = n.dot(*direction);
+                    if cos > 0.0
+                        && self
+                            .occluders
+                            .segment_clear(start, p + *direction * self.far)
+                    {
+                        for c in 0..3 {
+                            h[c] += irradiance[c] * cos;
+                        }
+                    }
+                }
+                LightKind::Sky(_) => {}
+            }
+        }
         h
+    }
+
+    /// Sky radiance (W/(m²·sr)) along unit `d` out of the scene, summed over the scene's skies.
+    fn sky_radiance(&self, d: DVec3) -> [f64; 3] {
+        let mut l = [0.0; 3];
+        for source in &self.sources {
+            if let LightKind::Sky(sky) = &source.kind {
+                let r = sky.radiance(d);
+                for c in 0..3 {
+                    l[c] += r[c];
+                }
+            }
+        }
+        l
     }
 
     /// One unbiased estimate of the visible fraction of `light`'s form factor from `p`: the
@@ -172,9 +241,20 @@ impl<'a> PathTracer<'a> {
         own: usize,
         d: DVec3,
     ) -> Option<(DVec3, DVec3, usize, ElementId)> {
+        match self.trace_or_escape(p, n, own, d) {
+            Traced::Hit(hit) => Some(hit),
+            Traced::Escaped | Traced::Black => None,
+        }
+    }
+
+    /// [`Self::trace`], telling a ray that leaves the scene from one that meets the back of a
+    /// one-sided surface.
+    fn trace_or_escape(&self, p: DVec3, n: DVec3, own: usize, d: DVec3) -> Traced {
         let mut start = p + n * self.epsilon;
         for _ in 0..8 {
-            let hit = self.rays.closest_hit(start, d)?;
+            let Some(hit) = self.rays.closest_hit(start, d) else {
+                return Traced::Escaped;
+            };
             let tri = &self.mesh.triangles[hit.triangle as usize];
             let position = start + d * hit.t;
             let surface = self.mesh.element(tri.front).surface.0 as usize;
@@ -186,11 +266,13 @@ impl<'a> PathTracer<'a> {
             let [a, b, c] = tri.vertices.map(|v| self.mesh.vertices[v.0 as usize]);
             let geometric = (b - a).cross(c - a);
             let front = geometric.dot(d) < 0.0;
-            let element = if front { Some(tri.front) } else { tri.back }?;
+            let Some(element) = (if front { Some(tri.front) } else { tri.back }) else {
+                return Traced::Black;
+            };
             let normal = geometric.normalize() * if front { 1.0 } else { -1.0 };
-            return Some((position, normal, surface, element));
+            return Traced::Hit((position, normal, surface, element));
         }
-        None
+        Traced::Black
     }
 
     /// Reflected radiosity ρ·H (W/m²) of the point seen from `p` along `d`, by one path.
@@ -204,8 +286,10 @@ impl<'a> PathTracer<'a> {
     ) -> [f64; 3] {
         let mut out = [0.0; 3];
         let mut weight = [1.0; 3];
-        let Some((mut q, mut nq, mut s, mut e)) = self.trace(p, n, own, d) else {
-            return out;
+        let (mut q, mut nq, mut s, mut e) = match self.trace_or_escape(p, n, own, d) {
+            Traced::Hit(hit) => hit,
+            Traced::Escaped => return self.sky_radiance(d).map(|l| std::f64::consts::PI * l),
+            Traced::Black => return out,
         };
         let mut bounce = 1;
         loop {
@@ -230,10 +314,17 @@ impl<'a> PathTracer<'a> {
                 }
             }
             let d = cosine_direction(nq, rng.next_f64(), rng.next_f64());
-            let Some(next) = self.trace(q, nq, s, d) else {
-                break;
+            (q, nq, s, e) = match self.trace_or_escape(q, nq, s, d) {
+                Traced::Hit(next) => next,
+                Traced::Escaped => {
+                    let l = self.sky_radiance(d);
+                    for c in 0..3 {
+                        out[c] += weight[c] * std::f64::consts::PI * l[c];
+                    }
+                    break;
+                }
+                Traced::Black => break,
             };
-            (q, nq, s, e) = next;
             bounce += 1;
         }
         out
@@ -251,7 +342,11 @@ impl<'a> PathTracer<'a> {
         strata: &mut Vec<(f64, f64)>,
     ) -> [f64; 3] {
         let Some((p, normal, surface, element)) = self.seen(eye, d) else {
-            return [0.0; 3];
+            return if self.rays.closest_hit(eye, d).is_none() {
+                self.sky_radiance(d)
+            } else {
+                [0.0; 3]
+            };
         };
         self.radiosity_at(rng, p, normal, surface, element, strata)
             .map(|b| b / std::f64::consts::PI)

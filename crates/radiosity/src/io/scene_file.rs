@@ -61,6 +61,7 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
                 transform: Default::default(),
                 materials: BTreeMap::new(),
             }],
+            lights: Vec::new(),
             cameras: BTreeMap::new(),
         };
         return Scene::from_desc_in(&desc, &name, &source, Some(includes(base_dir)));

@@ -43,6 +43,7 @@ use crate::sampling::rng::Pcg32;
 use crate::scene::Scene;
 use crate::shade::{Shaded, interpolate_field};
 use crate::shade::{Shading, vertex_radiosity};
+use crate::sources::LightSources;
 use glam::DVec3;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -165,6 +166,10 @@ impl Emitter {
 /// What the gather needs of the scene and its solution, computed once per render.
 pub struct GatherScene {
     emitters: Vec<Emitter>,
+    /// Point sources, suns and skies ([`crate::sources`]): point sources and suns are direct
+    /// light, exact at each point; the sky's light reaches pixels through the solution
+    /// (interpolated like the indirect light) and through the rays that leave the scene.
+    sources: LightSources,
     /// ρ and E of each element.
     reflectance: Vec<[f64; 3]>,
     emission: Vec<[f64; 3]>,
@@ -237,6 +242,7 @@ impl GatherScene {
         let contact_band = 2.0 * (scene.total_area() / mesh.len().max(1) as f64).sqrt();
         let mut gather = GatherScene {
             emitters,
+            sources: LightSources::new(scene, mesh.scale),
             reflectance,
             emission,
             reflected,
@@ -280,10 +286,24 @@ impl GatherScene {
         let surface = mesh.element(id).surface.0;
         for q in &points {
             crate::sampling::rng::stratified_2d(&mut rng, ELEMENT_SHADOW_RAYS, &mut strata);
-            let h = self.direct(q.position, q.normal, surface, &strata, occluders);
+            let h = self.emitters_direct(q.position, q.normal, surface, &strata, occluders);
             for c in 0..3 {
                 direct[c] += q.weight * h[c];
             }
+        }
+        // Point sources and suns as the solve took them: exact over the element.
+        let mut punctual = [[0.0; 3]];
+        self.sources.punctual_over_element(
+            mesh,
+            id,
+            occluders,
+            &points,
+            &mut rng,
+            false,
+            &mut punctual,
+        );
+        for c in 0..3 {
+            direct[c] += punctual[0][c];
         }
         [0, 1, 2].map(|c| {
             if rho[c] > 0.0 {
@@ -294,9 +314,24 @@ impl GatherScene {
         })
     }
 
-    /// Direct irradiance (W/m²) at `p` with unit normal `n`, from every emitter but the
-    /// surface `own` (a planar surface cannot light itself), with shadow rays at `strata`.
+    /// Direct irradiance (W/m²) at `p` with unit normal `n`: from every emitter but the
+    /// surface `own` (a planar surface cannot light itself), with shadow rays at `strata`,
+    /// and from every point source and sun, exact with one shadow ray each.
     fn direct(
+        &self,
+        p: DVec3,
+        n: DVec3,
+        own: u32,
+        strata: &[(f64, f64)],
+        occluders: &dyn Visibility,
+    ) -> [f64; 3] {
+        let mut h = [self.emitters_direct(p, n, own, strata, occluders)];
+        self.sources.punctual_at(occluders, p, n, false, &mut h);
+        h[0]
+    }
+
+    /// The emitting surfaces' share of [`Self::direct`].
+    fn emitters_direct(
         &self,
         p: DVec3,
         n: DVec3,
@@ -414,8 +449,14 @@ pub(crate) fn radiance_along(
     everywhere: bool,
 ) -> Sample {
     let Some(hit) = surface_point(shaded, origin, direction) else {
+        // Out of the scene: the sky, if there is one (black otherwise).
+        let escaped = shaded.rays.closest_hit(origin, direction).is_none();
         return Sample {
-            radiance: [0.0; 3],
+            radiance: if escaped {
+                gather.sources.sky_radiance(direction)
+            } else {
+                [0.0; 3]
+            },
             emitter: false,
         };
     };
@@ -493,6 +534,30 @@ impl GatherScene {
 }
 
 impl GatherScene {
+    /// Irradiance (W/m² per channel) at any point `p` facing unit `n`, on a surface or not
+    /// (a work plane): from every emitting surface by its exact form factor and the shadow
+    /// rays at `light`, from every point source and sun exactly, and from everything else —
+    /// the reflected light of the solution and the sky — by cosine-weighted rays at
+    /// `hemisphere` (each hit's reflected radiosity recomputed from its own direct light, as
+    /// the gather does at pixels). With no hemisphere strata only the direct part.
+    pub fn irradiance_at(
+        &self,
+        shaded: &Shaded<'_>,
+        occluders: &dyn Visibility,
+        p: DVec3,
+        n: DVec3,
+        light: &[(f64, f64)],
+        hemisphere: &[(f64, f64)],
+    ) -> [f64; 3] {
+        // No surface is excluded: the point belongs to none.
+        let direct = self.direct(p, n, u32::MAX, light, occluders);
+        if hemisphere.is_empty() {
+            return direct.map(|v| v.max(0.0));
+        }
+        let indirect = self.gather_indirect(shaded, occluders, p, n, light, hemisphere);
+        [0, 1, 2].map(|c| (direct[c] + indirect[c]).max(0.0))
+    }
+
     /// Indirect irradiance (W/m²) at `p` gathered with cosine-weighted rays. At each hit the
     /// reflected radiosity is recomputed from its own direct light (one shadow ray, reusing
     /// the light strata) plus its interpolated indirect light: the shadows next to a contact
@@ -514,6 +579,18 @@ impl GatherScene {
                 light[k % light.len()]
             };
             let Some(hit) = self.reflecting_hit(shaded, occluders, p, n, u1, u2, stratum) else {
+                if self.sources.has_sky() {
+                    // A ray that leaves the scene brings the sky's radiance: its estimate of
+                    // the irradiance is π·L, as a hit's is its radiosity.
+                    let d = cosine_direction(n, u1, u2);
+                    let start = p + n * (crate::accel::SEGMENT_EPSILON * shaded.mesh.scale);
+                    if shaded.rays.closest_hit(start, d).is_none() {
+                        let l = self.sources.sky_radiance(d);
+                        for c in 0..3 {
+                            sum[c] += PI * l[c];
+                        }
+                    }
+                }
                 continue;
             };
             let indirect = self.indirect_at(shaded.mesh, hit.element, hit.position);

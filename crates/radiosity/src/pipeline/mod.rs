@@ -3,6 +3,7 @@
 //! Each stage is also callable alone (see the crate documentation); this module only strings
 //! them together and times them, as the command-line program and the bindings need.
 
+pub mod irradiance;
 pub mod quality;
 
 use crate::accel::{Occluders, RayCaster};
@@ -17,12 +18,13 @@ use crate::shade::vertex_radiosity;
 use crate::solve::adaptive::{RefineOptions, gradient_marks, refine_at_shadows};
 use crate::solve::groups::{GroupSolutions, group_emissions, solve_each_emission};
 use crate::solve::hierarchical::{
-    FinalLinks, HierarchicalOptions, HierarchyReport, solve_hierarchical,
+    FinalLinks, HierarchicalOptions, HierarchyReport, solve_hierarchical_lit,
 };
 use crate::solve::{
     Progressive, ProgressiveState, Solution, SolveOptions, SolveReport, SolverKind, System, solve,
     solve_progressive_steps,
 };
+use crate::sources::{ElementDirect, element_direct};
 use std::time::Instant;
 
 /// Settings of every stage up to the solution.
@@ -402,8 +404,8 @@ pub fn solve_prepared(
     scene.require_emitter()?;
     prepared.set_solver(scene, options.solver, monitor)?;
     prepared.times.solve = 0.0;
-    let (solution, hierarchy, links) = if prepared.solver().is_dense() {
-        let mut solution = solve_dense(scene, &mut prepared, options, monitor)?;
+    let (solution, hierarchy, links, direct) = if prepared.solver().is_dense() {
+        let (mut solution, mut direct) = solve_dense(scene, &mut prepared, options, monitor)?;
         // Gradient rounds: split where the solution changes fast, then solve the finer mesh.
         let refine = prepared.refine;
         let rounds = if refine.is_active() {
@@ -437,17 +439,24 @@ pub fn solve_prepared(
             let solver = prepared.solver();
             prepared.transport = Transport::Hierarchical;
             prepared.set_solver(scene, solver, monitor)?;
-            solution = solve_dense(scene, &mut prepared, options, monitor)?;
+            (solution, direct) = solve_dense(scene, &mut prepared, options, monitor)?;
         }
         // Done: solving this mesh again (new materials) reuses it and its matrix.
         prepared.refine.gradient_rounds = 0;
-        (solution, None, None)
+        (solution, None, None, direct)
     } else {
-        let (solution, hierarchy, links) =
+        let (solution, hierarchy, links, direct) =
             solve_hierarchical_subdividing(scene, &mut prepared, options, monitor)?;
-        (solution, Some(hierarchy), Some(links))
+        (solution, Some(hierarchy), Some(links), direct)
     };
-    let groups = solve_light_groups(scene, &mut prepared, links.as_ref(), options, monitor)?;
+    let groups = solve_light_groups(
+        scene,
+        &mut prepared,
+        links.as_ref(),
+        &direct,
+        options,
+        monitor,
+    )?;
     drop(links);
     let vertex_radiosity = vertex_radiosity(&prepared.mesh, &solution.radiosity);
     Ok(Solved {
@@ -467,6 +476,7 @@ fn solve_light_groups(
     scene: &Scene,
     prepared: &mut Prepared,
     links: Option<&FinalLinks>,
+    direct: &ElementDirect,
     options: &SolveOptions,
     monitor: Monitor<'_>,
 ) -> Result<Option<GroupSolutions>> {
@@ -475,7 +485,7 @@ fn solve_light_groups(
         return Ok(None);
     }
     let t = Instant::now();
-    let emissions = group_emissions(scene, &prepared.mesh, &light_groups);
+    let emissions = group_emissions(scene, &prepared.mesh, &light_groups, direct);
     let (radiosity, iterations) = match (&prepared.transport, links) {
         (
             Transport::Dense {
@@ -485,6 +495,8 @@ fn solve_light_groups(
             _,
         ) => {
             let mut system = System::new(scene, &prepared.mesh, form_factors);
+            // The system's own source term is put back after the groups' (which hold their
+            // lights' direct light themselves).
             let options = SolveOptions {
                 solver: *solver,
                 ..*options
@@ -528,16 +540,23 @@ fn solve_hierarchical_subdividing(
     prepared: &mut Prepared,
     options: &SolveOptions,
     monitor: Monitor<'_>,
-) -> Result<(Solution, HierarchyReport, FinalLinks)> {
+) -> Result<(Solution, HierarchyReport, FinalLinks, ElementDirect)> {
     let first_leaves = prepared.mesh.len();
     let most = (first_leaves as f64 * prepared.hierarchical.max_subdivision_growth) as usize;
     prepared.times.form_factors = 0.0;
     let (mut rounds, mut seconds) = (0, 0.0);
     loop {
-        let h = solve_hierarchical(
+        let direct = element_direct(
             scene,
             &prepared.mesh,
             &prepared.occluders,
+            prepared.form_factor_options.seed,
+        );
+        let h = solve_hierarchical_lit(
+            scene,
+            &prepared.mesh,
+            &prepared.occluders,
+            &direct.total,
             &prepared.hierarchical,
             options,
             prepared.form_factor_options.seed,
@@ -576,7 +595,7 @@ fn solve_hierarchical_subdividing(
                     ..h.report
                 },
             };
-            return Ok((solution, hierarchy, h.links));
+            return Ok((solution, hierarchy, h.links, direct));
         };
         rounds += 1;
         prepared.mesh = mesh;
@@ -649,8 +668,14 @@ pub fn solve_prepared_progressive(
     let Some(form_factors) = prepared.form_factors() else {
         unreachable!("set_solver prepared a dense solver, which holds its matrix")
     };
+    let direct = element_direct(
+        scene,
+        &prepared.mesh,
+        &prepared.occluders,
+        prepared.form_factor_options.seed,
+    );
     // The system and the frames' hook borrow `prepared` together, both only to read it.
-    let system = System::new(scene, &prepared.mesh, form_factors);
+    let system = System::new(scene, &prepared.mesh, form_factors).with_direct(&direct.total);
     let (solution, state) = match frames {
         Some((every, hook)) => {
             let prepared = &prepared;
@@ -680,13 +705,20 @@ pub fn solve_prepared_progressive(
     Ok(solved)
 }
 
-/// Solves `prepared`, prepared for a dense solver, with that solver.
+/// Solves `prepared`, prepared for a dense solver, with that solver; with the elements'
+/// direct irradiance from lights that are not surfaces, which it computed.
 fn solve_dense(
     scene: &Scene,
     prepared: &mut Prepared,
     options: &SolveOptions,
     monitor: Monitor<'_>,
-) -> Result<Solution> {
+) -> Result<(Solution, ElementDirect)> {
+    let direct = element_direct(
+        scene,
+        &prepared.mesh,
+        &prepared.occluders,
+        prepared.form_factor_options.seed,
+    );
     let Transport::Dense {
         solver,
         form_factors,
@@ -694,7 +726,7 @@ fn solve_dense(
     else {
         unreachable!("solve_dense is called on a scene prepared for a dense solver")
     };
-    let system = System::new(scene, &prepared.mesh, form_factors);
+    let system = System::new(scene, &prepared.mesh, form_factors).with_direct(&direct.total);
     let options = SolveOptions {
         solver: *solver,
         ..*options
@@ -703,7 +735,7 @@ fn solve_dense(
     drop(system);
     let solution = solution?;
     prepared.times.solve += solution.report.seconds;
-    Ok(solution)
+    Ok((solution, direct))
 }
 
 /// Mesh, form factors and solve in one call.

@@ -23,6 +23,9 @@ pub struct SceneDesc {
     /// Mesh files (OBJ/MTL, glTF) placed in the scene.
     #[serde(default)]
     pub meshes: Vec<MeshIncludeDesc>,
+    /// Lights that are not surfaces (point, spot, luminaire, sun, sky); optional.
+    #[serde(default)]
+    pub lights: Vec<super::light_desc::LightDesc>,
     /// Named pinhole cameras; optional.
     #[serde(default, deserialize_with = "unique_names")]
     pub cameras: BTreeMap<String, CameraDesc>,

@@ -53,6 +53,47 @@ pub struct ImportedPolygon {
     pub two_sided: bool,
 }
 
+/// A light a mesh file carries (glTF `KHR_lights_punctual`), after the file's transforms, in
+/// the file's length unit, with the extension's units converted to radiometric ones
+/// (W/sr and W/m² per channel: colour × intensity / 683).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImportedLight {
+    /// The light's (or its node's) name.
+    pub name: String,
+    /// What it is.
+    pub kind: ImportedLightKind,
+}
+
+/// The kinds of light a mesh file can carry.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ImportedLightKind {
+    /// A point light: position, W/sr per channel.
+    Point {
+        /// Position in the file's unit.
+        position: [f64; 3],
+        /// W/sr per channel.
+        intensity: [f64; 3],
+    },
+    /// A spot light.
+    Spot {
+        /// Position in the file's unit.
+        position: [f64; 3],
+        /// Direction of the cone's axis.
+        direction: [f64; 3],
+        /// Inner and outer cone angles in degrees.
+        cones_deg: [f64; 2],
+        /// W/sr per channel on the axis.
+        intensity: [f64; 3],
+    },
+    /// A directional light.
+    Directional {
+        /// Direction towards the light.
+        towards: [f64; 3],
+        /// W/m² per channel normal to the beam.
+        irradiance: [f64; 3],
+    },
+}
+
 /// Everything read from one mesh file.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MeshDesc {
@@ -64,6 +105,8 @@ pub struct MeshDesc {
     pub textures: Vec<Texture>,
     /// Faces, in file order.
     pub polygons: Vec<ImportedPolygon>,
+    /// Lights, in the order the scene walk met them.
+    pub lights: Vec<ImportedLight>,
     /// Things the user should know that did not stop the import (an unsupported map, a
     /// missing texture file, a material the file uses but does not define).
     pub warnings: Vec<String>,

@@ -16,6 +16,8 @@ pub struct LightGroups {
     /// Per surface ([`SurfaceId`] order), the index into `names` of its group; `None` for a
     /// surface whose material does not emit.
     pub of_surface: Vec<Option<usize>>,
+    /// Per light of [`Scene::lights`], the index into `names` of its group.
+    pub of_light: Vec<usize>,
 }
 
 impl LightGroups {
@@ -24,7 +26,7 @@ impl LightGroups {
         self.names.len()
     }
 
-    /// True when nothing emits.
+    /// True when nothing emits and there are no lights.
     pub fn is_empty(&self) -> bool {
         self.names.is_empty()
     }
@@ -38,7 +40,8 @@ impl LightGroups {
 impl Scene {
     /// The scene's light groups, from its materials' and surfaces' `light_group` (or each
     /// emitting material's name) and what emits now (so a material made to emit after
-    /// loading joins the group of its name).
+    /// loading joins the group of its name), then the lights' groups ([`Scene::lights`]; a
+    /// light may share a group with emitting surfaces).
     pub fn light_groups(&self) -> LightGroups {
         let mut names: Vec<String> = Vec::new();
         let of_surface = self
@@ -63,7 +66,22 @@ impl Scene {
                 })
             })
             .collect();
-        LightGroups { names, of_surface }
+        let of_light = self
+            .lights
+            .iter()
+            .map(|light| match names.iter().position(|n| *n == light.group) {
+                Some(k) => k,
+                None => {
+                    names.push(light.group.clone());
+                    names.len() - 1
+                }
+            })
+            .collect();
+        LightGroups {
+            names,
+            of_surface,
+            of_light,
+        }
     }
 }
 

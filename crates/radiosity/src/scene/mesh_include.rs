@@ -22,6 +22,8 @@ pub(super) struct Parts {
     pub surfaces: Vec<Surface>,
     pub textures: Vec<Texture>,
     pub warnings: Vec<String>,
+    /// The mesh files' lights, placed, in the scene's units.
+    pub lights: Vec<super::light_desc::LightDesc>,
     /// Every surface name so far: outputs are keyed by name, so names must stay unique even
     /// when one model is included twice or a JSON surface borrows a mesh's naming.
     pub names: std::collections::HashSet<String>,
@@ -79,6 +81,7 @@ pub(super) fn place_mesh(
     let transform = transform_matrix(&include.transform, scene_scale)
         .map_err(|p| invalid(p, "give finite numbers; a scale must not be 0".into()))?;
     let mut mesh = (includes.read)(&path)?;
+    place_lights(&mesh, mesh_scale, transform, scene_scale, parts);
     append(
         &mut mesh,
         mesh_scale,
@@ -87,6 +90,60 @@ pub(super) fn place_mesh(
         scene_source,
         parts,
     )
+}
+
+/// The mesh file's lights as scene lights: placed by `transform` (on metres), then in the
+/// scene's units (`scene_scale` metres each).
+fn place_lights(
+    mesh: &MeshDesc,
+    mesh_scale: f64,
+    transform: DMat4,
+    scene_scale: f64,
+    parts: &mut Parts,
+) {
+    use super::imported::ImportedLightKind;
+    use super::light_desc::{LightDesc, PointLightDesc, SpotLightDesc, SunDesc};
+    let point = |p: [f64; 3]| {
+        (transform.transform_point3(DVec3::from_array(p) * mesh_scale) / scene_scale).to_array()
+    };
+    let vector = |v: [f64; 3]| transform.transform_vector3(DVec3::from_array(v)).to_array();
+    for light in &mesh.lights {
+        let name = Some(light.name.clone());
+        parts.lights.push(match &light.kind {
+            ImportedLightKind::Point {
+                position,
+                intensity,
+            } => LightDesc::Point(PointLightDesc {
+                name,
+                position: point(*position),
+                intensity: Some(Spectrum::Rgb(*intensity)),
+                ..Default::default()
+            }),
+            ImportedLightKind::Spot {
+                position,
+                direction,
+                cones_deg,
+                intensity,
+            } => LightDesc::Spot(SpotLightDesc {
+                name,
+                position: point(*position),
+                direction: Some(vector(*direction)),
+                inner_cone: Some(cones_deg[0]),
+                outer_cone: Some(cones_deg[1]),
+                intensity: Some(Spectrum::Rgb(*intensity)),
+                ..Default::default()
+            }),
+            ImportedLightKind::Directional {
+                towards,
+                irradiance,
+            } => LightDesc::Sun(SunDesc {
+                name,
+                direction: Some(vector(*towards)),
+                irradiance: Some(Spectrum::Rgb(*irradiance)),
+                ..Default::default()
+            }),
+        });
+    }
 }
 
 /// The placement as a matrix acting on points in metres.

@@ -8,12 +8,15 @@ pub mod clean;
 pub mod desc;
 mod duplicates;
 pub mod imported;
+pub mod light_desc;
 pub mod light_groups;
+pub mod lights;
 mod mesh_include;
 pub mod photometry;
 pub mod polygon;
 pub mod shapes;
 pub mod sky;
+pub mod time;
 
 use crate::error::{Error, Result};
 use desc::{CameraDesc, MaterialDesc, SceneDesc, Spectrum};
@@ -110,6 +113,8 @@ pub struct Scene {
     pub cameras: BTreeMap<String, Camera>,
     /// Textures of imported materials (linear RGB).
     pub textures: Vec<Texture>,
+    /// Lights that are not surfaces: point, spot, luminaires, sun, sky.
+    pub lights: Vec<lights::Light>,
     /// What the user should know about the input that did not stop loading it (dropped
     /// degenerate polygons, clamped reflectances, ignored texture maps).
     pub warnings: Vec<String>,
@@ -296,6 +301,22 @@ impl Scene {
             ));
         }
 
+        // The scene file's lights, then those the mesh files carry.
+        let all_lights: Vec<light_desc::LightDesc> = desc
+            .lights
+            .iter()
+            .cloned()
+            .chain(parts.lights.drain(..))
+            .collect();
+        let lights = lights::lights_from_desc(
+            &all_lights,
+            &lights::LightContext {
+                scale,
+                source,
+                base_dir: includes.as_ref().map(|i| i.base_dir),
+            },
+        )?;
+
         let mut cameras = BTreeMap::new();
         for (cam_name, cam) in &desc.cameras {
             let camera = validate_camera(cam, scale).map_err(|(problem, fix)| {
@@ -312,6 +333,7 @@ impl Scene {
             surfaces: parts.surfaces,
             cameras,
             textures: parts.textures,
+            lights,
             warnings: parts.warnings,
         })
     }
@@ -328,14 +350,17 @@ impl Scene {
 
     /// The error for scenes that must be lit but are not.
     pub fn require_emitter(&self) -> Result<()> {
-        if self.has_emitter() {
+        if self.has_emitter() || !self.lights.is_empty() {
             return Ok(());
         }
         Err(Error::InvalidScene {
             file: self.source.clone(),
             element: "the scene".into(),
-            problem: "no surface emits light, so the solution would be black".into(),
-            fix: "add a light: a material with an \"emission\" (W/m², e.g. \"lamp\": \
+            problem: "no surface emits light and there are no lights, so the solution would \
+                      be black"
+                .into(),
+            fix: "add a light under \"lights\" (a point, spot, luminaire, sun or sky; \
+                  docs/scene-format.md), or a material with an \"emission\" (W/m², e.g. \"lamp\": \
                   {\"emission\": [50, 50, 50]}) and a surface using it, e.g. a small \
                   \"polygon\" just below the ceiling whose vertices run counter-clockwise \
                   seen from below; for a model file, write a JSON scene that includes it under \

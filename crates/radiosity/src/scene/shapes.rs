@@ -32,6 +32,7 @@ fn scene(materials: Vec<(&str, MaterialDesc)>, surfaces: Vec<SurfaceDesc>) -> Sc
             .collect::<BTreeMap<_, _>>(),
         surfaces,
         meshes: Vec::new(),
+        lights: Vec::new(),
         cameras: BTreeMap::new(),
     }
 }

@@ -80,12 +80,21 @@ impl GroupSolutions {
     }
 }
 
-/// Per group, the emission of every element with only that group's emitters on.
-pub fn group_emissions(scene: &Scene, mesh: &Mesh, groups: &LightGroups) -> Vec<Vec<[f64; 3]>> {
+/// Per group, the source term of every element with only that group's emitters and lights
+/// on: its emission, plus ρ times its direct irradiance from the group's lights that are not
+/// surfaces (`direct`, by group: [`crate::sources::ElementDirect::by_group`], empty for none).
+pub fn group_emissions(
+    scene: &Scene,
+    mesh: &Mesh,
+    groups: &LightGroups,
+    direct: &crate::sources::ElementDirect,
+) -> Vec<Vec<[f64; 3]>> {
     let all = crate::mesh::reflectance::element_emissions(scene, mesh);
+    let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
     (0..groups.len())
         .map(|g| {
-            mesh.elements
+            let mut emission: Vec<[f64; 3]> = mesh
+                .elements
                 .iter()
                 .zip(&all)
                 .map(|(e, &emission)| {
@@ -95,7 +104,11 @@ pub fn group_emissions(scene: &Scene, mesh: &Mesh, groups: &LightGroups) -> Vec<
                         [0.0; 3]
                     }
                 })
-                .collect()
+                .collect();
+            if let Some(h) = direct.by_group.get(g) {
+                super::add_reflected_direct(&mut emission, &reflectance, h);
+            }
+            emission
         })
         .collect()
 }

@@ -158,6 +158,20 @@ pub struct Solution {
     pub report: SolveReport,
 }
 
+/// Adds ρ_i·H_i to each element's emission: the light it reflects of its direct irradiance
+/// from lights that are not surfaces (nothing when `direct` is empty).
+pub fn add_reflected_direct(
+    emission: &mut [[f64; 3]],
+    reflectance: &[[f64; 3]],
+    direct: &[[f64; 3]],
+) {
+    for ((e, rho), h) in emission.iter_mut().zip(reflectance).zip(direct) {
+        for c in 0..3 {
+            e[c] += rho[c] * h[c];
+        }
+    }
+}
+
 /// The linear system: form factors with each element's reflectance and emission.
 pub struct System<'a> {
     /// F_ij between the elements.
@@ -187,6 +201,14 @@ impl<'a> System<'a> {
             emission,
             sender_scales,
         }
+    }
+
+    /// The system with the direct irradiance `direct` (W/m² per element, from lights that
+    /// are not surfaces, [`crate::sources::element_direct`]) reflected into its source term:
+    /// E_i + ρ_i·H_i. An empty `direct` leaves it as it is.
+    pub fn with_direct(mut self, direct: &[[f64; 3]]) -> System<'a> {
+        add_reflected_direct(&mut self.emission, &self.reflectance, direct);
+        self
     }
 
     /// t_j, the scale of sender j's factors (1 unless the power bound scaled it).

@@ -332,12 +332,30 @@ pub fn solve_hierarchical(
     seed: u64,
     monitor: Monitor<'_>,
 ) -> Result<HierarchicalSolution> {
+    solve_hierarchical_lit(scene, mesh, rays, &[], options, solve, seed, monitor)
+}
+
+/// [`solve_hierarchical`] with the elements' direct irradiance `direct` from lights that are
+/// not surfaces (W/m², [`crate::sources::element_direct`]; empty for none) reflected into
+/// the source term, E + ρ·H.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_hierarchical_lit(
+    scene: &Scene,
+    mesh: &Mesh,
+    rays: &dyn Visibility,
+    direct: &[[f64; 3]],
+    options: &HierarchicalOptions,
+    solve: &SolveOptions,
+    seed: u64,
+    monitor: Monitor<'_>,
+) -> Result<HierarchicalSolution> {
     options.validate()?;
     scene.require_emitter()?;
     let start = Instant::now();
     let tree = Tree::build(mesh);
     let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
-    let emission = crate::mesh::reflectance::element_emissions(scene, mesh);
+    let mut emission = crate::mesh::reflectance::element_emissions(scene, mesh);
+    crate::solve::add_reflected_direct(&mut emission, &reflectance, direct);
     let linker = Linker {
         mesh,
         tree: &tree,

@@ -337,12 +337,65 @@ impl Importer<'_> {
             if let Some(mesh) = node.mesh() {
                 self.instance(&node, &mesh, &world)?;
             }
+            if let Some(light) = node.light() {
+                self.light(&node, &light, &world);
+            }
             let children: Vec<_> = node.children().collect();
             for child in children.into_iter().rev() {
                 stack.push((child, world));
             }
         }
         Ok(())
+    }
+
+    /// Records a `KHR_lights_punctual` light at its node, in the extension's units converted
+    /// to radiometric ones: point and spot intensity in candela and directional illuminance in
+    /// lux, times the linear colour, over 683 lm/W. A light shines along its node's −z.
+    fn light(
+        &mut self,
+        node: &::gltf::Node<'_>,
+        light: &::gltf::khr_lights_punctual::Light<'_>,
+        world: &DMat4,
+    ) {
+        use crate::scene::imported::{ImportedLight, ImportedLightKind};
+        use ::gltf::khr_lights_punctual::Kind;
+        let name = light
+            .name()
+            .or(node.name())
+            .map_or_else(|| format!("light {}", light.index()), str::to_owned);
+        let scale = f64::from(light.intensity()) / crate::scene::lights::LUMENS_PER_WATT;
+        let rgb = light.color().map(|c| f64::from(c) * scale);
+        let position = world.transform_point3(glam::DVec3::ZERO).to_array();
+        let along = world
+            .transform_vector3(glam::DVec3::NEG_Z)
+            .normalize_or_zero();
+        if light.range().is_some() {
+            self.warn(format!(
+                "{}: light {name:?} has a range, which is ignored: its light falls off with the \
+                 inverse square of distance without a cut-off",
+                self.file
+            ));
+        }
+        let kind = match light.kind() {
+            Kind::Point => ImportedLightKind::Point {
+                position,
+                intensity: rgb,
+            },
+            Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => ImportedLightKind::Spot {
+                position,
+                direction: along.to_array(),
+                cones_deg: [inner_cone_angle, outer_cone_angle].map(|a| f64::from(a).to_degrees()),
+                intensity: rgb,
+            },
+            Kind::Directional => ImportedLightKind::Directional {
+                towards: (-along).to_array(),
+                irradiance: rgb,
+            },
+        };
+        self.desc.lights.push(ImportedLight { name, kind });
     }
 
     /// Emits one copy of a mesh, transformed by a node's world matrix.

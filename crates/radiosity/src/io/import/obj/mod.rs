@@ -132,6 +132,7 @@ pub fn read_obj(path: &Path) -> Result<MeshDesc> {
         materials: assembly.materials,
         textures: library.textures,
         polygons: assembly.polygons,
+        lights: Vec::new(),
         warnings,
     })
 }

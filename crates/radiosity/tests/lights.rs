@@ -1,0 +1,524 @@
+//! Lights that are not surfaces (point, spot, sun, sky) against closed forms, conservation
+//! and the independent path tracer. Each tolerance is argued where it is asserted.
+
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)]
+
+mod common;
+
+use glam::DVec3;
+use radiosity::check::{CheckOptions, check};
+use radiosity::pipeline::irradiance::{IrradianceOptions, Receiver};
+use radiosity::prelude::*;
+use serde_json::json;
+use std::f64::consts::PI;
+
+fn solve(scene_json: serde_json::Value, elements: usize) -> (Scene, Solved) {
+    let scene = parse_scene(&scene_json.to_string(), "lights test", "lights test").unwrap();
+    let options = PipelineOptions {
+        mesh: MeshOptions {
+            target_elements: elements,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
+    (scene, solved)
+}
+
+/// A square of side `2 * half` in the plane y = `y`, centred on the y axis, facing `up`
+/// (+y if true), as a scene polygon.
+fn square(half: f64, y: f64, up: bool) -> Vec<[f64; 3]> {
+    let h = half;
+    let ring = vec![[-h, y, -h], [-h, y, h], [h, y, h], [h, y, -h]];
+    if up {
+        ring
+    } else {
+        ring.into_iter().rev().collect()
+    }
+}
+
+fn irradiance(scene: &Scene, solved: &Solved, points: &[[f64; 3]], rays: u32) -> Vec<[f64; 3]> {
+    let receivers: Vec<Receiver> = points
+        .iter()
+        .map(|p| Receiver {
+            position: DVec3::from_array(*p),
+            normal: DVec3::Y,
+        })
+        .collect();
+    let options = IrradianceOptions {
+        shadow_rays: 16,
+        hemisphere_rays: rays,
+        seed: 7,
+    };
+    solved
+        .irradiance_at(scene, &receivers, &options, Monitor::none())
+        .unwrap()
+}
+
+/// Area-weighted mean radiosity of surface `name` (W/m², per channel).
+fn surface_mean(scene: &Scene, solved: &Solved, name: &str) -> [f64; 3] {
+    let s = scene.surfaces.iter().position(|s| s.name == name).unwrap();
+    let mesh = solved.prepared().mesh();
+    let b = &solved.solution().radiosity;
+    let (mut sum, mut area) = ([0.0; 3], 0.0);
+    for &id in &mesh.surface_elements[s] {
+        let e = mesh.element(id);
+        area += e.area;
+        for c in 0..3 {
+            sum[c] += e.area * b[id.0 as usize][c];
+        }
+    }
+    sum.map(|v| v / area)
+}
+
+/// The solid angle of a rectangle of sides 2a × 2b seen from distance d on its axis:
+/// 4 asin(ab / √((a² + d²)(b² + d²))).
+fn rectangle_solid_angle(a: f64, b: f64, d: f64) -> f64 {
+    4.0 * (a * b / ((a * a + d * d) * (b * b + d * d)).sqrt()).asin()
+}
+
+/// Form factor from a point to a parallel rectangle 2a × 2b centred above it at height h
+/// (four corner rectangles; Howell's catalogue, configuration B-3):
+/// F = (2/π) [A/√(1+A²) atan(B/√(1+A²)) + B/√(1+B²) atan(A/√(1+B²))], A = a/h, B = b/h.
+fn point_to_centred_rectangle(a: f64, b: f64, h: f64) -> f64 {
+    let (x, y) = (a / h, b / h);
+    let p = (1.0 + x * x).sqrt();
+    let q = (1.0 + y * y).sqrt();
+    2.0 / PI * (x / p * (y / p).atan() + y / q * (x / q).atan())
+}
+
+/// A point source 2 m over a large floor: the irradiance at points along the floor is
+/// I cos³θ / h² (E = I cos θ / d², d = h / cos θ), and the floor's mean over its area is I·Ω/A
+/// with Ω the floor's solid angle from the light. The floor cannot see itself, so the solved
+/// radiosity is ρ times the direct light alone.
+#[test]
+fn a_point_source_over_a_plane_follows_the_cosine_cubed_law() {
+    let (intensity, h, half, rho) = (100.0, 2.0, 10.0, 0.5);
+    let (scene, solved) = solve(
+        json!({
+            "materials": {"floor": {"reflectance": rho}},
+            "surfaces": [{"name": "floor", "material": "floor", "polygon": square(half, 0.0, true)}],
+            "lights": [{"type": "point", "position": [0.0, h, 0.0], "intensity": intensity}]
+        }),
+        400,
+    );
+    let xs: Vec<f64> = (0..8).map(|k| 0.75 * f64::from(k)).collect();
+    let points: Vec<[f64; 3]> = xs.iter().map(|&x| [x, 0.0, 0.3 * x]).collect();
+    let e = irradiance(&scene, &solved, &points, 0);
+    for (p, e) in points.iter().zip(&e) {
+        let d2 = p[0] * p[0] + p[2] * p[2] + h * h;
+        let cos = h / d2.sqrt();
+        let expected = intensity * cos * cos * cos / (h * h);
+        // Exact: one unshadowed ray, nothing stochastic; 1e-9 is rounding.
+        assert!(
+            (e[0] / expected - 1.0).abs() < 1e-9,
+            "at {p:?}: {} vs {expected}",
+            e[0]
+        );
+    }
+    let mean = surface_mean(&scene, &solved, "floor");
+    let expected = rho * intensity * rectangle_solid_angle(half, half, h) / (4.0 * half * half);
+    // The element average is the element's exact solid angle, so the floor's is exact too,
+    // up to the mesh's f32 triangles (1e-6 of the 20 m floor).
+    assert!(
+        (mean[1] / expected - 1.0).abs() < 1e-4,
+        "{} vs {expected}",
+        mean[1]
+    );
+}
+
+/// A spot light pointing down: full intensity inside the inner cone, glTF's squared ramp in
+/// cos θ between the cones, nothing outside.
+#[test]
+fn a_spot_light_has_gltf_cone_edges() {
+    let (h, inner, outer, cd) = (2.0f64, 20.0f64, 30.0f64, 683.0);
+    let (scene, solved) = solve(
+        json!({
+            "materials": {"floor": {"reflectance": 0.5}},
+            "surfaces": [{"name": "floor", "material": "floor", "polygon": square(10.0, 0.0, true)}],
+            "lights": [{"type": "spot", "position": [0.0, h, 0.0], "direction": [0, -1, 0],
+                        "inner_cone": inner, "outer_cone": outer, "candela": cd}]
+        }),
+        100,
+    );
+    let angles = [0.0f64, 10.0, 19.0, 22.0, 25.0, 28.0, 31.0, 40.0];
+    let points: Vec<[f64; 3]> = angles
+        .iter()
+        .map(|a| [h * a.to_radians().tan(), 0.0, 0.0])
+        .collect();
+    let e = irradiance(&scene, &solved, &points, 0);
+    let (ci, co) = (inner.to_radians().cos(), outer.to_radians().cos());
+    for (a, e) in angles.iter().zip(&e) {
+        let cos = a.to_radians().cos();
+        let t = ((cos - co) / (ci - co)).clamp(0.0, 1.0);
+        // 683 cd of white light is 1 W/sr in every channel.
+        let expected = t * t * cos.powi(3) / (h * h);
+        assert!(
+            (e[0] - expected).abs() < 1e-9 * (1.0 + expected),
+            "at {a}°: {} vs {expected}",
+            e[0]
+        );
+    }
+    assert!(
+        e[7][0] == 0.0 && e[6][0] == 0.0,
+        "no light outside the outer cone"
+    );
+}
+
+/// The sun through a 1 m × 1 m hole in a black ceiling 3 m above a floor: the lit patch is the
+/// hole's projection along the beam, lit at E·sin(elevation); the floor's power is E·sin(el)
+/// times the hole's area (the ceiling is black, the floor cannot see itself: direct only).
+/// The ceiling overhangs the floor by more than h / tan(el), so no sun gets past its edges.
+#[test]
+fn the_sun_through_a_square_opening_lights_its_projection() {
+    let (elevation, e_sun, rho, h) = (60.0f64, 800.0, 0.5, 3.0);
+    let el = elevation.to_radians();
+    // Towards the sun: up and towards +x.
+    let towards = [el.cos(), el.sin(), 0.0];
+    let (scene, solved) = solve(
+        json!({
+            "materials": {"floor": {"reflectance": rho}, "black": {"reflectance": 0.0}},
+            "surfaces": [
+                {"name": "floor", "material": "floor", "polygon": square(6.0, 0.0, true)},
+                {"name": "ceiling", "material": "black", "polygon": square(8.0, h, false),
+                 "holes": [square(0.5, h, false)]}
+            ],
+            "lights": [{"type": "sun", "direction": towards, "irradiance": e_sun}]
+        }),
+        2000,
+    );
+    // The patch: the hole shifted by h / tan(el) towards −x.
+    let shift = -h / el.tan();
+    let inside: Vec<[f64; 3]> = [(-0.4, -0.4), (0.3, 0.1), (0.0, 0.45), (-0.45, 0.2)]
+        .iter()
+        .map(|&(x, z)| [shift + x, 0.0, z])
+        .collect();
+    let outside: Vec<[f64; 3]> = [(0.6, 0.0), (-0.6, 0.0), (0.0, 0.6), (1.5, 1.5)]
+        .iter()
+        .map(|&(x, z)| [shift + x, 0.0, z])
+        .collect();
+    for e in irradiance(&scene, &solved, &inside, 0) {
+        assert!((e[0] / (e_sun * el.sin()) - 1.0).abs() < 1e-9, "{e:?}");
+    }
+    for e in irradiance(&scene, &solved, &outside, 0) {
+        assert_eq!(e[0], 0.0, "in the ceiling's shadow");
+    }
+    let mean = surface_mean(&scene, &solved, "floor");
+    let power = mean[0] / rho * 144.0;
+    let expected = e_sun * el.sin() * 1.0;
+    // The elements the patch's edges cross are sampled at their quadrature points (a few
+    // dozen per element): their error is a fraction of the edge elements' share, which the
+    // 2000-element mesh makes small; 1 % is the bar.
+    assert!(
+        (power / expected - 1.0).abs() < 0.01,
+        "{power} W vs {expected} W"
+    );
+}
+
+/// A uniform sky over an unobstructed floor gives E = π L at every point: every ray leaves the
+/// scene, so the estimate has no variance.
+#[test]
+fn a_uniform_sky_over_an_open_plane_gives_pi_l() {
+    let radiance = 3.0;
+    let (scene, solved) = solve(
+        json!({
+            "materials": {"floor": {"reflectance": 0.4}},
+            "surfaces": [{"name": "floor", "material": "floor", "polygon": square(5.0, 0.0, true)}],
+            "lights": [{"type": "sky", "radiance": radiance}]
+        }),
+        100,
+    );
+    for e in irradiance(&scene, &solved, &[[0.0, 0.0, 0.0], [4.0, 0.0, -3.0]], 256) {
+        assert!((e[2] / (PI * radiance) - 1.0).abs() < 1e-9, "{e:?}");
+    }
+    let mean = surface_mean(&scene, &solved, "floor");
+    assert!(
+        (mean[0] / (0.4 * PI * radiance) - 1.0).abs() < 1e-9,
+        "{mean:?}"
+    );
+}
+
+/// A uniform sky seen through a square opening in a black ceiling: at a point on the floor,
+/// E = π L (1 − F_ceiling + F_hole), F the point-to-rectangle form factors (the sky is also
+/// seen past the ceiling's edges, near the horizon). The estimate is a mean of cosine rays:
+/// with 2¹⁶ rays per point its relative standard error is √((1 − p)/(p N)) ≈ 0.5 % for the
+/// p ≈ 0.3 of rays that escape, and over five points about 0.25 %, so 1 % is four of them.
+#[test]
+fn a_uniform_sky_through_an_opening_gives_the_configuration_factor() {
+    let (radiance, h, half, hole) = (2.0, 2.0, 20.0, 1.0);
+    let (scene, solved) = solve(
+        json!({
+            "materials": {"floor": {"reflectance": 0.0}, "black": {"reflectance": 0.0}},
+            "surfaces": [
+                {"name": "floor", "material": "floor", "polygon": square(half, 0.0, true)},
+                {"name": "ceiling", "material": "black", "polygon": square(half, h, false),
+                 "holes": [square(hole, h, false)]}
+            ],
+            "lights": [{"type": "sky", "radiance": radiance}]
+        }),
+        200,
+    );
+    // Points under the hole's centre only: the closed forms are for centred rectangles.
+    let points = vec![[0.0, 0.0, 0.0]; 5];
+    let e = irradiance(&scene, &solved, &points, 1 << 16);
+    let expected = PI
+        * radiance
+        * (1.0 - point_to_centred_rectangle(half, half, h)
+            + point_to_centred_rectangle(hole, hole, h));
+    // The five points draw different rays (each its own stream).
+    assert!(e[0][0] != e[1][0]);
+    let mean: f64 = e.iter().map(|v| v[0]).sum::<f64>() / e.len() as f64;
+    assert!((mean / expected - 1.0).abs() < 0.01, "{mean} vs {expected}");
+}
+
+/// A UV sphere's polygons of radius `r` about the origin, facing inwards: planar trapezoids
+/// between latitude rings and triangles at the poles.
+fn inward_sphere(r: f64, rings: usize, segments: usize) -> Vec<serde_json::Value> {
+    let point = |i: usize, j: usize| {
+        let theta = PI * i as f64 / rings as f64;
+        let phi = 2.0 * PI * j as f64 / segments as f64;
+        [
+            r * theta.sin() * phi.cos(),
+            r * theta.cos(),
+            r * theta.sin() * phi.sin(),
+        ]
+    };
+    let mut polygons = Vec::new();
+    for i in 0..rings {
+        for j in 0..segments {
+            let (a, b, c, d) = (
+                point(i, j),
+                point(i, j + 1),
+                point(i + 1, j + 1),
+                point(i + 1, j),
+            );
+            // Counter-clockwise seen from inside.
+            let ring: Vec<[f64; 3]> = if i == 0 {
+                vec![a, d, c]
+            } else if i == rings - 1 {
+                vec![a, d, b]
+            } else {
+                vec![a, d, c, b]
+            };
+            polygons
+                .push(json!({"name": format!("p{i}-{j}"), "material": "wall", "polygon": ring}));
+        }
+    }
+    polygons
+}
+
+/// A point source at the centre of a closed sphere-like room of uniform reflectance: the
+/// integrating-sphere formula. Every wall point gets the direct E_d = I/r² (its own distance
+/// here, the room being a polyhedron) plus an indirect part that is the same everywhere,
+/// ρΦ / (A(1 − ρ)) with Φ = 4πI and A the walls' area; so E_total = E_d / (1 − ρ) on a true
+/// sphere. Conservation closes it: the walls absorb all of Φ, Σ A (1 − ρ) H = Φ.
+#[test]
+fn a_point_source_in_an_integrating_sphere() {
+    let (r, rho, intensity) = (2.0, 0.6, 10.0);
+    let (_, solved) = solve(
+        json!({
+            "materials": {"wall": {"reflectance": rho}},
+            "surfaces": inward_sphere(r, 12, 24),
+            "lights": [{"type": "point", "position": [0.0, 0.0, 0.0], "intensity": intensity}]
+        }),
+        3000,
+    );
+    let mesh = solved.prepared().mesh();
+    let b = &solved.solution().radiosity;
+    let area: f64 = mesh.elements.iter().map(|e| e.area).sum();
+    let absorbed: f64 = mesh
+        .elements
+        .iter()
+        .zip(b)
+        .map(|(e, b)| e.area * (1.0 - rho) * b[0] / rho)
+        .sum();
+    let flux = 4.0 * PI * intensity;
+    // Conservation: the solver's residual and the power bound's scaling, well below 1 %.
+    assert!(
+        (absorbed / flux - 1.0).abs() < 0.01,
+        "absorbed {absorbed} W of {flux} W"
+    );
+    // Against the sphere formula element by element: the polyhedron's elements are up to
+    // (1 − cos(7.5°)) ≈ 1 % nearer than r at their centres, so the direct part is taken at
+    // each element's own centroid distance, and the indirect part is uniform.
+    let indirect = rho * flux / (area * (1.0 - rho));
+    let mut worst = 0.0f64;
+    for (e, b) in mesh.elements.iter().zip(b) {
+        let d = e.centroid.length();
+        let cos = e.normal.dot(-e.centroid / d);
+        let expected = intensity * cos / (d * d) + indirect;
+        worst = worst.max((b[0] / rho / expected - 1.0).abs());
+    }
+    assert!(worst < 0.01, "worst element {worst}");
+}
+
+/// The path tracer and the solve agree on a room lit by a point light, a spot, a sun through a
+/// window and a sky: every light kind goes through both, which share nothing of the solve.
+#[test]
+fn the_path_tracer_agrees_with_the_solve_on_every_light_kind() {
+    let (w, h, d) = (4.0, 2.5, 3.0);
+    let (scene, solved) = solve(
+        json!({
+            "materials": {"white": {"reflectance": 0.7}, "grey": {"reflectance": [0.5, 0.4, 0.3]}},
+            "surfaces": [
+                {"name": "floor", "material": "grey", "polygon": [[0,0,0],[0,0,d],[w,0,d],[w,0,0]]},
+                {"name": "ceiling", "material": "white", "polygon": [[0,h,0],[w,h,0],[w,h,d],[0,h,d]]},
+                {"name": "back", "material": "white", "polygon": [[0,0,0],[w,0,0],[w,h,0],[0,h,0]]},
+                {"name": "front", "material": "white", "polygon": [[0,0,d],[0,h,d],[w,h,d],[w,0,d]],
+                 "holes": [[[1.0,0.8,d],[1.0,2.0,d],[3.0,2.0,d],[3.0,0.8,d]]]},
+                {"name": "left", "material": "white", "polygon": [[0,0,0],[0,h,0],[0,h,d],[0,0,d]]},
+                {"name": "right", "material": "white", "polygon": [[w,0,0],[w,0,d],[w,h,d],[w,h,0]]}
+            ],
+            "lights": [
+                {"type": "point", "position": [1.0, 2.2, 1.0], "intensity": [3.0, 3.0, 2.0]},
+                {"type": "spot", "position": [3.0, 2.3, 1.5], "target": [3.0, 0.0, 1.5],
+                 "inner_cone": 15, "outer_cone": 35, "candela": 2000},
+                {"type": "sun", "direction": [0.2, 0.6, 1.0], "irradiance": 300},
+                {"type": "sky", "model": "cie-overcast", "radiance": 20}
+            ]
+        }),
+        2500,
+    );
+    let options = CheckOptions {
+        samples: None,
+        target_relative_error: 0.004,
+        seed: 3,
+    };
+    let report = check(&scene, &solved, &options, Monitor::none()).unwrap();
+    for s in &report.surfaces {
+        let rel = s.relative_difference.unwrap();
+        // 3 % per surface: the bar for surfaces above 0.5 % of the area, all of
+        // which these are; the estimate's own error is 0.4 %.
+        assert!(rel.abs() < 0.03, "{}: {rel:+.4} (z {:?})", s.name, s.z);
+    }
+    // Area-weighted, the 1.5 %.
+    let total: f64 = report.surfaces.iter().map(|s| s.area).sum();
+    let weighted: f64 = report
+        .surfaces
+        .iter()
+        .map(|s| s.area * s.relative_difference.unwrap().abs())
+        .sum::<f64>()
+        / total;
+    assert!(weighted < 0.015, "area-weighted {weighted}");
+}
+
+/// Every light kind joins a light group, and the groups' solutions add up to the whole.
+#[test]
+fn lights_have_light_groups_that_add_up() {
+    let (_, solved) = solve(
+        json!({
+            "materials": {"white": {"reflectance": 0.6}},
+            "surfaces": [
+                {"name": "floor", "material": "white", "polygon": square(3.0, 0.0, true)},
+                {"name": "ceiling", "material": "white", "polygon": square(3.0, 2.0, false)}
+            ],
+            "lights": [
+                {"type": "point", "position": [0.0, 1.0, 0.0], "intensity": 5},
+                {"type": "point", "name": "desk", "group": "task", "position": [1.0, 0.5, 0.0], "intensity": 2},
+                {"type": "sky", "radiance": 1}
+            ]
+        }),
+        300,
+    );
+    let groups = solved.groups().expect("three groups");
+    assert_eq!(groups.names, vec!["lights", "task", "sky"]);
+    let all = groups.mix(&[[1.0; 3]; 3]).unwrap();
+    for (a, b) in all.iter().zip(&solved.solution().radiosity) {
+        // The solves' tolerance, relative to the largest radiosity.
+        assert!((a[0] - b[0]).abs() < 1e-3 * (1.0 + b[0]), "{a:?} vs {b:?}");
+    }
+}
+
+/// Photometric inputs: a white point light of 683 cd is 1 W/sr per channel; a coloured one
+/// keeps its candela as luminance (683 · Y); lumens spread over 4π.
+#[test]
+fn photometric_units_convert_through_683_lumens_per_watt() {
+    use radiosity::scene::lights::{LightKind, photometric};
+    let scene = parse_scene(
+        &json!({
+            "materials": {"m": {"reflectance": 0.5}},
+            "surfaces": [{"name": "floor", "material": "m", "polygon": square(1.0, 0.0, true)}],
+            "lights": [
+                {"type": "point", "position": [0, 1, 0], "candela": 683},
+                {"type": "point", "position": [0, 1, 0], "candela": 1000, "colour": [1.0, 0.5, 0.2]},
+                {"type": "point", "position": [0, 1, 0], "lumens": 4000},
+                {"type": "sun", "direction": [0, 1, 0], "lux": 100000}
+            ]
+        })
+        .to_string(),
+        "t",
+        "t",
+    )
+    .unwrap();
+    let intensity = |k: usize| match &scene.lights[k].kind {
+        LightKind::Point { intensity, .. } => *intensity,
+        LightKind::Sun { irradiance, .. } => *irradiance,
+        LightKind::Sky(_) => unreachable!(),
+    };
+    assert_eq!(intensity(0), [1.0; 3]);
+    assert!((photometric(intensity(1)) - 1000.0).abs() < 1e-9);
+    let c = intensity(1);
+    assert!((c[1] / c[0] - 0.5).abs() < 1e-12 && (c[2] / c[0] - 0.2).abs() < 1e-12);
+    assert!((photometric(intensity(2)) - 4000.0 / (4.0 * PI)).abs() < 1e-9);
+    assert!((photometric(intensity(3)) - 100_000.0).abs() < 1e-6);
+}
+
+/// Bad lights are refused with the light, the field and the fix named.
+#[test]
+fn bad_lights_are_refused_with_what_to_fix() {
+    let cases = [
+        (
+            json!({"type": "point", "position": [0, 1, 0]}),
+            "exactly one of",
+        ),
+        (
+            json!({"type": "point", "position": [0, 1, 0], "intensity": -1}),
+            "negative",
+        ),
+        (
+            json!({"type": "point", "position": [0, "x", 0], "intensity": 1}),
+            "invalid type",
+        ),
+        (
+            json!({"type": "spot", "position": [0, 1, 0], "intensity": 1}),
+            "\"direction\" and \"target\"",
+        ),
+        (
+            json!({"type": "spot", "position": [0, 1, 0], "direction": [0, -1, 0], "inner_cone": 40, "outer_cone": 30, "intensity": 1}),
+            "cone angles",
+        ),
+        (
+            json!({"type": "sun", "direction": [0, 0, 0], "irradiance": 1}),
+            "no direction",
+        ),
+        (
+            json!({"type": "sky", "model": "cloudy", "radiance": 1}),
+            "unknown sky model",
+        ),
+        (
+            json!({"type": "sky", "model": "cie-clear", "radiance": 1}),
+            "sun's direction",
+        ),
+        (
+            json!({"type": "lamp", "position": [0, 1, 0]}),
+            "unknown variant",
+        ),
+        (
+            json!({"type": "point", "position": [0, 1, 0], "candela": 10, "colour": [0, 0, 0]}),
+            "black",
+        ),
+    ];
+    for (light, says) in cases {
+        let text = json!({
+            "materials": {"m": {"reflectance": 0.5}},
+            "surfaces": [{"name": "floor", "material": "m", "polygon": square(1.0, 0.0, true)}],
+            "lights": [light]
+        })
+        .to_string();
+        let error = parse_scene(&text, "bad.json", "bad.json")
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains(says), "{says}: {error}");
+        assert!(error.starts_with("bad.json"), "{error}");
+    }
+}
