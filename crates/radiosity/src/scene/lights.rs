@@ -11,7 +11,7 @@
 
 use super::Scene;
 use super::desc::Spectrum;
-use super::light_desc::{
+use super::desc::lights::{
     LightDesc, LuminaireDesc, PointLightDesc, SkyDesc, SpotLightDesc, SunDesc,
 };
 use super::photometry::CandelaDistribution;

@@ -23,7 +23,7 @@ pub(super) struct Parts {
     pub textures: Vec<Texture>,
     pub warnings: Vec<String>,
     /// The mesh files' lights, placed, in the scene's units.
-    pub lights: Vec<super::light_desc::LightDesc>,
+    pub lights: Vec<super::desc::lights::LightDesc>,
     /// Every surface name so far: outputs are keyed by name, so names must stay unique even
     /// when one model is included twice or a JSON surface borrows a mesh's naming.
     pub names: std::collections::HashSet<String>,
@@ -101,8 +101,8 @@ fn place_lights(
     scene_scale: f64,
     parts: &mut Parts,
 ) {
+    use super::desc::lights::{LightDesc, PointLightDesc, SpotLightDesc, SunDesc};
     use super::imported::ImportedLightKind;
-    use super::light_desc::{LightDesc, PointLightDesc, SpotLightDesc, SunDesc};
     let point = |p: [f64; 3]| {
         (transform.transform_point3(DVec3::from_array(p) * mesh_scale) / scene_scale).to_array()
     };

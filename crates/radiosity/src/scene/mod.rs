@@ -8,7 +8,6 @@ pub mod clean;
 pub mod desc;
 mod duplicates;
 pub mod imported;
-pub mod light_desc;
 pub mod light_groups;
 pub mod lights;
 mod mesh_include;
@@ -302,7 +301,7 @@ impl Scene {
         }
 
         // The scene file's lights, then those the mesh files carry.
-        let all_lights: Vec<light_desc::LightDesc> = desc
+        let all_lights: Vec<desc::lights::LightDesc> = desc
             .lights
             .iter()
             .cloned()

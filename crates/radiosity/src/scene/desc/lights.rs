@@ -1,8 +1,8 @@
 //! The `"lights"` of a scene file as plain data: point and spot lights, photometric
-//! luminaires, the sun and the sky, before [`super::lights`] validates them. The format is
+//! luminaires, the sun and the sky, before [`crate::scene::lights`] validates them. The format is
 //! documented field by field in `docs/scene-format.md` ("Lights").
 
-use super::desc::Spectrum;
+use super::Spectrum;
 use serde::{Deserialize, Serialize};
 
 /// One light that is not an emitting surface, tagged by `"type"`.

@@ -4,6 +4,8 @@
 //! checks them and builds the validated scene. The format is documented field by field in
 //! `docs/scene-format.md`.
 
+pub mod lights;
+
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -25,7 +27,7 @@ pub struct SceneDesc {
     pub meshes: Vec<MeshIncludeDesc>,
     /// Lights that are not surfaces (point, spot, luminaire, sun, sky); optional.
     #[serde(default)]
-    pub lights: Vec<super::light_desc::LightDesc>,
+    pub lights: Vec<lights::LightDesc>,
     /// Named pinhole cameras; optional.
     #[serde(default, deserialize_with = "unique_names")]
     pub cameras: BTreeMap<String, CameraDesc>,
