@@ -34,6 +34,13 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::io::atomic::{write_atomically, write_error};
 use crate::io::image_file::Image;
+#[cfg(test)]
+use crate::tools::legend::PANEL_INK;
+use crate::tools::legend::{self, PANEL_BACKGROUND, legend_scale};
+
+// The image type and the colour map moved to [`crate::tools::legend`]; they stay reachable
+// here, where callers first found them.
+pub use crate::tools::legend::{Rgb8Image, colour_map};
 
 /// Tile size in pixels of the worst-tiles list, unless another is asked for (`radiosity
 /// compare --tile`).
@@ -377,105 +384,6 @@ fn black_reference() -> Error {
 // Difference image
 // ---------------------------------------------------------------------------------------------
 
-/// An 8-bit sRGB image for viewing, row-major from the top-left, three bytes per pixel.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Rgb8Image {
-    /// Pixels per row.
-    pub width: usize,
-    /// Rows.
-    pub height: usize,
-    /// `width * height * 3` bytes: R, G, B of each pixel, row by row.
-    pub data: Vec<u8>,
-}
-
-impl Rgb8Image {
-    fn filled(width: usize, height: usize, colour: [u8; 3]) -> Rgb8Image {
-        Rgb8Image {
-            width,
-            height,
-            data: colour.repeat(width * height),
-        }
-    }
-
-    /// The pixel at column `x`, row `y`, or `None` outside the image.
-    pub fn get(&self, x: usize, y: usize) -> Option<[u8; 3]> {
-        if x >= self.width || y >= self.height {
-            return None;
-        }
-        let i = (y * self.width + x) * 3;
-        Some([self.data[i], self.data[i + 1], self.data[i + 2]])
-    }
-
-    /// Sets a pixel; coordinates outside the image are ignored, so that text and ticks near the
-    /// border are clipped rather than wrapped onto the next row.
-    fn set(&mut self, x: usize, y: usize, colour: [u8; 3]) {
-        if x < self.width && y < self.height {
-            let i = (y * self.width + x) * 3;
-            self.data[i..i + 3].copy_from_slice(&colour);
-        }
-    }
-
-    fn fill_rect(&mut self, x: usize, y: usize, width: usize, height: usize, colour: [u8; 3]) {
-        for yy in y..y + height {
-            for xx in x..x + width {
-                self.set(xx, yy, colour);
-            }
-        }
-    }
-}
-
-/// Key colours of matplotlib's *viridis* colour map at 17 equally spaced positions (its
-/// published sRGB values), from dark purple (0) to yellow (1).
-///
-/// Viridis is perceptually uniform (equal steps of error look like equal steps of colour),
-/// reads correctly in grey print, and works for the common forms of colour blindness; linear
-/// interpolation between 17 keys is indistinguishable from the full 256-entry table.
-const VIRIDIS: [[u8; 3]; 17] = [
-    [0x44, 0x01, 0x54],
-    [0x48, 0x18, 0x6a],
-    [0x47, 0x2d, 0x7b],
-    [0x42, 0x40, 0x86],
-    [0x3b, 0x52, 0x8b],
-    [0x33, 0x63, 0x8d],
-    [0x2c, 0x72, 0x8e],
-    [0x26, 0x82, 0x8e],
-    [0x21, 0x91, 0x8c],
-    [0x1f, 0xa0, 0x88],
-    [0x28, 0xae, 0x80],
-    [0x3f, 0xbc, 0x73],
-    [0x5e, 0xc9, 0x62],
-    [0x84, 0xd4, 0x4b],
-    [0xad, 0xdc, 0x30],
-    [0xd8, 0xe2, 0x19],
-    [0xfd, 0xe7, 0x25],
-];
-
-/// The colour map of the difference image at `t` in [0, 1] (clamped; NaN gives the bottom
-/// colour): `colour_map(0.0)` is the colour of no error, `colour_map(1.0)` that of
-/// [`DIFFERENCE_TOP`] and above.
-pub fn colour_map(t: f64) -> [u8; 3] {
-    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
-    let u = t * (VIRIDIS.len() - 1) as f64;
-    // `u` is within [0, 16]; the last key is reached with i = 15, f = 1.
-    let i = (u.floor() as usize).min(VIRIDIS.len() - 2);
-    let f = u - i as f64;
-    std::array::from_fn(|c| {
-        let (lo, hi) = (f64::from(VIRIDIS[i][c]), f64::from(VIRIDIS[i + 1][c]));
-        (lo + (hi - lo) * f).round() as u8
-    })
-}
-
-/// Background of the colour-bar panel: black, distinct from the map's dark purple bottom.
-const PANEL_BACKGROUND: [u8; 3] = [0, 0, 0];
-/// Ticks and labels.
-const PANEL_INK: [u8; 3] = [235, 235, 235];
-
-/// Size of a font pixel for an image `height` pixels tall: the 3×5 digits stay legible when a
-/// large image is viewed scaled down.
-fn legend_scale(height: usize) -> usize {
-    (1 + height / 200).min(8)
-}
-
 /// Width in pixels of the colour-bar panel that [`difference_image`] adds on the right of an
 /// image `height` pixels tall: a gap, the bar, tick marks and room for five-character labels.
 pub fn legend_width(height: usize) -> usize {
@@ -525,113 +433,15 @@ pub fn difference_image(a: &Image, b: &Image, top: f64) -> Result<Rgb8Image> {
     Ok(out)
 }
 
-/// Row of the colour bar that shows the fraction `t` of the scale (1 at the top row).
-fn bar_row(t: f64, height: usize) -> usize {
-    let last = height.saturating_sub(1) as f64;
-    ((1.0 - t.clamp(0.0, 1.0)) * last).round() as usize
-}
-
-/// Draws the colour bar, ticks and labels into the panel that starts at column `x0`.
+/// Draws the colour bar, ticks and percentage labels into the panel that starts at column
+/// `x0`: the scale runs from 0 to `top` (a fraction), labelled in percent.
 fn draw_legend(out: &mut Rgb8Image, x0: usize, top: f64) {
-    let height = out.height;
-    let s = legend_scale(height);
-    let bar_x = x0 + 3 * s;
-    let bar_width = 6 * s;
-    for y in 0..height {
-        let t = if height > 1 {
-            (height - 1 - y) as f64 / (height - 1) as f64
-        } else {
-            1.0
-        };
-        out.fill_rect(bar_x, y, bar_width, 1, colour_map(t));
-    }
-
     let top_percent = top * 100.0;
-    let glyph_height = 5 * s;
-    // Labels at least a label and a gap apart, and at most about nine of them.
-    let min_spacing = (glyph_height + 2 * s).max(height / 8) as f64;
-    let span = height.saturating_sub(1) as f64;
-    let step = nice_steps()
-        .find(|&step| span * step / top_percent >= min_spacing)
-        .unwrap_or(top_percent);
-    let decimals = (0..4)
-        .find(|&d| {
-            let scaled = step * 10f64.powi(d);
-            (scaled - scaled.round()).abs() < 1e-6
-        })
-        .unwrap_or(4) as usize;
-
-    let tick_x = bar_x + bar_width;
-    let label_x = tick_x + 3 * s;
-    // Rows taken by labels drawn so far: a label that would overlap one is skipped (only on
-    // images a few labels tall), its tick is still drawn.
-    let mut taken: Vec<(usize, usize)> = Vec::new();
-    let mut k = 0u32;
-    loop {
-        let value = f64::from(k) * step;
-        if value > top_percent * (1.0 + 1e-9) {
-            break;
-        }
-        k += 1;
-        let row = bar_row(value / top_percent, height);
-        let tick_y = row.saturating_sub(s / 2);
-        out.fill_rect(tick_x, tick_y, 2 * s, s, PANEL_INK);
-        let label_y = row
-            .saturating_sub(glyph_height / 2)
-            .min(height.saturating_sub(glyph_height));
-        let rows = (label_y, label_y + glyph_height);
-        if taken.iter().any(|&(a, b)| rows.0 < b && a < rows.1) {
-            continue;
-        }
-        taken.push(rows);
-        let text = format!("{value:.decimals$}%");
-        draw_text(out, label_x, label_y, &text, s);
-    }
-}
-
-/// Candidate label steps in percent, ascending: 0.01, 0.02, 0.05, 0.1, … 5·10⁵.
-fn nice_steps() -> impl Iterator<Item = f64> {
-    (-2..=5).flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
-}
-
-/// A glyph of the built-in font: its width in font pixels and five rows, most significant bit
-/// on the left.
-fn glyph(c: char) -> Option<(usize, [u8; 5])> {
-    let rows = match c {
-        '0' => [0b111, 0b101, 0b101, 0b101, 0b111],
-        '1' => [0b010, 0b110, 0b010, 0b010, 0b111],
-        '2' => [0b111, 0b001, 0b111, 0b100, 0b111],
-        '3' => [0b111, 0b001, 0b111, 0b001, 0b111],
-        '4' => [0b101, 0b101, 0b111, 0b001, 0b001],
-        '5' => [0b111, 0b100, 0b111, 0b001, 0b111],
-        '6' => [0b111, 0b100, 0b111, 0b101, 0b111],
-        '7' => [0b111, 0b001, 0b001, 0b001, 0b001],
-        '8' => [0b111, 0b101, 0b111, 0b101, 0b111],
-        '9' => [0b111, 0b101, 0b111, 0b001, 0b111],
-        '%' => [0b101, 0b001, 0b010, 0b100, 0b101],
-        '.' => return Some((1, [0, 0, 0, 0, 1])),
-        _ => return None,
-    };
-    Some((3, rows))
-}
-
-/// Draws `text` with its top-left corner at (x, y), each font pixel `s × s` image pixels, one
-/// font pixel between glyphs. Characters without a glyph are skipped.
-fn draw_text(out: &mut Rgb8Image, x: usize, y: usize, text: &str, s: usize) {
-    let mut cursor = x;
-    for c in text.chars() {
-        let Some((width, rows)) = glyph(c) else {
-            continue;
-        };
-        for (r, bits) in rows.iter().enumerate() {
-            for column in 0..width {
-                if bits >> (width - 1 - column) & 1 == 1 {
-                    out.fill_rect(cursor + column * s, y + r * s, s, s, PANEL_INK);
-                }
-            }
-        }
-        cursor += (width + 1) * s;
-    }
+    // Steps 0.01 % to 5·10⁵ %: labels as fine as the scale needs, never finer than 0.01 %.
+    let ticks = legend::ticks(top_percent, out.height, legend::nice_steps(-2, 5));
+    legend::draw_legend(out, x0, top_percent, &ticks, &|value, decimals| {
+        format!("{value:.decimals$}%")
+    });
 }
 
 /// Checks that `path` names a PNG file, so that a wrong name fails before any work is done.

@@ -1,5 +1,6 @@
-//! Tools around the engine rather than stages of it: comparing two images, and benchmarking
-//! the pipeline stage by stage.
+//! Tools around the engine rather than stages of it: comparing two images, benchmarking the
+//! pipeline stage by stage, and drawing false-colour figures with a labelled colour bar.
 
 pub mod bench;
 pub mod compare;
+pub mod legend;
