@@ -3,4 +3,5 @@
 
 pub mod bench;
 pub mod compare;
+pub mod grid_image;
 pub mod legend;
