@@ -90,13 +90,15 @@ impl Sky {
     ///
     /// Closed forms where they exist: `π Lz` for the uniform sky, `7π Lz / 9` for the overcast
     /// sky (`2π ∫₀¹ (1 + 2μ)/3 · μ dμ = 2π/3 · (1/2 + 2/3)`). The clear sky is integrated
-    /// numerically by [`Sky::relative_irradiance_numerical`]: with μ = cos θ,
+    /// numerically: with μ = cos θ,
     /// `E/Lz = ∫₀^{2π} ∫₀¹ L/Lz dμ dφ`, by a product of a 96-node Gauss–Legendre rule in μ and
     /// a 192-point rectangle rule in φ (exact for trigonometric polynomials of degree < 192, so
     /// spectrally accurate in the periodic azimuth). The circumsolar term `exp(−3χ)` has a
-    /// cusp at the sun, which limits the convergence to algebraic; halving both spacings
-    /// changes the result by less than 1e-6 relative (test
-    /// `clear_sky_quadrature_has_converged`), far inside the 0.1 % asked for.
+    /// cusp at the sun, which limits the convergence to algebraic. Measured against a rule
+    /// eight times finer in both directions (768 × 1536), the relative error is below 4e-6
+    /// for suns 2° to 89° high (largest, 3.5e-6, at 15°); the test
+    /// `clear_sky_quadrature_has_converged` holds it under 1e-5 by doubling the rule, far
+    /// inside the 0.1 % asked for.
     pub fn horizontal_irradiance(&self) -> [f64; 3] {
         let factor = self.relative_irradiance();
         self.zenith_radiance.map(|l| l * factor)
@@ -265,7 +267,7 @@ mod tests {
     #[test]
     fn clear_sky_quadrature_has_converged() {
         // The rule's error is estimated by doubling the resolution in both directions; the
-        // contract asks for 0.1 %, this demands 1e-5 (the measured change is below 1e-6).
+        // contract asks for 0.1 %, this demands 1e-5 (the measured change is at most 3.1e-6).
         for elevation in [2.0, 15.0, 40.0, 70.0, 89.0] {
             let s = sky(SkyModel::CieClear, sun_at(elevation));
             let coarse = s.relative_irradiance_numerical(QUADRATURE_MU, QUADRATURE_PHI);
