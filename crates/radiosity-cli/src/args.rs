@@ -243,6 +243,10 @@ pub struct SolveArgs {
     /// check --target-error` [default: 0.005].
     #[arg(long, value_name = "E", requires = "check")]
     pub check_target_error: Option<f64>,
+    /// Also give each surface's mean luminance (cd/m²) and illuminance (lux): 683 lm/W times
+    /// the Rec. 709 luminance of the radiometric values.
+    #[arg(long)]
+    pub photometric: bool,
     #[command(flatten)]
     pub quality: SolutionQualityArgs,
     #[command(flatten)]

@@ -7,6 +7,7 @@ mod common;
 
 use glam::DVec3;
 use radiosity::check::{CheckOptions, check};
+use radiosity::io::scene_file::load_scene;
 use radiosity::pipeline::irradiance::{IrradianceOptions, Receiver};
 use radiosity::prelude::*;
 use serde_json::json;
@@ -520,5 +521,106 @@ fn bad_lights_are_refused_with_what_to_fix() {
             .to_string();
         assert!(error.contains(says), "{says}: {error}");
         assert!(error.starts_with("bad.json"), "{error}");
+    }
+}
+
+/// A glTF file with its own `KHR_lights_punctual` lights (tests/data/gltf/lights.gltf, made by
+/// make-lights.py and validated by the Khronos validator) renders lit with no JSON added: the
+/// point, the spot and the directional light arrive with the extension's units (candela and
+/// lux times the colour, over 683 lm/W) and its node transforms (lights shine along −z).
+#[test]
+fn a_gltf_file_with_punctual_lights_is_lit_by_them() {
+    let path = common::repo("crates/radiosity/tests/data/gltf/lights.gltf");
+    let scene = load_scene(&path).unwrap();
+    assert_eq!(scene.lights.len(), 3);
+    let names: Vec<&str> = scene.lights.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(names, ["bulb", "spot", "sun"]);
+    let options = PipelineOptions {
+        mesh: MeshOptions {
+            target_elements: 200,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
+    // Under the bulb (2 m up, 200 cd), under the spot's axis (3, 0, 0), and a point outside
+    // the spot's 20° cone, 3 m from the bulb's foot.
+    let points = [[0.0, 0.0, 0.0], [3.0, 0.0, 0.0], [-3.0, 0.0, 1.0]];
+    let e = irradiance(&scene, &solved, &points, 0);
+    let sun = 1000.0 * 60f64.to_radians().sin() / 683.0;
+    let colour = [1.0, 0.5, 0.25];
+    let bulb_at = |p: [f64; 3]| {
+        let d2 = p[0] * p[0] + p[2] * p[2] + 4.0;
+        let cos = 2.0 / d2.sqrt();
+        200.0 / 683.0 * cos / d2
+    };
+    // The spot lights its axis at 400 cd from 2 m; the bulb adds its cos³ share there.
+    let expected = [
+        [0, 1, 2].map(|c| bulb_at(points[0]) + sun * colour[c]),
+        [0, 1, 2].map(|c| bulb_at(points[1]) + 400.0 / 683.0 / 4.0 + sun * colour[c]),
+        [0, 1, 2].map(|c| bulb_at(points[2]) + sun * colour[c]),
+    ];
+    for ((p, e), x) in points.iter().zip(&e).zip(&expected) {
+        for c in 0..3 {
+            // Exact paths only (no hemisphere rays); glTF stores the intensities and the
+            // rotations as f32, about 6e-8 relative each.
+            assert!(
+                (e[c] / x[c] - 1.0).abs() < 1e-6,
+                "at {p:?} channel {c}: {} vs {}",
+                e[c],
+                x[c]
+            );
+        }
+    }
+}
+
+/// The same luminaire as an IES and as a EULUMDAT file (tests/data/photometry/quadrant.*,
+/// written by make.py from one formula) lights a room the same: its illuminance grid on a
+/// work plane agrees within 0.5 %, and the flux each file states equals the flux integrated
+/// from its candela table within 0.5 %.
+#[test]
+fn ies_and_eulumdat_files_of_one_luminaire_give_the_same_grid() {
+    let dir = common::scratch_dir("ies-ldt");
+    let data = common::repo("crates/radiosity/tests/data/photometry");
+    let mut grids = Vec::new();
+    for file in ["quadrant.ies", "quadrant.ldt"] {
+        std::fs::copy(data.join(file), dir.join(file)).unwrap();
+        let text = json!({
+            "materials": {"white": {"reflectance": 0.7}},
+            "surfaces": [
+                {"name": "floor", "material": "white", "polygon": [[0,0,0],[0,0,4],[5,0,4],[5,0,0]]},
+                {"name": "ceiling", "material": "white", "polygon": [[0,2.8,0],[5,2.8,0],[5,2.8,4],[0,2.8,4]]},
+                {"name": "back", "material": "white", "polygon": [[0,0,0],[5,0,0],[5,2.8,0],[0,2.8,0]]},
+                {"name": "front", "material": "white", "polygon": [[0,0,4],[0,2.8,4],[5,2.8,4],[5,0,4]]},
+                {"name": "left", "material": "white", "polygon": [[0,0,0],[0,2.8,0],[0,2.8,4],[0,0,4]]},
+                {"name": "right", "material": "white", "polygon": [[5,0,0],[5,0,4],[5,2.8,4],[5,2.8,0]]}
+            ],
+            "lights": [{"type": "luminaire", "file": file, "position": [2.0, 2.7, 2.0], "rotate": 30}]
+        });
+        let path = dir.join("room.json");
+        std::fs::write(&path, text.to_string()).unwrap();
+        let scene = load_scene(&path).unwrap();
+        let light = &scene.lights[0];
+        let (flux, stated) = (light.flux_lm.unwrap(), light.stated_flux_lm.unwrap());
+        assert!(
+            (flux / stated - 1.0).abs() < 0.005,
+            "{file}: {flux} lm vs {stated} lm stated"
+        );
+        let options = PipelineOptions {
+            mesh: MeshOptions {
+                target_elements: 600,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
+        let points: Vec<[f64; 3]> = (0..5)
+            .flat_map(|i| (0..4).map(move |k| [0.5 + f64::from(i), 0.8, 0.5 + f64::from(k)]))
+            .collect();
+        // The same seed: the two runs differ only by the files' candela.
+        grids.push(irradiance(&scene, &solved, &points, 64));
+    }
+    for (a, b) in grids[0].iter().zip(&grids[1]) {
+        assert!((a[1] / b[1] - 1.0).abs() < 0.005, "{a:?} vs {b:?}");
     }
 }

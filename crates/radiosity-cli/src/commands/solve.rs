@@ -37,6 +37,9 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         )?;
     }
     let mut document = SolutionDocument::new(&scene, &solved);
+    if args.photometric {
+        document = document.with_photometry(&scene, &solved);
+    }
     if let Some(options) = &check {
         document.check = Some(super::check::run_check(
             &scene,

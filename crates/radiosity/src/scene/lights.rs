@@ -47,6 +47,12 @@ pub struct Light {
     pub group: String,
     /// What it is and where.
     pub kind: LightKind,
+    /// Luminous flux it emits in lumens (point, spot and luminaire; `None` for the sun and
+    /// the sky, which are at infinity): 683 · Y of the radiant flux ∫ I dω.
+    pub flux_lm: Option<f64>,
+    /// A luminaire's flux as its photometric file states it (times the dimming), to compare
+    /// with `flux_lm`, which integrates the file's candela table.
+    pub stated_flux_lm: Option<f64>,
 }
 
 /// The kinds of light.
@@ -235,15 +241,41 @@ pub(super) fn lights_from_desc(
             LightKind::Sun { direction, .. } => Some(direction),
             _ => None,
         });
+        let mut stated_flux_lm = None;
         let kind = match desc {
             LightDesc::Point(d) => point_light(d, context.scale),
             LightDesc::Spot(d) => spot_light(d, context.scale),
-            LightDesc::Luminaire(d) => luminaire(d, context),
+            LightDesc::Luminaire(d) => luminaire(d, context, &mut stated_flux_lm),
             LightDesc::Sun(d) => sun(d),
             LightDesc::Sky(d) => sky(d, first_sun),
         }
         .map_err(invalid)?;
-        lights.push(Light { name, group, kind });
+        let flux_lm = match &kind {
+            LightKind::Point {
+                intensity,
+                emission,
+                ..
+            } => Some(
+                photometric(*intensity)
+                    * match emission {
+                        Emission::Isotropic => 4.0 * PI,
+                        Emission::Spot {
+                            cos_inner,
+                            cos_outer,
+                            ..
+                        } => spot_solid_angle(*cos_inner, *cos_outer),
+                        Emission::Photometric { distribution, .. } => distribution.flux_lm(),
+                    },
+            ),
+            _ => None,
+        };
+        lights.push(Light {
+            name,
+            group,
+            kind,
+            flux_lm,
+            stated_flux_lm,
+        });
     }
     light_ground(&mut lights);
     Ok(lights)
@@ -458,6 +490,7 @@ fn luminaire_frame(aim: DVec3, rotate_deg: f64) -> DMat3 {
 fn luminaire(
     d: &LuminaireDesc,
     context: &LightContext<'_>,
+    stated_flux_lm: &mut Option<f64>,
 ) -> std::result::Result<LightKind, Fault> {
     let position = finite_point(d.position, "position", context.scale)?;
     let aim = unit_direction(d.aim.unwrap_or([0.0, -1.0, 0.0]), "aim")?;
@@ -485,6 +518,7 @@ fn luminaire(
             "fix the file, or point \"file\" at another one".to_string(),
         )
     })?;
+    *stated_flux_lm = photometry.stated_flux_lm.map(|f| f * dimming);
     Ok(LightKind::Point {
         position,
         intensity: hue.map(|h| h * dimming / LUMENS_PER_WATT),
