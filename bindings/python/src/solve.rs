@@ -15,6 +15,7 @@ use radiosity::pipeline::quality::Quality;
 use radiosity::pipeline::{
     PipelineOptions, Solved, prepare, prepare_meshed, solve_meshed, solve_prepared_progressive,
 };
+use radiosity::pipeline::irradiance::{IrradianceOptions, Receiver};
 use radiosity::render::RenderOptions;
 use radiosity::scene::Scene;
 use radiosity::shade::Shading;
@@ -301,6 +302,39 @@ pub fn solve<'py>(
 }
 
 impl PySolution {
+    /// [`PySolution::irradiance`]'s values: points from scene units to metres, then the
+    /// library's irradiance with progress and Ctrl-C.
+    #[allow(clippy::too_many_arguments)]
+    fn irradiance_values(
+        &self,
+        py: Python<'_>,
+        points: Vec<[f64; 3]>,
+        normal: [f64; 3],
+        rays: u32,
+        shadow_rays: u32,
+        seed: u64,
+        progress: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Vec<[f64; 3]>> {
+        let scale = self.scene.metres_per_unit;
+        let normal = glam::DVec3::from_array(normal);
+        let receivers: Vec<Receiver> = points
+            .iter()
+            .map(|p| Receiver {
+                position: glam::DVec3::from_array(*p) * scale,
+                normal,
+            })
+            .collect();
+        let options = IrradianceOptions {
+            shadow_rays,
+            hemisphere_rays: rays,
+            seed,
+        };
+        let (scene, solved) = (&self.scene, &self.solved);
+        run(py, progress, |monitor| {
+            solved.irradiance_at(scene, &receivers, &options, monitor)
+        })
+    }
+
     /// Each group's radiosity per element: the solved groups, or with one group the solution.
     fn per_group(&self, py: Python<'_>) -> PyResult<Vec<Vec<[f64; 3]>>> {
         if self.solved.is_intermediate() {
@@ -530,11 +564,84 @@ impl PySolution {
     }
 
     /// The solution document as JSON text, the same document `radiosity solve -o` writes:
-    /// per-surface area-averaged radiosity with the solve's reports.
-    fn to_json(&self, py: Python<'_>) -> PyResult<String> {
-        radiosity::io::solution_file::SolutionDocument::new(&self.scene, &self.solved)
-            .to_json()
-            .map_err(py_err(py))
+    /// per-surface area-averaged radiosity with the solve's reports; with `photometric`,
+    /// each surface's luminance (cd/m²) and illuminance (lux) too (`solve --photometric`).
+    #[pyo3(signature = (*, photometric = false))]
+    fn to_json(&self, py: Python<'_>, photometric: bool) -> PyResult<String> {
+        let mut document =
+            radiosity::io::solution_file::SolutionDocument::new(&self.scene, &self.solved);
+        if photometric {
+            document = document.with_photometry(&self.scene, &self.solved);
+        }
+        document.to_json().map_err(py_err(py))
+    }
+
+    /// Irradiance in W/m² per channel, shape (n, 3), at `points` (in the scene's units),
+    /// each receiving light on the side `normal` faces: direct light exact, interreflected
+    /// light and the sky gathered with `rays` cosine-weighted rays per point.
+    #[pyo3(signature = (points, *, normal = [0.0, 1.0, 0.0], rays = IrradianceOptions::default().hemisphere_rays, shadow_rays = IrradianceOptions::default().shadow_rays, seed = 0, progress = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn irradiance<'py>(
+        &self,
+        py: Python<'py>,
+        points: Vec<[f64; 3]>,
+        normal: [f64; 3],
+        rays: u32,
+        shadow_rays: u32,
+        seed: u64,
+        progress: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let values = self.irradiance_values(py, points, normal, rays, shadow_rays, seed, progress)?;
+        rows3(py, &values)
+    }
+
+    /// Illuminance in lux, shape (n,), at `points` (scene units) facing `normal`: 683 lm/W
+    /// times the Rec. 709 luminance of [`Solution.irradiance`].
+    #[pyo3(signature = (points, *, normal = [0.0, 1.0, 0.0], rays = IrradianceOptions::default().hemisphere_rays, shadow_rays = IrradianceOptions::default().shadow_rays, seed = 0, progress = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn illuminance<'py>(
+        &self,
+        py: Python<'py>,
+        points: Vec<[f64; 3]>,
+        normal: [f64; 3],
+        rays: u32,
+        shadow_rays: u32,
+        seed: u64,
+        progress: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let values = self.irradiance_values(py, points, normal, rays, shadow_rays, seed, progress)?;
+        let lux: Vec<f64> = values
+            .iter()
+            .map(|e| radiosity::scene::lights::photometric(*e))
+            .collect();
+        Ok(PyArray1::from_vec(py, lux))
+    }
+
+    /// The scene's lights that are not surfaces: name, type, group, and luminous flux in
+    /// lumens (`flux_lm`, None for the sun and sky; `stated_flux_lm` a luminaire's file's).
+    #[getter]
+    fn lights<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        use radiosity::scene::lights::LightKind;
+        self.scene
+            .lights
+            .iter()
+            .map(|l| {
+                let dict = PyDict::new(py);
+                dict.set_item("name", &l.name)?;
+                dict.set_item(
+                    "type",
+                    match l.kind {
+                        LightKind::Point { .. } => "point",
+                        LightKind::Sun { .. } => "sun",
+                        LightKind::Sky(_) => "sky",
+                    },
+                )?;
+                dict.set_item("group", &l.group)?;
+                dict.set_item("flux_lm", l.flux_lm)?;
+                dict.set_item("stated_flux_lm", l.stated_flux_lm)?;
+                Ok(dict)
+            })
+            .collect()
     }
 
     fn __repr__(&self) -> String {

@@ -5,7 +5,7 @@ repeated here.
 """
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import final
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
@@ -211,8 +211,34 @@ class Solution:
         """Renders radiance L = B/π in W/(m²·sr), shape (height, width, 3), float32."""
     def export(self, path: str) -> None:
         """Writes the meshed, solved scene: `.glb`, `.gltf` or `.ply`, by extension."""
-    def to_json(self) -> str:
-        """The solution document as JSON, as `radiosity solve -o` writes it."""
+    def to_json(self, *, photometric: bool = False) -> str:
+        """The solution document as JSON, as `radiosity solve -o` writes it; with
+        `photometric`, each surface's luminance (cd/m²) and illuminance (lux) too."""
+    def irradiance(
+        self,
+        points: Sequence[Sequence[float]],
+        *,
+        normal: Sequence[float] = (0.0, 1.0, 0.0),
+        rays: int = ...,
+        shadow_rays: int = ...,
+        seed: int = 0,
+        progress: _Progress | None = None,
+    ) -> npt.NDArray[np.float64]:
+        """Irradiance in W/m², shape (n, 3), at points (scene units) facing `normal`."""
+    def illuminance(
+        self,
+        points: Sequence[Sequence[float]],
+        *,
+        normal: Sequence[float] = (0.0, 1.0, 0.0),
+        rays: int = ...,
+        shadow_rays: int = ...,
+        seed: int = 0,
+        progress: _Progress | None = None,
+    ) -> npt.NDArray[np.float64]:
+        """Illuminance in lux, shape (n,), at points (scene units) facing `normal`."""
+    @property
+    def lights(self) -> list[dict[str, Any]]:
+        """The scene's lights that are not surfaces: name, type, group, flux_lm, stated_flux_lm."""
 
 def load_scene(path: str, units: str | None = None) -> Scene:
     """Reads and validates a scene file."""

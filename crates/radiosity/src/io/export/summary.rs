@@ -91,6 +91,23 @@ fn light_groups(scene: &Scene, mesh: &Mesh, groups: Option<&GroupSolutions>) -> 
             emitters[g].push(&surface.name);
         }
     }
+    // Lights that are not surfaces join their groups; a point source's radiant flux is its
+    // intensity times the solid angle its luminous flux implies (the sun and the sky, at
+    // infinity, add no finite power).
+    for (k, light) in scene.lights.iter().enumerate() {
+        let g = light_groups.of_light[k];
+        emitters[g].push(&light.name);
+        if let (crate::scene::lights::LightKind::Point { intensity, .. }, Some(flux)) =
+            (&light.kind, light.flux_lm)
+        {
+            let luminous = crate::scene::lights::photometric(*intensity);
+            if luminous > 0.0 {
+                for c in 0..3 {
+                    power[g][c] += intensity[c] * flux / luminous;
+                }
+            }
+        }
+    }
     for element in &mesh.elements {
         if let Some(g) = light_groups.of(element.surface) {
             let emission = scene.material_of(element.surface).emission;
