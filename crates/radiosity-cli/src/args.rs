@@ -7,6 +7,7 @@ use radiosity::check::CheckOptions;
 use radiosity::error::UnknownName;
 use radiosity::formfactor::{Estimator, FormFactorOptions};
 use radiosity::io::image_file::DEFAULT_EXPOSURE;
+use radiosity::pipeline::irradiance::IrradianceOptions;
 use radiosity::pipeline::quality::Quality;
 use radiosity::render::RenderOptions;
 use radiosity::solve::hierarchical::HierarchicalOptions;
@@ -74,6 +75,9 @@ pub enum Command {
     /// Solve a scene, then path trace it independently: every surface's radiosity with a
     /// standard error, against the solution.
     Check(CheckArgs),
+    /// Solve a scene and compute illuminance (lux) at grid points on a work plane or over a
+    /// named surface: CSV, JSON, a false-colour PNG, or a summary table.
+    Grid(GridArgs),
 }
 
 #[derive(Args, Debug)]
@@ -317,6 +321,100 @@ pub struct ExportArgs {
     pub solver: SolverArgs,
 }
 
+/// The most points `radiosity grid` computes.
+pub const MAX_GRID_POINTS: usize = 1_000_000;
+
+#[derive(Args, Debug)]
+pub struct GridArgs {
+    /// A scene file, or the name of a built-in scene. Default: cornell.
+    pub scene: Option<String>,
+    /// A plane normal to an axis at a coordinate in the scene's units, e.g. y=0.8: it faces
+    /// +axis (receives the light arriving from the +axis side) and the grid covers the
+    /// scene's bounding box in the other two axes.
+    #[arg(long, value_name = "AXIS=VALUE", value_parser = plane,
+          required_unless_present = "surface", conflicts_with = "surface")]
+    pub plane: Option<GridPlane>,
+    /// A surface by name: the grid points inside its polygon (outside its holes), facing its
+    /// front normal.
+    #[arg(long, value_name = "NAME")]
+    pub surface: Option<String>,
+    /// Distance between neighbouring grid points, in the scene's units.
+    #[arg(long, value_name = "S", value_parser = positive_length("--spacing"))]
+    pub spacing: f64,
+    /// Offset of the points along the plane's or surface's normal, in the scene's units
+    /// (e.g. --plane y=0 --height 0.85: a desk-height work plane over a floor at y = 0).
+    #[arg(long, value_name = "H", default_value_t = 0.0, allow_negative_numbers = true,
+          value_parser = finite_length("--height"))]
+    pub height: f64,
+    /// Write one CSV row per point: x,y,z (scene units), lux, E_r,E_g,E_b (W/m²).
+    #[arg(short, long, value_name = "OUT.csv")]
+    pub output: Option<PathBuf>,
+    /// Write the grid, its points and the summary as JSON.
+    #[arg(long, value_name = "OUT.json")]
+    pub json: Option<PathBuf>,
+    /// Write a false-colour image of the illuminance with a colour bar in lux (PNG).
+    #[arg(long, value_name = "OUT.png")]
+    pub image: Option<PathBuf>,
+    /// Hemisphere rays per point for the interreflected light and the sky (0: direct light
+    /// only).
+    #[arg(long, value_name = "N", default_value_t = IrradianceOptions::default().hemisphere_rays)]
+    pub rays: u32,
+    #[command(flatten)]
+    pub quality: SolutionQualityArgs,
+    #[command(flatten)]
+    pub mesh: MeshArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+/// The plane of `radiosity grid --plane AXIS=VALUE`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridPlane {
+    /// 0, 1 or 2 for x, y, z.
+    pub axis: usize,
+    /// The coordinate, in the scene's units.
+    pub value: f64,
+}
+
+/// Parses `AXIS=VALUE`, e.g. `y=0.8`.
+fn plane(text: &str) -> Result<GridPlane, String> {
+    let usage = "--plane takes AXIS=VALUE with AXIS x, y or z and a finite coordinate in the \
+                 scene's units, e.g. y=0.8 (the plane faces +AXIS)";
+    let Some((axis, value)) = text.split_once('=') else {
+        return Err(usage.into());
+    };
+    let axis = match axis.trim().to_ascii_lowercase().as_str() {
+        "x" => 0,
+        "y" => 1,
+        "z" => 2,
+        _ => return Err(usage.into()),
+    };
+    match value.trim().parse::<f64>() {
+        Ok(value) if value.is_finite() => Ok(GridPlane { axis, value }),
+        _ => Err(usage.into()),
+    }
+}
+
+/// A parser of lengths that must be positive and finite, with a message naming the option.
+fn positive_length(option: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+    move |text: &str| match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "{option} takes a positive, finite length in the scene's units, e.g. 0.25"
+        )),
+    }
+}
+
+/// A parser of finite lengths (any sign), with a message naming the option.
+fn finite_length(option: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+    move |text: &str| match text.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!(
+            "{option} takes a finite length in the scene's units, e.g. 0.85"
+        )),
+    }
+}
+
 /// Shots between the frames `radiosity view --solver progressive` publishes.
 pub const DEFAULT_FRAME_SHOTS: usize = 200;
 
@@ -453,6 +551,22 @@ mod tests {
         let Command::View(view) = parse(&["view"]) else {
             unreachable!()
         };
+        let Command::Grid(grid) = parse(&["grid", "--plane", "y=0", "--spacing", "1"]) else {
+            unreachable!()
+        };
+        assert_eq!(
+            grid.rays,
+            radiosity::pipeline::irradiance::IrradianceOptions::default().hemisphere_rays
+        );
+        assert_eq!(grid.mesh.seed, FormFactorOptions::default().seed);
+        assert_eq!(grid.quality.quality, Quality::default());
+        assert_eq!(
+            grid.plane,
+            Some(GridPlane {
+                axis: 1,
+                value: 0.0
+            })
+        );
         let solve = SolveOptions::default();
         let form_factors = FormFactorOptions::default();
         let hierarchical = HierarchicalOptions::default();

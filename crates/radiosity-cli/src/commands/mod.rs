@@ -4,6 +4,7 @@ mod bench;
 mod check;
 mod compare;
 mod export;
+mod grid;
 mod options;
 mod render;
 mod scenes;
@@ -25,5 +26,6 @@ pub fn run(command: Command) -> Result<()> {
         Command::View(args) => view::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Check(args) => check::run(&args),
+        Command::Grid(args) => grid::run(&args),
     }
 }
