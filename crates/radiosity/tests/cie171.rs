@@ -2,10 +2,11 @@
 //! computer programs", that this engine can express, each named after its section.
 //!
 //! The report's printed tables are not copied: several are known to be wrong (Ashdown's
-//! errata, "CIE 171:2006 – Errata", lists Table 19 of case 5.7 among others, and the daylight
-//! tables of 5.9 and 5.13/5.14 have transposed or mistaken entries), so every reference value
-//! here is derived in this file from a closed form or from a quadrature written here,
-//! independently of the engine:
+//! errata, "CIE 171:2006 – Errata", list Table 19 of case 5.7 among others; the public
+//! validations of the report with NVIDIA Iray and Blender Cycles found transposed or mistaken
+//! entries in the daylight tables of 5.9, 5.13 and 5.14), so every reference value here is
+//! derived in this file from a closed form or from a quadrature written here, independently
+//! of the engine:
 //!
 //! - point sources: E = I(γ) cos θ / d²;
 //! - a Lambertian rectangle: E = M · F, with F the point-to-rectangle configuration factor
@@ -815,7 +816,8 @@ fn tc_5_6_light_reflection_over_a_diffuse_surface() {
 /// y_top = max_e [y + (1 − y)(4 − z)/(z_e − z)], clamped to [0, 3]. So
 /// F_visible = F(S2) − F(hidden part) is the factor of the rectangle x ∈ [0, 4], height in
 /// [y_top, 3]: parallel for the wall points, perpendicular for the floor points (J and K see
-/// none of S2).
+/// none of S2). These derived values agree, to its printed digits, with the corrected table
+/// that the public Iray validation of the report gives in place of Table 19.
 #[test]
 fn tc_5_7_diffuse_source_behind_an_internal_obstruction() {
     let exitance = 1.0;
@@ -906,7 +908,7 @@ fn tc_5_7_diffuse_source_behind_an_internal_obstruction() {
 fn tc_5_8_internal_reflected_component_in_a_cube() {
     let flux = 10_000.0;
     let area = 96.0;
-    for rho in [0.2, 0.5, 0.8] {
+    for rho in [0.2, 0.5, 0.8, 0.9, 0.95] {
         let (scene, solved) = solve(
             &json!({
                 "materials": {"wall": {"reflectance": rho}},
@@ -925,7 +927,7 @@ fn tc_5_8_internal_reflected_component_in_a_cube() {
             );
             // The direct part is exact per element; the interreflected part rests on the
             // form factors' row sums (closure) and the solver's 1e-4 residual, amplified by
-            // 1/(1 − ρ) ≤ 5: 1 % is the issue's bar.
+            // 1/(1 − ρ) ≤ 20: 1 % is the issue's bar (measured: 1.3e-4 at worst, ρ = 0.95).
             assert!(
                 relative_error(e, expected) < 0.01,
                 "ρ {rho}, {face}: {e} lx vs {expected} lx"
@@ -1016,10 +1018,11 @@ fn tc_5_9_sky_component_through_a_roof_opening() {
                     100.0 * se / mean
                 );
                 // 16 (or 4) replicates of 2¹⁶ stratified cosine rays: stratified sampling of a
-                // compact bright region of solid-angle share p errs by about (pN)^(−3/4) per
-                // replicate (only the strata on its edge vary), 0.4 % for the smallest
-                // p ≈ 0.015 here, 0.1 % for their mean. The replicates measure it: the bar of
-                // 1 % must be at least three of their standard errors.
+                // compact bright region holding a share p of the cosine-weighted hemisphere
+                // errs by about (pN)^(−3/4) per replicate (only the strata on its edge vary):
+                // for the smallest, p ≈ 0.005 (A under the 1 m opening), 1.3 % per replicate
+                // and 0.3 % for the mean of 16 (measured: 0.21 %). The replicates measure it:
+                // the bar of 1 % must be at least three of their standard errors.
                 if se / mean >= 0.01 / 3.0 || err >= 0.01 {
                     failures.push(format!(
                         "{model} {side}×{side} {}: SC {got} vs {sc}, standard error {se}",
@@ -1097,7 +1100,10 @@ fn tc_5_11_sky_and_ground_through_a_facade_opening() {
             }),
             200,
         );
-        let measured = replicated(&scene, &solved, &points, 8, 1 << 16);
+        // The small window lets few rays out (p ≈ 0.01 at N'): 16 replicates; the open wall
+        // lets many: 4.
+        let copies = if w == 2.0 { 16 } else { 4 };
+        let measured = replicated(&scene, &solved, &points, copies, 1 << 16);
         for (k, ((p, n), (mean, se))) in points.iter().zip(&measured).enumerate() {
             let t_breaks = horizon_breaks(*p, sill, h);
             let e = through_opening(*p, *n, opening, (&[0.0, 1.0], &t_breaks), 32, &radiance);
@@ -1111,8 +1117,9 @@ fn tc_5_11_sky_and_ground_through_a_facade_opening() {
                 100.0 * (got / df - 1.0),
                 100.0 * se / mean
             );
-            // As in 5.9 (with 8 replicates, the spread measured at 0.25 % at most): the bar of
-            // 1 % must be three measured standard errors at least.
+            // As in 5.9 (the spread measured at 0.16 % at most): the bar of 1 % must be three
+            // measured standard errors at least. (Point N reads −0.4 % here, 2.6 standard
+            // errors of 16 replicates; with another seed and 32 replicates, −0.07 ± 0.10 %.)
             if se / mean >= 0.01 / 3.0 || relative_error(got, df) >= 0.01 {
                 failures.push(format!(
                     "{w}×{h} {}: DF {got} vs {df}, standard error {se}",
