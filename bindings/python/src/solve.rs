@@ -11,11 +11,11 @@ use radiosity::error::UnknownName;
 use radiosity::formfactor::FormFactorOptions;
 use radiosity::formfactor::surfaces::surface_view_factors;
 use radiosity::mesh::MeshOptions;
+use radiosity::pipeline::irradiance::{IrradianceOptions, Receiver};
 use radiosity::pipeline::quality::Quality;
 use radiosity::pipeline::{
     PipelineOptions, Solved, prepare, prepare_meshed, solve_meshed, solve_prepared_progressive,
 };
-use radiosity::pipeline::irradiance::{IrradianceOptions, Receiver};
 use radiosity::render::RenderOptions;
 use radiosity::scene::Scene;
 use radiosity::shade::Shading;
@@ -591,7 +591,8 @@ impl PySolution {
         seed: u64,
         progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let values = self.irradiance_values(py, points, normal, rays, shadow_rays, seed, progress)?;
+        let values =
+            self.irradiance_values(py, points, normal, rays, shadow_rays, seed, progress)?;
         rows3(py, &values)
     }
 
@@ -609,7 +610,8 @@ impl PySolution {
         seed: u64,
         progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let values = self.irradiance_values(py, points, normal, rays, shadow_rays, seed, progress)?;
+        let values =
+            self.irradiance_values(py, points, normal, rays, shadow_rays, seed, progress)?;
         let lux: Vec<f64> = values
             .iter()
             .map(|e| radiosity::scene::lights::photometric(*e))

@@ -46,7 +46,9 @@ def test_illuminance_follows_the_cosine_cubed_law() -> None:
 def test_lights_report_their_flux_and_the_document_its_photometry() -> None:
     solution = rad.solve(floor_with_bulb(100.0, 2.0), quality="draft")
     (bulb,) = solution.lights
-    assert bulb["name"] == "bulb" and bulb["type"] == "point" and bulb["group"] == "lights"
+    assert bulb["name"] == "bulb"
+    assert bulb["type"] == "point"
+    assert bulb["group"] == "lights"
     assert math.isclose(bulb["flux_lm"], 4 * math.pi * 100.0, rel_tol=1e-12)
     assert bulb["stated_flux_lm"] is None
     document = json.loads(solution.to_json(photometric=True))

@@ -146,7 +146,7 @@ fn every_shipped_scene_loads_from_the_repository() {
             let scene = load_scene(&path)
                 .unwrap_or_else(|e| panic!("{} does not load: {e}", path.display()));
             assert!(!scene.surfaces.is_empty(), "{}", path.display());
-            assert!(scene.has_emitter(), "{}", path.display());
+            assert!(scene.is_lit(), "{}", path.display());
             names.push(path.file_name().unwrap().to_string_lossy().into_owned());
         }
     }

@@ -418,6 +418,10 @@ impl GatherScene {
     }
 }
 
+/// Angle (radians) by which a camera ray that found no surface is nudged to tell a seam
+/// between polygons from the sky: far below a pixel (1e-3 rad at 1000 pixels over 60°).
+const SEAM_NUDGE: f64 = 1e-5;
+
 /// Per-sample random numbers of one pixel: light strata and hemisphere strata, `per_sample`
 /// of each kind for each image sample, stratified over the whole pixel and shuffled so that
 /// a sample's position in the pixel and its strata are independent.
@@ -448,7 +452,21 @@ pub(crate) fn radiance_along(
     hemisphere: &[(f64, f64)],
     everywhere: bool,
 ) -> Sample {
-    let Some(hit) = surface_point(shaded, origin, direction) else {
+    let seen = surface_point(shaded, origin, direction).or_else(|| {
+        // A ray through the seam where polygons meet can slip between the f32 triangles:
+        // black in a closed room, but with a sky it would show a bright speck. A miss is
+        // believed only if two rays a hair to either side miss too.
+        if !gather.sources.has_sky() || shaded.rays.closest_hit(origin, direction).is_some() {
+            return None;
+        }
+        let side = direction.any_orthonormal_vector();
+        let up = direction.cross(side);
+        [side, up].into_iter().find_map(|offset| {
+            let nudged = (direction + offset * SEAM_NUDGE).normalize();
+            surface_point(shaded, origin, nudged)
+        })
+    });
+    let Some(hit) = seen else {
         // Out of the scene: the sky, if there is one (black otherwise).
         let escaped = shaded.rays.closest_hit(origin, direction).is_none();
         return Sample {

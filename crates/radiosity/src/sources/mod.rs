@@ -72,6 +72,17 @@ pub struct LightSources {
 }
 
 impl LightSources {
+    /// Where a shadow ray from `p` (unit normal `n`) towards unit `d` starts: lifted off the
+    /// surface, then stepped back 1.5 lifts along the ray. Segment tests skip a lift's length
+    /// at each end (accel's `SEGMENT_EPSILON`); from the lifted point alone, a wall within
+    /// that length ahead of `p` — a floor point at the foot of a sunlit wall — would be
+    /// skipped and let the sun leak under it. Stepped back, the skipped part lies behind
+    /// `p`, where the receiver's own plane is crossed (the start is below it whenever the
+    /// step reaches past the lift).
+    fn shadow_start(&self, p: DVec3, n: DVec3, d: DVec3) -> DVec3 {
+        p + n * self.lift - d * (1.5 * self.lift)
+    }
+
     /// The lights of `scene`, meshed at `mesh_scale` (the scene's diagonal, m).
     pub fn new(scene: &Scene, mesh_scale: f64) -> LightSources {
         let groups = scene.light_groups();
@@ -141,7 +152,6 @@ impl LightSources {
         by_group: bool,
         out: &mut [[f64; 3]],
     ) {
-        let start = p + n * self.lift;
         for light in &self.points {
             let to = light.position - p;
             let d2 = to.length_squared();
@@ -151,7 +161,8 @@ impl LightSources {
             }
             let d = d2.sqrt();
             let f = light.emission.factor(-to / d);
-            if f <= 0.0 || !occluders.segment_clear(start, light.position) {
+            if f <= 0.0 || !occluders.segment_clear(self.shadow_start(p, n, to / d), light.position)
+            {
                 continue;
             }
             let k = f * cos / (d * d2);
@@ -162,7 +173,12 @@ impl LightSources {
         }
         for sun in &self.suns {
             let cos = n.dot(sun.direction);
-            if cos <= 0.0 || !occluders.segment_clear(start, p + sun.direction * self.far) {
+            if cos <= 0.0
+                || !occluders.segment_clear(
+                    self.shadow_start(p, n, sun.direction),
+                    p + sun.direction * self.far,
+                )
+            {
                 continue;
             }
             let slot = &mut out[if by_group { sun.group } else { 0 }];
@@ -272,7 +288,10 @@ impl LightSources {
                     if f <= 0.0 {
                         continue;
                     }
-                    if occluders.segment_clear(q.position + q.normal * self.lift, light.position) {
+                    if occluders.segment_clear(
+                        self.shadow_start(q.position, q.normal, to / d),
+                        light.position,
+                    ) {
                         lit += 1;
                         for c in 0..3 {
                             weighted[c] += k * f * light.intensity[c];
@@ -306,7 +325,7 @@ impl LightSources {
                 let (mut seen, mut lit, mut dark) = (0.0, 0, 0);
                 for q in points {
                     if occluders.segment_clear(
-                        q.position + q.normal * self.lift,
+                        self.shadow_start(q.position, q.normal, sun.direction),
                         q.position + sun.direction * self.far,
                     ) {
                         seen += q.weight;
