@@ -203,6 +203,11 @@ pub struct RenderArgs {
     /// No final gather: show the interpolated solution (as --quality draft does).
     #[arg(long, conflicts_with_all = ["shadow_rays", "gather_rays", "contact_rays"])]
     pub no_gather: bool,
+    /// Write a false-colour image of a photometric quantity instead of the picture (PNG, with
+    /// a colour bar and isolines): `lux`, the illuminance on each visible surface (683 lm/W ×
+    /// the Rec. 709 luminance of its irradiance), computed with the final gather.
+    #[arg(long, value_name = "QUANTITY", value_parser = ["lux"], conflicts_with_all = ["no_gather", "shots", "progress_images"])]
+    pub false_colour: Option<String>,
     /// Progressive refinement (needs --solver progressive): stop after N shots, or sooner at
     /// the tolerance, and render that intermediate state, the light not yet shot shown as
     /// Cohen et al.'s ambient term.

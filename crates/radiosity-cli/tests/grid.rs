@@ -392,3 +392,43 @@ fn without_outputs_the_summary_is_printed() {
     );
     assert_eq!(scratch.entries(), ["scene.json"]);
 }
+
+/// `render --false-colour lux` writes the illuminance of what the camera sees as a false-colour
+/// PNG with its colour bar (wider than the render), and refuses a non-PNG output before work.
+#[test]
+fn render_false_colour_lux_writes_a_png_with_a_colour_bar() {
+    let scratch = Scratch::new("false-colour");
+    let mut scene = floor_scene();
+    scene["cameras"] =
+        json!({"top": {"eye": [0, 5, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y": 45}});
+    write_scene(&scratch, &scene);
+    let mut args = vec![
+        "render",
+        "scene.json",
+        "--camera",
+        "top",
+        "--false-colour",
+        "lux",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "-o",
+        "lux.png",
+    ];
+    // The solve options of FAST; its last, --rays, is grid's.
+    args.extend_from_slice(&FAST[..5]);
+    assert_success(&run_in(scratch.dir(), &args));
+    let (width, height) = png_size(&scratch.path("lux.png"));
+    assert_eq!(height, 48);
+    assert!(width > 64, "the colour bar is beside the image: {width}");
+    args[11] = "lux.exr";
+    let refused = run_in(scratch.dir(), &args);
+    assert_ne!(refused.status.code(), Some(0));
+    assert!(
+        stderr_of(&refused).contains(".png"),
+        "{}",
+        describe(&refused)
+    );
+    assert!(!scratch.path("lux.exr").exists());
+}

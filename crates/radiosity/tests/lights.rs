@@ -624,3 +624,42 @@ fn ies_and_eulumdat_files_of_one_luminaire_give_the_same_grid() {
         assert!((a[1] / b[1] - 1.0).abs() < 0.005, "{a:?} vs {b:?}");
     }
 }
+
+/// An irradiance image (what `render --false-colour lux` shows) of a floor under a point
+/// light, seen from straight above: the centre pixel holds E = I/h² (the floor cannot see
+/// itself, so the direct light is all), a pixel off the floor is NaN.
+#[test]
+fn an_irradiance_image_shows_the_light_on_the_surfaces() {
+    let (intensity, h) = (50.0, 2.0);
+    let (scene, solved) = solve(
+        json!({
+            "materials": {"floor": {"reflectance": 0.5}},
+            "surfaces": [{"name": "floor", "material": "floor", "polygon": square(1.0, 0.0, true)}],
+            "lights": [{"type": "point", "position": [0.0, h, 0.0], "intensity": intensity}],
+            "cameras": {"top": {"eye": [0.0, 5.0, 0.0], "target": [0.0, 0.0, 0.0], "up": [0, 0, -1], "fov_y": 40}}
+        }),
+        100,
+    );
+    let camera = scene.camera(Some("top")).unwrap();
+    let options = RenderOptions {
+        width: 33,
+        height: 33,
+        samples_per_pixel: 1,
+        final_gather: Some(FinalGather::default()),
+        ..Default::default()
+    };
+    let image = solved
+        .render_irradiance(&scene, &camera, &options, Monitor::none())
+        .unwrap();
+    let centre = image.pixels[16 * 33 + 16];
+    // One sample at the pixel's centre (a stratum of one, jittered): within the pixel's
+    // footprint of 0.11 m at the floor, E = I cos³θ / h² changes by under 0.5 %.
+    assert!(
+        (f64::from(centre[0]) / (intensity / (h * h)) - 1.0).abs() < 0.005,
+        "{centre:?}"
+    );
+    assert!(
+        image.pixels[0][0].is_nan(),
+        "the corner sees past the 2 m floor"
+    );
+}

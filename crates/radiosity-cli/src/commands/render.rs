@@ -23,7 +23,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.png", scene.name)));
     // Check what can be checked before the long work.
-    format_from_path(&output)?;
+    if args.false_colour.is_some() {
+        radiosity::tools::compare::check_png_path(&output)?;
+    } else {
+        format_from_path(&output)?;
+    }
     let camera = scene.camera(args.camera.as_deref())?;
     let quality = args.quality;
     // The preset first, then whatever was given explicitly.
@@ -111,9 +115,28 @@ fn render_and_write(
         cancel: None,
     };
     let t = Instant::now();
-    let image = solved.render_scene(scene, camera, render_options, monitor)?;
+    let image = if args.false_colour.is_some() {
+        let irradiance = solved.render_irradiance(scene, camera, render_options, monitor)?;
+        let lux: Vec<f64> = irradiance
+            .pixels
+            .iter()
+            .map(|p| radiosity::scene::lights::photometric(p.map(f64::from)))
+            .collect();
+        let picture = radiosity::tools::grid_image::grid_image(
+            &lux,
+            irradiance.width,
+            irradiance.height,
+            1,
+            "lx",
+        )?;
+        radiosity::tools::compare::write_png(output, &picture)?;
+        irradiance
+    } else {
+        let image = solved.render_scene(scene, camera, render_options, monitor)?;
+        write_image(output, &image, args.exposure)?;
+        image
+    };
     let render_seconds = t.elapsed().as_secs_f64();
-    write_image(output, &image, args.exposure)?;
     if !args.mesh.quiet {
         if let Some(state) = solved.progressive().filter(|s| !s.converged) {
             eprintln!(

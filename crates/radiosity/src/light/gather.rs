@@ -498,7 +498,79 @@ pub(crate) fn radiance_along(
     }
 }
 
+/// Irradiance (W/m² per channel) arriving at the surface point seen along a ray, on its live
+/// side: what the gather's [`GatherScene::radiosity_at`] multiplies by ρ, without ρ and E (an
+/// illuminance image shows the light on a surface, not how the surface returns it). `None`
+/// where the ray meets nothing or a black back side. Strata as [`radiance_along`].
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn irradiance_along(
+    shaded: &Shaded<'_>,
+    gather: &GatherScene,
+    occluders: &dyn Visibility,
+    origin: DVec3,
+    direction: DVec3,
+    shading: Shading,
+    light: &[(f64, f64)],
+    hemisphere: &[(f64, f64)],
+    everywhere: bool,
+) -> Option<[f64; 3]> {
+    let hit = surface_point(shaded, origin, direction)?;
+    Some(gather.irradiance_on_surface(
+        shaded,
+        occluders,
+        hit.element,
+        hit.position,
+        hit.normal,
+        shading,
+        light,
+        hemisphere,
+        everywhere,
+    ))
+}
+
 impl GatherScene {
+    /// H_direct + H_indirect at point `p` of `element` (live-side normal `n`), the light
+    /// [`Self::radiosity_at`] reflects, computed the same way (shadow rays at `light`,
+    /// interpolated or gathered indirect light). On a black element the indirect part is
+    /// gathered (its solution holds no reflected light to read it from) when hemisphere
+    /// strata are given, else only the direct light counts.
+    #[allow(clippy::too_many_arguments)]
+    pub fn irradiance_on_surface(
+        &self,
+        shaded: &Shaded<'_>,
+        occluders: &dyn Visibility,
+        element: ElementId,
+        p: DVec3,
+        n: DVec3,
+        shading: Shading,
+        light: &[(f64, f64)],
+        hemisphere: &[(f64, f64)],
+        everywhere: bool,
+    ) -> [f64; 3] {
+        let i = element.0 as usize;
+        let surface = shaded.mesh.element(element).surface.0;
+        let direct = self.direct(p, n, surface, light, occluders);
+        let black = self.reflectance[i].iter().all(|&r| r <= 0.0);
+        let contact = self.contact_weight(p);
+        let interpolated = || match shading {
+            Shading::Flat => self.indirect[i],
+            Shading::Smooth => self.indirect_with_weight(shaded.mesh, element, p, contact),
+        };
+        let weight = if everywhere || black { 1.0 } else { contact };
+        let indirect = if hemisphere.is_empty() || weight <= 0.0 {
+            if black { [0.0; 3] } else { interpolated() }
+        } else {
+            let gathered = self.gather_indirect(shaded, occluders, p, n, light, hemisphere);
+            if weight >= 1.0 {
+                gathered
+            } else {
+                let smooth = interpolated();
+                [0, 1, 2].map(|c| weight * gathered[c] + (1.0 - weight) * smooth[c])
+            }
+        };
+        [0, 1, 2].map(|c| (direct[c] + indirect[c]).max(0.0))
+    }
+
     /// Radiosity (W/m²) leaving point `p` of element `element`, whose live side has unit
     /// normal `n`, gathered afresh: E + ρ·(H_direct + H_indirect) as in the module
     /// documentation. `light` are the strata of the shadow rays (one ray each, per emitter),

@@ -821,6 +821,46 @@ impl Solved {
     }
 }
 
+impl Solved {
+    /// The irradiance (W/m² per channel) on the surfaces `camera` sees, for an illuminance
+    /// image (lux = 683·Y): [`crate::render::render_irradiance`] with this solution's final
+    /// gather (the default gather where `options` has none). Background pixels are NaN.
+    pub fn render_irradiance(
+        &self,
+        scene: &Scene,
+        camera: &Camera,
+        options: &RenderOptions,
+        monitor: Monitor<'_>,
+    ) -> Result<Image> {
+        options.validate()?;
+        let prepared = &self.prepared;
+        let shaded = self.shaded();
+        let mut gather = crate::render::GatherScene::new(
+            scene,
+            &prepared.mesh,
+            shaded.element_radiosity,
+            &prepared.occluders,
+            options.seed,
+        );
+        if reads_contact_field(options) {
+            gather.resolve_contacts(
+                &shaded,
+                &prepared.occluders,
+                contact_node_budget(options),
+                monitor,
+            )?;
+        }
+        crate::render::render_irradiance(
+            &shaded,
+            &gather,
+            &prepared.occluders,
+            camera,
+            options,
+            monitor,
+        )
+    }
+}
+
 /// What the renderer reads of a prepared scene with radiosity per element and per vertex.
 fn shaded<'a>(
     prepared: &'a Prepared,

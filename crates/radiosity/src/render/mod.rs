@@ -142,6 +142,43 @@ pub fn render_gathered(
     })
 }
 
+/// Renders the irradiance (W/m² per channel) on the surfaces `camera` sees, with the final
+/// gather of `options.final_gather` (its default where `None`): what an illuminance image
+/// (lux = 683·Y) shows. Pixels whose samples all miss the scene are NaN.
+pub fn render_irradiance(
+    shaded: &Shaded<'_>,
+    gather: &GatherScene,
+    occluders: &dyn Visibility,
+    camera: &Camera,
+    options: &RenderOptions,
+    monitor: Monitor<'_>,
+) -> Result<Image> {
+    let settings = options.final_gather.unwrap_or_default();
+    let everywhere = settings.indirect_rays > 0;
+    let options = RenderOptions {
+        final_gather: Some(settings),
+        ..*options
+    };
+    // The pixel loop box-filters, so a miss is counted as NaN and poisons the pixel's mean
+    // only where no sample hit: those pixels are NaN, partly covered ones the hits' mean
+    // (see `render_pixels`' filter, which skips NaN samples).
+    render_pixels(camera, &options, monitor, |d, light, hemisphere| Sample {
+        radiance: crate::light::gather::irradiance_along(
+            shaded,
+            gather,
+            occluders,
+            camera.eye,
+            d,
+            options.shading,
+            light,
+            hemisphere,
+            everywhere,
+        )
+        .unwrap_or([f64::NAN; 3]),
+        emitter: false,
+    })
+}
+
 /// Extra samples of a pixel that shows the edge of an emitter (a 16 × 16 grid).
 const EDGE_SAMPLES: usize = 256;
 
@@ -186,12 +223,13 @@ where
                     crate::light::gather::pixel_strata(&mut rng, n, indirect, &mut hemisphere);
                 }
                 // Adds the radiance of the samples at `points` (with their gather strata)
-                // to `sum`; returns how many of them saw an emitter.
+                // to `sum`; returns how many of them saw an emitter, and how many gave a
+                // value (a NaN sample, an irradiance image's miss, is left out of the mean).
                 let add_samples = |points: &[(f64, f64)],
                                    light: &[(f64, f64)],
                                    hemisphere: &[(f64, f64)],
                                    sum: &mut [f64; 3]| {
-                    let mut emitter_hits = 0;
+                    let (mut emitter_hits, mut valid) = (0, 0);
                     for (k, &(u, v)) in points.iter().enumerate() {
                         let d = generator.direction(x as f64 + u, y as f64 + v);
                         let l = light.get(k * shadow..(k + 1) * shadow).unwrap_or(&[]);
@@ -200,15 +238,18 @@ where
                             .unwrap_or(&[]);
                         let sample = radiance(d, l, h);
                         emitter_hits += usize::from(sample.emitter);
+                        if sample.radiance.iter().any(|r| r.is_nan()) {
+                            continue;
+                        }
+                        valid += 1;
                         for (s, r) in sum.iter_mut().zip(sample.radiance) {
                             *s += r;
                         }
                     }
-                    emitter_hits
+                    (emitter_hits, valid)
                 };
                 let mut sum = [0.0; 3];
-                let emitter_hits = add_samples(&strata, &light, &hemisphere, &mut sum);
-                let mut count = n;
+                let (emitter_hits, mut count) = add_samples(&strata, &light, &hemisphere, &mut sum);
                 // A pixel on the edge of a light: the light is so much brighter than the rest
                 // that the coverage error of a few samples dominates the whole image's error,
                 // so such pixels get EDGE_SAMPLES more (only with a gather, which knows what
@@ -231,11 +272,14 @@ where
                             &mut hemisphere,
                         );
                     }
-                    add_samples(&edge, &light, &hemisphere, &mut sum);
-                    count += edge.len();
+                    count += add_samples(&edge, &light, &hemisphere, &mut sum).1;
                 }
-                let scale = 1.0 / count as f64;
-                *pixel = sum.map(|s| (s * scale) as f32);
+                *pixel = if count == 0 {
+                    [f32::NAN; 3]
+                } else {
+                    let scale = 1.0 / count as f64;
+                    sum.map(|s| (s * scale) as f32)
+                };
             }
             monitor.progress.advance(1);
             Ok(())
