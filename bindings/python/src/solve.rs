@@ -515,6 +515,7 @@ impl PySolution {
         dict.set_item("bvh", t.bvh)?;
         dict.set_item("form_factors", t.form_factors)?;
         dict.set_item("solve", t.solve)?;
+        dict.set_item("direct_light", t.direct_light)?;
         Ok(dict)
     }
 

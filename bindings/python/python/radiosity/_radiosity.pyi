@@ -196,7 +196,7 @@ class Solution:
         """The mesh that was solved."""
     @property
     def times(self) -> dict[str, float]:
-        """Wall time of each stage in seconds: mesh, bvh, form_factors, solve."""
+        """Wall time of each stage in seconds: mesh, bvh, form_factors, solve, direct_light."""
     def render(
         self,
         camera: str | None = None,

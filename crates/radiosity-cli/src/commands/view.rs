@@ -167,9 +167,17 @@ fn serve_progressive(scene: &Scene, options: &PipelineOptions, run: &Run<'_>) ->
     let form_factors = prepared
         .form_factors()
         .context("progressive refinement was prepared without its form factors")?;
-    // Frame 0: nothing shot yet, the emitters' own light and the ambient term.
+    // Frame 0: nothing shot yet, the emitters' own light (and the reflected direct light of
+    // lights that are not surfaces) and the ambient term.
     let first = {
-        let system = System::new(scene, prepared.mesh(), form_factors);
+        let direct = radiosity::sources::element_direct(
+            scene,
+            prepared.mesh(),
+            prepared.occluders(),
+            options.form_factors.seed,
+            monitor,
+        )?;
+        let system = System::new(scene, prepared.mesh(), form_factors).with_direct(&direct.total);
         Progressive::new(&system).display_radiosity()
     };
     let export = ExportMesh::from_vertex_radiosity(

@@ -54,6 +54,9 @@ pub struct StageTimes {
     pub form_factors: f64,
     /// The solve, over all its rounds.
     pub solve: f64,
+    /// The direct light of lights that are not surfaces on every element, over all the
+    /// rounds (0 without such lights).
+    pub direct_light: f64,
 }
 
 /// How light is carried between the elements of a [`Prepared`] scene: the solver it is
@@ -404,6 +407,7 @@ pub fn solve_prepared(
     scene.require_emitter()?;
     prepared.set_solver(scene, options.solver, monitor)?;
     prepared.times.solve = 0.0;
+    prepared.times.direct_light = 0.0;
     let (solution, hierarchy, links, direct) = if prepared.solver().is_dense() {
         let (mut solution, mut direct) = solve_dense(scene, &mut prepared, options, monitor)?;
         // Gradient rounds: split where the solution changes fast, then solve the finer mesh.
@@ -546,12 +550,15 @@ fn solve_hierarchical_subdividing(
     prepared.times.form_factors = 0.0;
     let (mut rounds, mut seconds) = (0, 0.0);
     loop {
+        let t = Instant::now();
         let direct = element_direct(
             scene,
             &prepared.mesh,
             &prepared.occluders,
             prepared.form_factor_options.seed,
-        );
+            monitor,
+        )?;
+        prepared.times.direct_light += t.elapsed().as_secs_f64();
         let h = solve_hierarchical_lit(
             scene,
             &prepared.mesh,
@@ -665,15 +672,18 @@ pub fn solve_prepared_progressive(
     scene.require_emitter()?;
     crate::solve::validate_progressive(options.solver, shots, frames.as_ref().map(|f| f.0))?;
     prepared.set_solver(scene, SolverKind::Progressive, monitor)?;
-    let Some(form_factors) = prepared.form_factors() else {
-        unreachable!("set_solver prepared a dense solver, which holds its matrix")
-    };
+    let t = Instant::now();
     let direct = element_direct(
         scene,
         &prepared.mesh,
         &prepared.occluders,
         prepared.form_factor_options.seed,
-    );
+        monitor,
+    )?;
+    prepared.times.direct_light += t.elapsed().as_secs_f64();
+    let Some(form_factors) = prepared.form_factors() else {
+        unreachable!("set_solver prepared a dense solver, which holds its matrix")
+    };
     // The system and the frames' hook borrow `prepared` together, both only to read it.
     let system = System::new(scene, &prepared.mesh, form_factors).with_direct(&direct.total);
     let (solution, state) = match frames {
@@ -713,12 +723,15 @@ fn solve_dense(
     options: &SolveOptions,
     monitor: Monitor<'_>,
 ) -> Result<(Solution, ElementDirect)> {
+    let t = Instant::now();
     let direct = element_direct(
         scene,
         &prepared.mesh,
         &prepared.occluders,
         prepared.form_factor_options.seed,
-    );
+        monitor,
+    )?;
+    prepared.times.direct_light += t.elapsed().as_secs_f64();
     let Transport::Dense {
         solver,
         form_factors,

@@ -21,8 +21,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::accel::Visibility;
+use crate::error::Result;
 use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature};
 use crate::mesh::{ElementId, Mesh};
+use crate::progress::Monitor;
 use crate::sampling::cosine_direction;
 use crate::sampling::rng::{Pcg32, stratified_2d};
 use crate::scene::Scene;
@@ -385,55 +387,68 @@ impl ElementDirect {
 /// Every element's average direct irradiance from the scene's point sources, suns and skies,
 /// by light group, at the fine quadrature rule (the same points the final gather uses), with
 /// shadow rays through `occluders`; seeded per element, so the same on any thread count.
+/// Reports progress as stage "direct light" (elements) and stops at `monitor`'s cancel token
+/// between chunks: a scene with thousands of lights makes this the long stage.
 pub fn element_direct(
     scene: &Scene,
     mesh: &Mesh,
     occluders: &dyn Visibility,
     seed: u64,
-) -> ElementDirect {
+    monitor: Monitor<'_>,
+) -> Result<ElementDirect> {
     let sources = LightSources::new(scene, mesh.scale);
     if sources.is_empty() {
-        return ElementDirect::default();
+        return Ok(ElementDirect::default());
     }
     let groups = scene.light_groups().len();
-    let per_element: Vec<Vec<[f64; 3]>> = (0..mesh.len())
-        .into_par_iter()
-        .map(|i| {
-            let id = ElementId(i as u32);
-            let mut out = vec![[0.0; 3]; groups];
-            let mut points = Vec::new();
-            quadrature(mesh, id, QuadratureLevel::Fine, &mut points);
-            let mut rng = Pcg32::new(seed ^ 0x736b_795f, u64::from(id.0));
-            sources.punctual_over_element(mesh, id, occluders, &points, &mut rng, true, &mut out);
-            if sources.has_sky() {
-                let mut strata = Vec::new();
-                let mut sky = vec![[0.0; 3]; groups];
-                for q in &points {
-                    stratified_2d(&mut rng, SKY_RAYS_PER_POINT, &mut strata);
-                    sky.iter_mut().for_each(|s| *s = [0.0; 3]);
-                    sources.sky_at(occluders, q.position, q.normal, &strata, true, &mut sky);
-                    for (o, s) in out.iter_mut().zip(&sky) {
-                        for c in 0..3 {
-                            o[c] += q.weight * s[c];
-                        }
+    let one = |i: usize| -> Vec<[f64; 3]> {
+        let id = ElementId(i as u32);
+        let mut out = vec![[0.0; 3]; groups];
+        let mut points = Vec::new();
+        quadrature(mesh, id, QuadratureLevel::Fine, &mut points);
+        let mut rng = Pcg32::new(seed ^ 0x736b_795f, u64::from(id.0));
+        sources.punctual_over_element(mesh, id, occluders, &points, &mut rng, true, &mut out);
+        if sources.has_sky() {
+            let mut strata = Vec::new();
+            let mut sky = vec![[0.0; 3]; groups];
+            for q in &points {
+                stratified_2d(&mut rng, SKY_RAYS_PER_POINT, &mut strata);
+                sky.iter_mut().for_each(|s| *s = [0.0; 3]);
+                sources.sky_at(occluders, q.position, q.normal, &strata, true, &mut sky);
+                for (o, s) in out.iter_mut().zip(&sky) {
+                    for c in 0..3 {
+                        o[c] += q.weight * s[c];
                     }
                 }
             }
-            out
-        })
-        .collect();
+        }
+        out
+    };
+    monitor.progress.start("direct light", mesh.len() as u64);
     let mut by_group = vec![vec![[0.0; 3]; mesh.len()]; groups];
     let mut total = vec![[0.0; 3]; mesh.len()];
-    for (i, element) in per_element.iter().enumerate() {
-        for (g, h) in element.iter().enumerate() {
-            by_group[g][i] = *h;
-            for c in 0..3 {
-                total[i][c] += h[c];
+    for start in (0..mesh.len()).step_by(DIRECT_CHUNK) {
+        monitor.check("direct light")?;
+        let end = (start + DIRECT_CHUNK).min(mesh.len());
+        let chunk: Vec<Vec<[f64; 3]>> = (start..end).into_par_iter().map(one).collect();
+        for (k, element) in chunk.iter().enumerate() {
+            let i = start + k;
+            for (g, h) in element.iter().enumerate() {
+                by_group[g][i] = *h;
+                for c in 0..3 {
+                    total[i][c] += h[c];
+                }
             }
         }
+        monitor.progress.advance((end - start) as u64);
     }
-    ElementDirect { by_group, total }
+    monitor.progress.finish();
+    Ok(ElementDirect { by_group, total })
 }
+
+/// Elements between two progress reports (and looks at the cancel token) of
+/// [`element_direct`].
+const DIRECT_CHUNK: usize = 1024;
 
 #[cfg(test)]
 mod tests {
