@@ -30,7 +30,8 @@ pub(super) struct Light {
     normal: DVec3,
     centre: DVec3,
     radius: f64,
-    /// Emitted exitance E per channel (W/m²): the material's.
+    /// Emitted exitance E per channel (W/m²): the surface's (its material's, or its mean
+    /// over an emission texture).
     pub emission: [f64; 3],
     /// True when the light is a whole side of its surface (a planar one), so that a ray
     /// reaching that side of the surface reaches this light.
@@ -38,8 +39,11 @@ pub(super) struct Light {
 }
 
 /// Every emitting side of every emitting surface of `scene`; `scale` is the scene's size
-/// (the mesh's), which planarity is judged against.
-pub(super) fn lights(scene: &Scene, scale: f64) -> Vec<Light> {
+/// (the mesh's), which planarity is judged against. `emission` is each surface's
+/// ([`crate::mesh::reflectance::surface_emissions`]): for a surface with an emission texture
+/// its mean, so that its power is exact while the texture's variation within it is seen only
+/// through the elements the paths hit, not through the lights sampled.
+pub(super) fn lights(scene: &Scene, scale: f64, emission: &[[f64; 3]]) -> Vec<Light> {
     let mut lights = Vec::new();
     for (s, surface) in scene.surfaces.iter().enumerate() {
         let material = scene.material_of(SurfaceId(s as u32));
@@ -52,10 +56,10 @@ pub(super) fn lights(scene: &Scene, scale: f64) -> Vec<Light> {
         let planar = poly.max_plane_deviation <= PLANAR_ENOUGH * scale;
         for triangles in emitting_sides(&poly.points, &poly.triangles, surface.two_sided) {
             if planar {
-                lights.extend(Light::new(s, triangles, material.emission, true));
+                lights.extend(Light::new(s, triangles, emission[s], true));
             } else {
                 for t in triangles {
-                    lights.extend(Light::new(s, vec![t], material.emission, false));
+                    lights.extend(Light::new(s, vec![t], emission[s], false));
                 }
             }
         }

@@ -26,7 +26,7 @@
 use super::light::{Light, Sample, lights};
 use crate::accel::{Occluders, RayCaster, RayQuery, SEGMENT_EPSILON, Visibility};
 use crate::error::Result;
-use crate::mesh::reflectance::{element_emissions, element_reflectances};
+use crate::mesh::reflectance::{element_emissions, element_reflectances, surface_emissions};
 use crate::mesh::sample::uniform_point;
 use crate::mesh::{ElementId, Mesh};
 use crate::progress::Monitor;
@@ -96,15 +96,17 @@ impl<'a> PathTracer<'a> {
         occluders: &'a Occluders,
         seed: u64,
     ) -> PathTracer<'a> {
+        let emission = element_emissions(scene, mesh);
+        let surface_emission = surface_emissions(scene, mesh, &emission);
         PathTracer {
             mesh,
             rays,
             occluders,
-            lights: lights(scene, mesh.scale),
+            lights: lights(scene, mesh.scale, &surface_emission),
             sources: scene.lights.clone(),
             far: 4.0 * mesh.scale,
             reflectance: element_reflectances(scene, mesh),
-            emission: element_emissions(scene, mesh),
+            emission,
             epsilon: SEGMENT_EPSILON * mesh.scale,
             seed: splitmix64(seed ^ SALT),
         }

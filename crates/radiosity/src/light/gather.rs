@@ -207,6 +207,10 @@ impl GatherScene {
         occluders: &dyn Visibility,
         seed: u64,
     ) -> GatherScene {
+        let emission = crate::mesh::reflectance::element_emissions(scene, mesh);
+        // A surface with an emission texture is sampled with its mean emission (its total
+        // power exact); the texture's variation within it is seen only through the solution.
+        let surface_emission = crate::mesh::reflectance::surface_emissions(scene, mesh, &emission);
         let mut emitters = Vec::new();
         for (s, surface) in scene.surfaces.iter().enumerate() {
             let material = scene.material_of(crate::scene::SurfaceId(s as u32));
@@ -225,13 +229,12 @@ impl GatherScene {
                         surface: s as u32,
                         shape,
                         normals,
-                        emission: material.emission,
+                        emission: surface_emission[s],
                     });
                 }
             }
         }
         let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
-        let emission = crate::mesh::reflectance::element_emissions(scene, mesh);
         let reflected: Vec<[f64; 3]> = element_radiosity
             .iter()
             .zip(&emission)

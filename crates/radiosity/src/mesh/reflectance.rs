@@ -10,11 +10,52 @@ use glam::DVec3;
 /// Texture samples per element (a 4 × 4 stratified grid).
 const SAMPLES_SIDE: usize = 4;
 
-/// E of every element, per channel (W/m²): its surface material's emission.
+/// E of every element, per channel (W/m²): its surface material's emission, times the mean
+/// of the surface's emission texture over the element where it has one.
 pub fn element_emissions(scene: &Scene, mesh: &Mesh) -> Vec<[f64; 3]> {
-    mesh.elements
+    (0..mesh.len())
+        .map(|i| {
+            let e = &mesh.elements[i];
+            let surface = &scene.surfaces[e.surface.0 as usize];
+            let base = scene.materials[surface.material.0 as usize].emission;
+            match &surface.emission_texture {
+                Some(tex) if base.iter().any(|&x| x > 0.0) => {
+                    let mean = mean_texture(scene, mesh, ElementId(i as u32), tex);
+                    [0, 1, 2].map(|c| base[c] * mean[c].max(0.0))
+                }
+                _ => base,
+            }
+        })
+        .collect()
+}
+
+/// The emission each surface's emitters sample (W/m² per channel, indexed by surface): the
+/// material's, or for a surface with an emission texture its area-weighted mean over the
+/// surface's elements (`emission`, from [`element_emissions`]), so that the emitter's power
+/// A·E is the elements' Σ A·E exactly. The texture's variation within such a surface is then
+/// seen only through the solution (the elements' radiosity), not through the direct light
+/// that samples the emitter.
+pub fn surface_emissions(scene: &Scene, mesh: &Mesh, emission: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let mut sums = vec![([0.0; 3], 0.0); scene.surfaces.len()];
+    for (e, emitted) in mesh.elements.iter().zip(emission) {
+        let (sum, area) = &mut sums[e.surface.0 as usize];
+        for c in 0..3 {
+            sum[c] += e.area * emitted[c];
+        }
+        *area += e.area;
+    }
+    scene
+        .surfaces
         .iter()
-        .map(|e| scene.material_of(e.surface).emission)
+        .zip(sums)
+        .map(|(surface, (sum, area))| {
+            let own = scene.materials[surface.material.0 as usize].emission;
+            if surface.emission_texture.is_some() && area > 0.0 {
+                sum.map(|s| s / area)
+            } else {
+                own
+            }
+        })
         .collect()
 }
 

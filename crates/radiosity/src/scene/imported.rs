@@ -32,6 +32,9 @@ pub struct ImportedMaterial {
     /// Index into [`MeshDesc::textures`] of the texture that multiplies `reflectance`
     /// (OBJ `map_Kd`, glTF `baseColorTexture`).
     pub reflectance_texture: Option<usize>,
+    /// Index into [`MeshDesc::textures`] of the texture that multiplies `emitted_radiance`
+    /// (OBJ `map_Ke`, glTF `emissiveTexture`), read with the same texture coordinates.
+    pub emission_texture: Option<usize>,
     /// Both sides of its faces are live (glTF `doubleSided`; OBJ has no such flag).
     pub two_sided: bool,
 }
@@ -101,7 +104,8 @@ pub struct MeshDesc {
     pub source: String,
     /// Materials, indexed by [`ImportedPolygon::material`].
     pub materials: Vec<ImportedMaterial>,
-    /// Textures, indexed by [`ImportedMaterial::reflectance_texture`].
+    /// Textures, indexed by [`ImportedMaterial::reflectance_texture`] and
+    /// [`ImportedMaterial::emission_texture`].
     pub textures: Vec<Texture>,
     /// Faces, in file order.
     pub polygons: Vec<ImportedPolygon>,

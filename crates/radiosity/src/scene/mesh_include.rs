@@ -219,11 +219,13 @@ fn append(
             }
         }
         let material = material_ids[poly.material.min(material_ids.len().saturating_sub(1))];
-        let texture = mesh
+        // A scene file's override replaces the material, textures included.
+        let imported = mesh
             .materials
             .get(poly.material)
-            .and_then(|m| m.reflectance_texture)
-            .filter(|_| !overrides.contains_key(&mesh.materials[poly.material].name));
+            .filter(|m| !overrides.contains_key(&m.name));
+        let texture = imported.and_then(|m| m.reflectance_texture);
+        let emission_texture = imported.and_then(|m| m.emission_texture);
         let two_sided = poly.two_sided
             || mesh
                 .materials
@@ -234,15 +236,18 @@ fn append(
             |points: Vec<DVec3>, uvs: Option<Vec<[f64; 2]>>, counter: &mut usize| -> bool {
                 match build_polygon(&points, &[], PlanarityTolerance::default()) {
                     Ok(polygon) => {
-                        let texture = match (texture, uvs) {
+                        // Both textures read the polygon's one set of coordinates.
+                        let mapped = |t: Option<usize>| match (t, &uvs) {
                             (Some(t), Some(uvs)) if uvs.len() == polygon.points.len() => {
                                 Some(SurfaceTexture {
                                     texture: texture_base + t,
-                                    uvs,
+                                    uvs: uvs.clone(),
                                 })
                             }
                             _ => None,
                         };
+                        let (texture, emission_texture) =
+                            (mapped(texture), mapped(emission_texture));
                         let name = parts.unique_name(format!("{}#{}", poly.group, *counter));
                         parts.surfaces.push(Surface {
                             name,
@@ -250,6 +255,7 @@ fn append(
                             polygon,
                             two_sided,
                             texture,
+                            emission_texture,
                             light_group: None,
                         });
                         *counter += 1;

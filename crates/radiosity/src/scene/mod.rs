@@ -68,6 +68,10 @@ pub struct Surface {
     pub two_sided: bool,
     /// A texture that multiplies the material's reflectance, averaged over each element.
     pub texture: Option<SurfaceTexture>,
+    /// A texture that multiplies the material's emission, averaged over each element
+    /// ([`crate::mesh::reflectance::element_emissions`]). It modulates the emission only: a
+    /// surface emits (and is an emitter) when its material's emission is above 0.
+    pub emission_texture: Option<SurfaceTexture>,
     /// The light group the scene file names for this surface, in place of its material's
     /// ([`Scene::light_groups`]).
     pub light_group: Option<String>,
@@ -275,6 +279,7 @@ impl Scene {
                 polygon,
                 two_sided: s.two_sided,
                 texture: None,
+                emission_texture: None,
                 light_group: s.group.clone(),
             });
         }

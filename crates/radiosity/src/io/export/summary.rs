@@ -108,9 +108,9 @@ fn light_groups(scene: &Scene, mesh: &Mesh, groups: Option<&GroupSolutions>) -> 
             }
         }
     }
-    for element in &mesh.elements {
+    let element_emission = crate::mesh::reflectance::element_emissions(scene, mesh);
+    for (element, emission) in mesh.elements.iter().zip(&element_emission) {
         if let Some(g) = light_groups.of(element.surface) {
-            let emission = scene.material_of(element.surface).emission;
             for c in 0..3 {
                 power[g][c] += element.area * emission[c];
             }

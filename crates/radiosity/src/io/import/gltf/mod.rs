@@ -23,7 +23,8 @@
 //!   skipped with a warning.
 //! - Materials: `baseColorFactor` as diffuse reflectance (raw, not clamped: the scene builder
 //!   clamps), `baseColorTexture` decoded to linear RGB, and `emissiveFactor` ×
-//!   `KHR_materials_emissive_strength` as emitted radiance. The engine is diffuse only, so
+//!   `KHR_materials_emissive_strength` as emitted radiance, times `emissiveTexture` (also
+//!   sRGB, decoded to linear) where there is one. The engine is diffuse only, so
 //!   metallic and roughness are ignored (with one warning).
 //! - Degenerate and duplicate triangles are kept: [`super::clean`] handles them for every
 //!   format.
@@ -59,6 +60,13 @@ const BYTES_PER_POLYGON: u64 = 320;
 
 /// Name of the material given to primitives without one (glTF's default material).
 const DEFAULT_MATERIAL: &str = "default";
+
+/// What a texture is for, in warnings: its name and the factor used without it.
+type TextureRole = (&'static str, &'static str);
+/// `baseColorTexture`.
+const BASE_COLOUR: TextureRole = ("base colour", "baseColorFactor");
+/// `emissiveTexture`.
+const EMISSIVE: TextureRole = ("emissive", "emissiveFactor");
 
 /// Reads a `.gltf` or `.glb` file into plain data.
 ///
@@ -169,19 +177,39 @@ impl Importer<'_> {
             }
             let strength = f64::from(material.emissive_strength().unwrap_or(1.0));
             let emitted = material.emissive_factor().map(|e| f64::from(e) * strength);
-            if material.emissive_texture().is_some() {
-                self.warn(format!(
-                    "{}: material \"{name}\" has an emissiveTexture, which is ignored: the \
-                     whole surface emits emissiveFactor × strength ({}, {}, {}).",
-                    self.file, emitted[0], emitted[1], emitted[2]
-                ));
-            }
             let (texture, uv_set) = match pbr.base_color_texture() {
                 Some(info) => {
-                    let texture = self.texture(&info.texture().source(), &name);
+                    let texture = self.texture(&info.texture().source(), &name, BASE_COLOUR);
                     (texture, texture.map(|_| info.tex_coord()))
                 }
                 None => (None, None),
+            };
+            // A polygon carries one set of texture coordinates: the emissive texture shares
+            // the base colour's (when that is used), else it brings its own.
+            let (emission_texture, uv_set) = match material.emissive_texture() {
+                Some(info) => {
+                    let emission = self.texture(&info.texture().source(), &name, EMISSIVE);
+                    match (emission, uv_set) {
+                        (None, _) => (None, uv_set),
+                        (Some(t), None) => (Some(t), Some(info.tex_coord())),
+                        (Some(t), Some(set)) if set == info.tex_coord() => (Some(t), uv_set),
+                        (Some(_), Some(set)) => {
+                            self.warn(format!(
+                                "{}: material \"{name}\" has its emissiveTexture on TEXCOORD_{} \
+                                 and its baseColorTexture on TEXCOORD_{set}; only one set is \
+                                 read, so the emissiveTexture is ignored and the whole surface \
+                                 emits emissiveFactor × strength ({}, {}, {}).",
+                                self.file,
+                                info.tex_coord(),
+                                emitted[0],
+                                emitted[1],
+                                emitted[2]
+                            ));
+                            (None, uv_set)
+                        }
+                    }
+                }
+                None => (None, uv_set),
             };
             self.uv_sets.push(uv_set);
             self.desc.materials.push(ImportedMaterial {
@@ -189,6 +217,7 @@ impl Importer<'_> {
                 reflectance: [r, g, b],
                 emitted_radiance: emitted,
                 reflectance_texture: texture,
+                emission_texture,
                 two_sided: material.double_sided(),
             });
         }
@@ -210,7 +239,12 @@ impl Importer<'_> {
 
     /// The texture decoded from a glTF image, decoding it on first use. A failure is a
     /// warning: the material keeps its colour factor.
-    fn texture(&mut self, image: &::gltf::Image<'_>, material: &str) -> Option<usize> {
+    fn texture(
+        &mut self,
+        image: &::gltf::Image<'_>,
+        material: &str,
+        role: TextureRole,
+    ) -> Option<usize> {
         if let Some(&known) = self.image_textures.get(&image.index()) {
             return known;
         }
@@ -247,9 +281,9 @@ impl Importer<'_> {
             }
             Err(problem) => {
                 self.warn(format!(
-                    "{}: the base colour texture of material \"{material}\" ({label}) cannot be \
-                     used: {problem}. The material uses its baseColorFactor alone.",
-                    self.file
+                    "{}: the {} texture of material \"{material}\" ({label}) cannot be used: \
+                     {problem}. The material uses its {} alone.",
+                    self.file, role.0, role.1
                 ));
                 None
             }
@@ -279,6 +313,7 @@ impl Importer<'_> {
             reflectance: [1.0; 3],
             emitted_radiance: [0.0; 3],
             reflectance_texture: None,
+            emission_texture: None,
             // The glTF default material is single-sided.
             two_sided: false,
         });

@@ -165,6 +165,7 @@ impl Assembly {
             reflectance: [DEFAULT_REFLECTANCE; 3],
             emitted_radiance: [0.0; 3],
             reflectance_texture: None,
+            emission_texture: None,
             two_sided: false,
         });
         let index = self.materials.len() - 1;

@@ -5,7 +5,7 @@
 //! exactly as the file's decimals parse, every face index resolved (relative ones included)
 //! and checked; `assemble.rs` then turns each face into one polygon, without triangulation, so
 //! that a planar quad stays one polygon (the mesher grids quads; two triangles would mesh
-//! worse). The MTL files are read by `mtl.rs` (a few keys matter: `Kd`, `Ke`, `map_Kd`), in
+//! worse). The MTL files are read by `mtl.rs` (a few keys matter: `Kd`, `Ke`, `map_Kd`, `map_Ke`), in
 //! `f64` and with warnings that name the file and line.
 //!
 //! The parser is our own because the OBJ crate it replaced, tobj (4.0), trusts its input in
@@ -69,7 +69,7 @@ const DEFAULT_MATERIAL: &str = "default";
 ///
 /// Materials: every one the libraries define (the first definition of a name wins), with `Kd`
 /// as reflectance (0.8 where absent), `Ke` as emitted radiance (0 where absent; one number
-/// means grey) and `map_Kd` decoded to linear RGB. A material that faces use but no library
+/// means grey), `map_Kd` and `map_Ke` decoded to linear RGB. A material that faces use but no library
 /// defines gets reflectance 0.8, and faces before any `usemtl` get a material named "default"
 /// with reflectance 0.8; both with a warning.
 ///

@@ -25,7 +25,8 @@ const MAP_OPTIONS: [(&str, usize, usize); 12] = [
     ("-texres", 1, 1),
 ];
 
-/// MTL texture statements besides the `map_*` family; `map_Kd` is the only map read.
+/// MTL texture statements besides the `map_*` family; `map_Kd` and `map_Ke` are the only
+/// maps read.
 const OTHER_MAPS: [&str; 5] = ["bump", "disp", "decal", "refl", "norm"];
 
 /// The files an `mtllib` statement names: the whole argument if such a file exists (names may
@@ -68,7 +69,7 @@ pub(super) struct Library {
 
 /// The uses of one unsupported map kind in one library.
 struct IgnoredMap {
-    /// The kind as first written (`map_Ke`, `bump`).
+    /// The kind as first written (`map_Ks`, `bump`).
     kind: String,
     /// (material, options as written) per statement.
     uses: Vec<(String, String)>,
@@ -134,33 +135,41 @@ impl Library {
                         )),
                     }
                 }
-                "map_kd" => {
+                "map_kd" | "map_ke" => {
+                    let (kind, factor) = if lower == "map_kd" {
+                        ("map_Kd", "Kd")
+                    } else {
+                        ("map_Ke", "Ke")
+                    };
                     let (options, written) = split_map(line.rest(keyword));
                     if !options.is_empty() {
                         warnings.push(format!(
-                            "{place}: material \"{name}\": the map_Kd options {options} are not \
+                            "{place}: material \"{name}\": the {kind} options {options} are not \
                              supported and were ignored; the texture is applied as it is."
                         ));
                     }
                     if written.is_empty() {
                         warnings.push(format!(
-                            "{place}: material \"{name}\": map_Kd names no file; the material \
+                            "{place}: material \"{name}\": {kind} names no file; the material \
                              has no texture."
                         ));
                         continue;
                     }
                     let texture = self.texture(base, written).map_err(|problem| {
                         format!(
-                            "{place}: material \"{name}\": its map_Kd texture {} cannot be \
+                            "{place}: material \"{name}\": its {kind} texture {} cannot be \
                              used ({problem}); the material is used without a texture, with \
-                             its Kd alone.",
+                             its {factor} alone.",
                             resolve(base, written).display()
                         )
                     });
                     let slot = current.and_then(|i| self.materials.get_mut(i));
                     match (texture, slot) {
-                        (Ok(texture), Some(material)) => {
+                        (Ok(texture), Some(material)) if lower == "map_kd" => {
                             material.reflectance_texture = Some(texture);
+                        }
+                        (Ok(texture), Some(material)) => {
+                            material.emission_texture = Some(texture);
                         }
                         (Err(warning), _) => warnings.push(warning),
                         (Ok(_), None) => {}
@@ -210,6 +219,7 @@ impl Library {
             reflectance: [DEFAULT_REFLECTANCE; 3],
             emitted_radiance: [0.0; 3],
             reflectance_texture: None,
+            emission_texture: None,
             two_sided: false,
         });
         Some(index)
@@ -234,7 +244,7 @@ impl Library {
 
     /// One warning per library and unsupported map kind, naming the materials.
     pub(super) fn finish_warnings(&self, warnings: &mut Vec<String>) {
-        for ((mtl, lower), IgnoredMap { kind, uses }) in &self.ignored_maps {
+        for ((mtl, _), IgnoredMap { kind, uses }) in &self.ignored_maps {
             let mut names: Vec<String> = Vec::new();
             for (name, _) in uses {
                 let quoted = format!("\"{name}\"");
@@ -252,11 +262,8 @@ impl Library {
             } else {
                 format!(", and with them their options {}", options.join("; "))
             };
-            let consequence = if lower == "map_ke" {
-                " Those materials emit their uniform Ke instead of a textured emission."
-            } else {
-                " The engine is diffuse only: only Kd, map_Kd and Ke are used."
-            };
+            let consequence =
+                " The engine is diffuse only: only Kd, map_Kd, Ke and map_Ke are used.";
             warnings.push(format!(
                 "{mtl}: {kind} maps are not supported and were ignored in {} {}{options}.\
                  {consequence}",
@@ -382,6 +389,7 @@ pub(super) fn add_undefined_materials(
             reflectance: [DEFAULT_REFLECTANCE; 3],
             emitted_radiance: [0.0; 3],
             reflectance_texture: None,
+            emission_texture: None,
             two_sided: false,
         });
         let faces = if *faces == 1 {
