@@ -1144,3 +1144,243 @@ fn zdm2_scene() {
     assert_abs_diff_eq!(hi[..], [43.32, 23.98, 30.31][..], epsilon = 0.01);
     eprintln!("zdm2 warnings: {:?}", desc.warnings);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Emissive textures
+// ---------------------------------------------------------------------------------------------
+
+/// sRGB 188 decoded to linear.
+const SRGB_188: f64 = 0.502_886;
+
+/// A 16×2 PNG: the left 8 columns sRGB (188, 0, 0), the right 8 (0, 0, 255).
+fn red_blue_png() -> Vec<u8> {
+    let mut image = image::RgbImage::new(16, 2);
+    for (x, _, pixel) in image.enumerate_pixels_mut() {
+        *pixel = if x < 8 {
+            image::Rgb([188, 0, 0])
+        } else {
+            image::Rgb([0, 0, 255])
+        };
+    }
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .unwrap();
+    bytes
+}
+
+/// Three quads in z = 0 with the red/blue emissive texture, emissiveFactor (1, 0.5, 1) ×
+/// strength 2: "red" (x 0..0.5, y 0..1) mapped inside the red half (u 0.0625..0.4375), "blue"
+/// (x 0.5..1) inside the blue half (u 0.5625..0.9375), both clear of the texels' bilinear
+/// blend, and "both" (x 0..1, y 2..3) spanning the whole texture (u 0..1).
+fn emissive_document(bin: &mut Bin) -> Value {
+    let quad = |x0: f32, x1: f32, y0: f32| {
+        [
+            [x0, y0, 0.0],
+            [x1, y0, 0.0],
+            [x1, y0 + 1.0, 0.0],
+            [x0, y0 + 1.0, 0.0],
+        ]
+    };
+    // glTF UVs: v runs downwards; the rows are equal, so any v in the image will do.
+    let uv = |u0: f32, u1: f32| [[u0, 0.75], [u1, 0.75], [u1, 0.25], [u0, 0.25]];
+    let mut meshes = Vec::new();
+    for (x0, x1, y0, u0, u1) in [
+        (0.0, 0.5, 0.0, 0.0625, 0.4375),
+        (0.5, 1.0, 0.0, 0.5625, 0.9375),
+        (0.0, 1.0, 2.0, 0.0, 1.0),
+    ] {
+        let positions = bin.positions(&quad(x0, x1, y0));
+        let uvs = bin.uvs(&uv(u0, u1));
+        let indices = bin.indices(&QUAD_INDICES);
+        meshes.push(json!({ "primitives": [{
+            "attributes": { "POSITION": positions, "TEXCOORD_0": uvs },
+            "indices": indices,
+            "material": 0,
+        }]}));
+    }
+    let image = bin.view(&red_blue_png());
+    json!({
+        "extensionsUsed": ["KHR_materials_emissive_strength"],
+        "scene": 0,
+        "scenes": [{ "nodes": [0, 1, 2] }],
+        "nodes": [
+            { "name": "red", "mesh": 0 },
+            { "name": "blue", "mesh": 1 },
+            { "name": "both", "mesh": 2 },
+        ],
+        "meshes": meshes,
+        "images": [{ "bufferView": image, "mimeType": "image/png", "name": "red-blue" }],
+        "samplers": [{ "magFilter": 9729, "minFilter": 9729 }],
+        "textures": [{ "source": 0, "sampler": 0 }],
+        "materials": [{
+            "name": "screen",
+            "pbrMetallicRoughness": { "baseColorFactor": [0.5, 0.5, 0.5, 1.0],
+                                      "metallicFactor": 0.0 },
+            "emissiveFactor": [1.0, 0.5, 1.0],
+            "emissiveTexture": { "index": 0 },
+            "extensions": { "KHR_materials_emissive_strength": { "emissiveStrength": 2.0 } },
+        }],
+    })
+}
+
+/// Σ A·E per channel over the elements of the surfaces whose name starts with `group`, with
+/// their area.
+fn group_power(
+    scene: &radiosity::scene::Scene,
+    mesh: &radiosity::mesh::Mesh,
+    emission: &[[f64; 3]],
+    group: &str,
+) -> ([f64; 3], f64) {
+    let (mut power, mut area) = ([0.0; 3], 0.0);
+    for (s, surface) in scene.surfaces.iter().enumerate() {
+        if !surface.name.starts_with(&format!("{group}#")) {
+            continue;
+        }
+        area += surface.polygon.area;
+        for id in &mesh.surface_elements[s] {
+            let e = &mesh.elements[id.0 as usize];
+            for c in 0..3 {
+                power[c] += e.area * emission[id.0 as usize][c];
+            }
+        }
+    }
+    (power, area)
+}
+
+#[test]
+fn emissive_texture_modulates_element_emission() {
+    use radiosity::mesh::reflectance::{element_emissions, surface_emissions};
+    use radiosity::mesh::{Mesh, MeshOptions};
+    use std::f64::consts::PI;
+
+    let dir = scratch_dir("emissive-texture");
+    let mut bin = Bin::default();
+    let doc = emissive_document(&mut bin);
+    let path = write(&dir, "emissive", doc, bin, Container::Embedded);
+    let desc = read(&path);
+    assert!(desc.warnings.is_empty(), "{:?}", desc.warnings);
+    assert_eq!(desc.textures.len(), 1);
+    assert_eq!(desc.materials[0].emission_texture, Some(0));
+    assert_eq!(desc.materials[0].reflectance_texture, None);
+    assert_eq!(desc.materials[0].emitted_radiance, [2.0, 1.0, 2.0]);
+    let texels = &desc.textures[0].pixels;
+    assert!(
+        (f64::from(texels[0][0]) - SRGB_188).abs() < 1e-5,
+        "{texels:?}"
+    );
+    assert_eq!(texels[15], [0.0, 0.0, 1.0]);
+
+    let scene = radiosity::prelude::load_scene(&path).unwrap();
+    assert!(scene.has_emitter());
+    assert_eq!(scene.surfaces.len(), 6, "three quads of two triangles");
+    assert!(scene.surfaces.iter().all(|s| s.emission_texture.is_some()));
+    let mesh = Mesh::build(
+        &scene,
+        &MeshOptions {
+            target_elements: 400,
+            max_element_area: None,
+        },
+    )
+    .unwrap();
+    let emission = element_emissions(&scene, &mesh);
+    // E = π · factor × strength × texel.
+    let red = [PI * 2.0 * SRGB_188, 0.0, 0.0];
+    let blue = [0.0, 0.0, PI * 2.0];
+    let mut seen = [0usize; 2];
+    for (e, emitted) in mesh.elements.iter().zip(&emission) {
+        let name = &scene.surfaces[e.surface.0 as usize].name;
+        let expected = if name.starts_with("red#") {
+            seen[0] += 1;
+            red
+        } else if name.starts_with("blue#") {
+            seen[1] += 1;
+            blue
+        } else {
+            continue;
+        };
+        assert_abs_diff_eq!(emitted[..], expected[..], epsilon = 1e-5);
+    }
+    assert!(seen[0] > 10 && seen[1] > 10, "{seen:?}");
+
+    // Power: each half emits its area × factor × π × texel; the emitters the final gather and
+    // the path tracer sample carry the surface's mean, so the same power.
+    let per_surface = surface_emissions(&scene, &mesh, &emission);
+    for (group, texel) in [("red", red), ("blue", blue)] {
+        let (power, area) = group_power(&scene, &mesh, &emission, group);
+        assert_abs_diff_eq!(area, 0.5, epsilon = 1e-12);
+        for c in 0..3 {
+            assert_abs_diff_eq!(power[c], area * texel[c], epsilon = 1e-5);
+        }
+    }
+    for (s, surface) in scene.surfaces.iter().enumerate() {
+        let mut sum = [0.0; 3];
+        for id in &mesh.surface_elements[s] {
+            let e = &mesh.elements[id.0 as usize];
+            for c in 0..3 {
+                sum[c] += e.area * emission[id.0 as usize][c];
+            }
+        }
+        for c in 0..3 {
+            let exact = surface.polygon.area * per_surface[s][c];
+            assert!((sum[c] - exact).abs() <= 1e-12 * (1.0 + exact), "{s} {c}");
+        }
+    }
+
+    // The quad across the whole texture: over one period of the (wrapping) bilinear texture
+    // the mean is the texels' mean, half red and half blue; the 4 × 4 samples per element
+    // approximate the blend between them.
+    let (power, area) = group_power(&scene, &mesh, &emission, "both");
+    assert_abs_diff_eq!(area, 1.0, epsilon = 1e-12);
+    let mean = [0.5 * red[0], 0.0, 0.5 * blue[2]];
+    eprintln!("spanning quad: power {power:?}, area × mean {mean:?}");
+    for c in [0, 2] {
+        assert!(
+            (power[c] - mean[c]).abs() < 1e-3 * mean[c],
+            "channel {c}: {} vs {}",
+            power[c],
+            mean[c]
+        );
+    }
+    assert_eq!(power[1], 0.0);
+}
+
+#[test]
+fn missing_emissive_texture_is_a_warning() {
+    let dir = scratch_dir("emissive-missing");
+    let mut bin = Bin::default();
+    let mut doc = emissive_document(&mut bin);
+    doc["images"] = json!([{ "uri": "missing.png" }]);
+    let path = write(&dir, "missing-emissive", doc, bin, Container::Embedded);
+    let desc = read(&path);
+    assert!(desc.textures.is_empty());
+    assert_eq!(desc.materials[0].emission_texture, None);
+    assert_eq!(desc.materials[0].emitted_radiance, [2.0, 1.0, 2.0]);
+    assert!(desc.polygons.iter().all(|p| p.uvs.is_none()));
+    assert_eq!(desc.warnings.len(), 1, "{:?}", desc.warnings);
+    let warning = &desc.warnings[0];
+    assert!(warning.contains("missing-emissive.gltf") && warning.contains("missing.png"));
+    assert!(
+        warning.contains("emissive texture of material \"screen\""),
+        "{warning}"
+    );
+    assert!(warning.contains("emissiveFactor alone"), "{warning}");
+
+    // The scene emits the factor alone, uniformly: E = π · (2, 1, 2).
+    let scene = radiosity::prelude::load_scene(&path).unwrap();
+    let mesh = radiosity::mesh::Mesh::build(
+        &scene,
+        &radiosity::mesh::MeshOptions {
+            target_elements: 50,
+            max_element_area: None,
+        },
+    )
+    .unwrap();
+    let pi = std::f64::consts::PI;
+    for e in radiosity::mesh::reflectance::element_emissions(&scene, &mesh) {
+        assert_abs_diff_eq!(e[..], [2.0 * pi, pi, 2.0 * pi][..], epsilon = 1e-12);
+    }
+}

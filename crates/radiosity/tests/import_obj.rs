@@ -316,13 +316,16 @@ fn polygons_uvs_materials_and_texture() {
             .unwrap_or_else(|| panic!("no warning with {needles:?} in {w:#?}"))
     };
     assert!(find(&["map_Kd options -s 1 1 1", "\"checker\""]).contains("textured.mtl:4"));
-    assert!(find(&["map_Ke", "-mm 0 0.5", "\"lamp\""]).contains("uniform Ke"));
+    // map_Ke is read like map_Kd: its options are ignored, and lamp.png is missing.
+    assert!(find(&["map_Ke options -mm 0 0.5", "\"lamp\""]).contains("textured.mtl:8"));
+    assert!(find(&["map_Ke texture", "lamp.png", "\"lamp\""]).contains("its Ke alone"));
+    assert_eq!(lamp.emission_texture, None);
     find(&["map_Ks", "\"lamp\""]);
     find(&["bump", "-bm 0.5", "\"lamp\""]);
     find(&["textured.mtl:14", "\"grey\"", "Kd", "three"]);
     find(&["textured.obj", "\"ghost\" (1 face)", "not defined"]);
     find(&["textured.obj", "1 face of \"loose\" has no material", "0.8"]);
-    assert_eq!(w.len(), 7, "{w:#?}");
+    assert_eq!(w.len(), 8, "{w:#?}");
     assert!(w.iter().all(|m| m.ends_with('.')), "{w:#?}");
     assert!(!w.iter().any(|m| m.contains("checker.png")), "{w:#?}");
 }
@@ -440,7 +443,7 @@ fn holodeck() {
         .collect();
     assert_eq!(screens, [4, 4, 4], "3 quads: the README's 6 triangles");
 
-    // map_Kd wall.png is read (512 x 512); map_Ks and map_Ke (with -mm) are not.
+    // map_Kd wall.png is read (512 x 512); map_Ks is not, and map_Ke's screen.png is missing.
     assert_eq!(mesh.textures.len(), 1);
     assert_eq!(
         (mesh.textures[0].width, mesh.textures[0].height),
@@ -465,7 +468,7 @@ fn holodeck() {
     let w = &mesh.warnings;
     assert!(
         w.iter()
-            .any(|m| m.contains("map_Ke") && m.contains("-mm 0 0.4") && m.contains("\"screens\"")),
+            .any(|m| m.contains("map_Ke options -mm 0 0.4") && m.contains("\"screens\"")),
         "{w:#?}"
     );
     assert!(
@@ -473,7 +476,12 @@ fn holodeck() {
             .any(|m| m.contains("map_Ks") && m.contains("\"holodeckwirefrane\"")),
         "{w:#?}"
     );
-    assert_eq!(w.len(), 2, "{w:#?}");
+    assert!(
+        w.iter()
+            .any(|m| m.contains("map_Ke texture") && m.contains("screen.png")),
+        "{w:#?}"
+    );
+    assert_eq!(w.len(), 3, "{w:#?}");
     assert!(w.iter().all(|m| m.contains("holodeck.mtl")));
 }
 
@@ -896,5 +904,130 @@ fn one_texture_under_several_spellings_is_decoded_once() {
     for k in 0..spellings.len() {
         let textured = material(&mesh, &format!("m{k}")).reflectance_texture;
         assert_eq!(textured, Some(0), "m{k}");
+    }
+}
+
+/// An OBJ with three quads in z = 0 under one material, `Ke 3 0.5 1` × `map_Ke` of a 16×2
+/// texture, sRGB (188, 0, 0) on the left 8 columns and (0, 0, 255) on the right 8: "red"
+/// (x 0..0.5) mapped inside the red half (u 0.0625..0.4375), "blue" (x 0.5..1) inside the blue
+/// half (u 0.5625..0.9375), both clear of the bilinear blend, and "both" (x 0..1, y 2..3)
+/// spanning the whole texture.
+fn write_emissive_obj(dir: &Path) -> std::path::PathBuf {
+    let mut image = image::RgbImage::new(16, 2);
+    for (x, _, pixel) in image.enumerate_pixels_mut() {
+        *pixel = image::Rgb(if x < 8 { [188, 0, 0] } else { [0, 0, 255] });
+    }
+    image.save(dir.join("red-blue.png")).unwrap();
+    std::fs::write(
+        dir.join("screen.mtl"),
+        "newmtl screen\nKd 0.5\nKe 3 0.5 1\nmap_Ke red-blue.png\n",
+    )
+    .unwrap();
+    let mut obj = String::from("mtllib screen.mtl\nusemtl screen\n");
+    for (k, (name, x0, x1, y0, u0, u1)) in [
+        ("red", 0.0, 0.5, 0.0, 0.0625, 0.4375),
+        ("blue", 0.5, 1.0, 0.0, 0.5625, 0.9375),
+        ("both", 0.0, 1.0, 2.0, 0.0, 1.0),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let y1 = y0 + 1.0;
+        obj.push_str(&format!(
+            "g {name}\nv {x0} {y0} 0\nv {x1} {y0} 0\nv {x1} {y1} 0\nv {x0} {y1} 0\n\
+             vt {u0} 0.25\nvt {u1} 0.25\nvt {u1} 0.75\nvt {u0} 0.75\n"
+        ));
+        let i = 4 * k;
+        obj.push_str(&format!(
+            "f {}/{} {}/{} {}/{} {}/{}\n",
+            i + 1,
+            i + 1,
+            i + 2,
+            i + 2,
+            i + 3,
+            i + 3,
+            i + 4,
+            i + 4
+        ));
+    }
+    let path = dir.join("screen.obj");
+    std::fs::write(&path, obj).unwrap();
+    path
+}
+
+#[test]
+fn map_ke_modulates_element_emission() {
+    use radiosity::mesh::reflectance::{element_emissions, surface_emissions};
+    use radiosity::mesh::{Mesh, MeshOptions};
+    use std::f64::consts::PI;
+
+    let dir = scratch_dir("map-ke");
+    let path = write_emissive_obj(&dir);
+    let desc = read_obj(&path).unwrap();
+    assert!(desc.warnings.is_empty(), "{:#?}", desc.warnings);
+    let screen = material(&desc, "screen");
+    assert_eq!(screen.emission_texture, Some(0));
+    assert_eq!(screen.reflectance_texture, None);
+    assert_eq!(screen.emitted_radiance, [3.0, 0.5, 1.0]);
+    // sRGB 188 is linear 0.502886.
+    let srgb_188 = f64::from(desc.textures[0].pixels[0][0]);
+    assert!((srgb_188 - 0.502_886).abs() < 1e-5, "{srgb_188}");
+
+    let scene = radiosity::prelude::load_scene(&path).unwrap();
+    assert!(scene.has_emitter());
+    assert_eq!(scene.surfaces.len(), 3, "quads stay quads");
+    let mesh = Mesh::build(
+        &scene,
+        &MeshOptions {
+            target_elements: 400,
+            max_element_area: None,
+        },
+    )
+    .unwrap();
+    let emission = element_emissions(&scene, &mesh);
+    let per_surface = surface_emissions(&scene, &mesh, &emission);
+    // E = π · Ke × texel.
+    let red = [PI * 3.0 * srgb_188, 0.0, 0.0];
+    let blue = [0.0, 0.0, PI];
+    let half = [0.5 * red[0], 0.0, 0.5 * blue[2]];
+    for (s, surface) in scene.surfaces.iter().enumerate() {
+        let group = surface.name.split('#').next().unwrap();
+        let (expected, tolerance) = match group {
+            "red" => (red, 1e-5),
+            "blue" => (blue, 1e-5),
+            _ => (half, 1e-3),
+        };
+        let elements = &mesh.surface_elements[s];
+        assert!(elements.len() > 10, "{}", surface.name);
+        let mut power = [0.0; 3];
+        for id in elements {
+            let (e, emitted) = (&mesh.elements[id.0 as usize], emission[id.0 as usize]);
+            if group != "both" {
+                for c in 0..3 {
+                    assert!((emitted[c] - expected[c]).abs() < 1e-5, "{emitted:?}");
+                }
+            }
+            for c in 0..3 {
+                power[c] += e.area * emitted[c];
+            }
+        }
+        let area = surface.polygon.area;
+        eprintln!(
+            "{}: area {area}, Σ A·E {power:?}, area × Ke × π × texel mean {:?}",
+            surface.name,
+            expected.map(|x| x * area)
+        );
+        for c in 0..3 {
+            let exact = area * expected[c];
+            assert!(
+                (power[c] - exact).abs() <= tolerance * exact.max(1e-9),
+                "{} channel {c}: {} vs {exact}",
+                surface.name,
+                power[c]
+            );
+            // The emitters that direct light samples carry the same power.
+            let sampled = area * per_surface[s][c];
+            assert!((power[c] - sampled).abs() <= 1e-12 * (1.0 + sampled));
+        }
     }
 }
