@@ -663,3 +663,34 @@ fn an_irradiance_image_shows_the_light_on_the_surfaces() {
         "the corner sees past the 2 m floor"
     );
 }
+
+/// A model with lights included twice: the second copy's lights are renamed as surfaces
+/// are (`bulb~2`), rather than the scene failing on a repeated name; each copy's lights are
+/// placed by its include's transform.
+#[test]
+fn a_model_included_twice_brings_its_lights_twice() {
+    let dir = common::scratch_dir("lights-twice");
+    std::fs::copy(
+        common::repo("crates/radiosity/tests/data/gltf/lights.gltf"),
+        dir.join("lights.gltf"),
+    )
+    .unwrap();
+    let text = json!({
+        "materials": {},
+        "meshes": [
+            {"mesh": "lights.gltf"},
+            {"mesh": "lights.gltf", "transform": {"translate": [20, 0, 0]}}
+        ]
+    });
+    let path = dir.join("twice.json");
+    std::fs::write(&path, text.to_string()).unwrap();
+    let scene = load_scene(&path).unwrap();
+    let names: Vec<&str> = scene.lights.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(names, ["bulb", "spot", "sun", "bulb~2", "spot~2", "sun~2"]);
+    let position = |k: usize| match &scene.lights[k].kind {
+        radiosity::scene::lights::LightKind::Point { position, .. } => *position,
+        _ => unreachable!("bulbs are point lights"),
+    };
+    assert_eq!(position(0), DVec3::new(0.0, 2.0, 0.0));
+    assert_eq!(position(3), DVec3::new(20.0, 2.0, 0.0));
+}

@@ -305,13 +305,28 @@ impl Scene {
             ));
         }
 
-        // The scene file's lights, then those the mesh files carry.
-        let all_lights: Vec<desc::lights::LightDesc> = desc
-            .lights
+        // The scene file's lights, then those the mesh files carry. A file's light whose
+        // name is taken (files repeat names; a model included twice repeats all of them) is
+        // renamed `name~2`, `name~3`, ... as surfaces are: only the scene file's own names
+        // must be unique.
+        let mut all_lights: Vec<desc::lights::LightDesc> = desc.lights.clone();
+        let mut taken: std::collections::HashSet<String> = all_lights
             .iter()
-            .cloned()
-            .chain(parts.lights.drain(..))
+            .filter_map(|l| l.name().map(str::to_owned))
             .collect();
+        for mut light in parts.lights.drain(..) {
+            if let Some(name) = light.name().map(str::to_owned) {
+                let mut candidate = name.clone();
+                let mut k = 1;
+                while taken.contains(&candidate) {
+                    k += 1;
+                    candidate = format!("{name}~{k}");
+                }
+                light.set_name(candidate.clone());
+                taken.insert(candidate);
+            }
+            all_lights.push(light);
+        }
         let lights = lights::lights_from_desc(
             &all_lights,
             &lights::LightContext {

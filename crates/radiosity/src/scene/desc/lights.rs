@@ -21,6 +21,31 @@ pub enum LightDesc {
     Sky(SkyDesc),
 }
 
+impl LightDesc {
+    /// The name given, if any.
+    pub fn name(&self) -> Option<&str> {
+        match self {
+            LightDesc::Point(d) => d.name.as_deref(),
+            LightDesc::Spot(d) => d.name.as_deref(),
+            LightDesc::Luminaire(d) => d.name.as_deref(),
+            LightDesc::Sun(d) => d.name.as_deref(),
+            LightDesc::Sky(d) => d.name.as_deref(),
+        }
+    }
+
+    /// Gives it the name `name`.
+    pub fn set_name(&mut self, name: String) {
+        let slot = match self {
+            LightDesc::Point(d) => &mut d.name,
+            LightDesc::Spot(d) => &mut d.name,
+            LightDesc::Luminaire(d) => &mut d.name,
+            LightDesc::Sun(d) => &mut d.name,
+            LightDesc::Sky(d) => &mut d.name,
+        };
+        *slot = Some(name);
+    }
+}
+
 /// How bright a point, spot or luminaire is: exactly one of `intensity` (radiometric, per
 /// channel), `candela` or `lumens` (photometric, with a `colour`).
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
