@@ -294,17 +294,11 @@ impl GatherScene {
                 direct[c] += q.weight * h[c];
             }
         }
-        // Point sources and suns as the solve took them: exact over the element.
+        // Point sources and suns as the solve took them (the same points, penumbrae
+        // included), so that what is subtracted is exactly what the solve added.
         let mut punctual = [[0.0; 3]];
-        self.sources.punctual_over_element(
-            mesh,
-            id,
-            occluders,
-            &points,
-            &mut rng,
-            false,
-            &mut punctual,
-        );
+        self.sources
+            .punctual_over_element(mesh, id, occluders, &points, false, &mut punctual);
         for c in 0..3 {
             direct[c] += punctual[0][c];
         }

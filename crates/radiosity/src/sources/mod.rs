@@ -43,6 +43,9 @@ pub const SKY_RAYS_PER_POINT: usize = 16;
 /// fraction of an element crossed by a straight edge is within about 1/16² of the truth.
 pub const PENUMBRA_POINTS: usize = 256;
 
+/// The seed of the penumbrae's streams, one per element ("penumbra" in ASCII, truncated).
+const PENUMBRA_STREAMS: u64 = 0x7065_6e75_6d62;
+
 /// A point source as the direct light needs it.
 #[derive(Clone, Debug)]
 struct PointSource {
@@ -228,18 +231,20 @@ impl LightSources {
     /// `points` (see the module documentation); per sun, E·cos θ times the visible fraction.
     /// Where the quadrature points disagree on visibility (a shadow's edge crosses the
     /// element) the visibility is taken again at [`PENUMBRA_POINTS`] stratified random
-    /// points from `rng`: the fixed points would bias every edge element the same way.
-    #[allow(clippy::too_many_arguments)]
+    /// points: the fixed points would bias every edge element the same way. Those points
+    /// come from a stream of the element's own that no seed changes, so that the solve's
+    /// source term and the final gather, which subtracts this direct part from the solved
+    /// light to find the indirect part, get the very same value.
     pub fn punctual_over_element(
         &self,
         mesh: &Mesh,
         id: ElementId,
         occluders: &dyn Visibility,
         points: &[QuadraturePoint],
-        rng: &mut Pcg32,
         by_group: bool,
         out: &mut [[f64; 3]],
     ) {
+        let rng = &mut Pcg32::new(PENUMBRA_STREAMS, u64::from(id.0));
         if self.points.is_empty() && self.suns.is_empty() {
             return;
         }
@@ -406,9 +411,9 @@ pub fn element_direct(
         let mut out = vec![[0.0; 3]; groups];
         let mut points = Vec::new();
         quadrature(mesh, id, QuadratureLevel::Fine, &mut points);
-        let mut rng = Pcg32::new(seed ^ 0x736b_795f, u64::from(id.0));
-        sources.punctual_over_element(mesh, id, occluders, &points, &mut rng, true, &mut out);
+        sources.punctual_over_element(mesh, id, occluders, &points, true, &mut out);
         if sources.has_sky() {
+            let mut rng = Pcg32::new(seed ^ 0x736b_795f, u64::from(id.0));
             let mut strata = Vec::new();
             let mut sky = vec![[0.0; 3]; groups];
             for q in &points {
