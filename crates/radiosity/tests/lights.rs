@@ -694,3 +694,104 @@ fn a_model_included_twice_brings_its_lights_twice() {
     assert_eq!(position(0), DVec3::new(0.0, 2.0, 0.0));
     assert_eq!(position(3), DVec3::new(20.0, 2.0, 0.0));
 }
+
+/// An area luminaire (`area_samples`): the file's 0.6 m × 0.6 m opening as N × N points.
+/// Far away it is the point luminaire (within 0.1 % at 20 m, where the opening subtends
+/// 1.7°); close to it the point and the area differ, and the area versions converge as N
+/// grows (N = 4 nearer to N = 16 than the point is); the flux is the file's either way.
+#[test]
+fn an_area_luminaire_converges_to_its_point_far_away_and_spreads_near_it() {
+    let dir = common::scratch_dir("area-luminaire");
+    std::fs::copy(
+        common::repo("crates/radiosity/tests/data/photometry/quadrant.ies"),
+        dir.join("quadrant.ies"),
+    )
+    .unwrap();
+    // Off the axis: the file's I₀ cos γ (1 + ½ cos 2C) jumps with C at the nadir itself.
+    let lux_at = |samples: u32, height: f64| -> (f64, f64) {
+        let at = [0.6 * height, 0.0, 0.35 * height];
+        let text = json!({
+            "materials": {"black": {"reflectance": 0.0}},
+            "surfaces": [{"name": "floor", "material": "black", "polygon": square(30.0, 0.0, true)}],
+            "lights": [{"type": "luminaire", "file": "quadrant.ies", "position": [0.0, height, 0.0],
+                        "area_samples": samples}]
+        });
+        let path = dir.join("area.json");
+        std::fs::write(&path, text.to_string()).unwrap();
+        let scene = load_scene(&path).unwrap();
+        let flux = scene.lights[0].flux_lm.unwrap();
+        let options = PipelineOptions {
+            mesh: MeshOptions {
+                target_elements: 16,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let solved = solve_scene(&scene, &options, Monitor::none()).unwrap();
+        let e = irradiance(&scene, &solved, &[at], 0);
+        (radiosity::scene::lights::photometric(e[0]), flux)
+    };
+    let (far_point, flux_point) = lux_at(1, 20.0);
+    let (far_area, flux_area) = lux_at(4, 20.0);
+    assert!(
+        (far_area / far_point - 1.0).abs() < 1e-3,
+        "{far_area} vs {far_point}"
+    );
+    assert!((flux_area / flux_point - 1.0).abs() < 1e-12);
+    let near = |n| lux_at(n, 0.4).0;
+    let (point, four, sixteen) = (near(1), near(4), near(16));
+    assert!(
+        (point / sixteen - 1.0).abs() > 0.02,
+        "close by, the opening matters: {point} vs {sixteen}"
+    );
+    assert!(
+        (four - sixteen).abs() < 0.25 * (point - sixteen).abs(),
+        "N = 4 ({four}) is nearer N = 16 ({sixteen}) than the point ({point})"
+    );
+}
+
+/// A spot given in lumens emits that flux: the intensity times the falloff integrated over
+/// the sphere numerically here (10⁵ steps in θ) equals the lumens, for a wide spot and for
+/// a narrow one whose cones are closer than the falloff's 1e-3 clamp in cos θ.
+#[test]
+fn a_spot_in_lumens_emits_its_lumens() {
+    use radiosity::scene::lights::{LightKind, photometric};
+    for (inner, outer) in [(15.0, 35.0), (2.0, 3.0)] {
+        let scene = parse_scene(
+            &json!({
+                "materials": {"m": {"reflectance": 0.5}},
+                "surfaces": [{"name": "floor", "material": "m", "polygon": square(1.0, 0.0, true)}],
+                "lights": [{"type": "spot", "position": [0, 1, 0], "direction": [0, -1, 0],
+                            "inner_cone": inner, "outer_cone": outer, "lumens": 1000}]
+            })
+            .to_string(),
+            "t",
+            "t",
+        )
+        .unwrap();
+        let LightKind::Point {
+            intensity,
+            emission,
+            ..
+        } = &scene.lights[0].kind
+        else {
+            unreachable!("a spot is a point source")
+        };
+        let steps = 100_000;
+        let dtheta = PI / f64::from(steps);
+        let omega: f64 = (0..steps)
+            .map(|k| {
+                let theta = (f64::from(k) + 0.5) * dtheta;
+                let d = DVec3::new(theta.sin(), -theta.cos(), 0.0);
+                2.0 * PI * emission.factor(d) * theta.sin() * dtheta
+            })
+            .sum();
+        let flux = photometric(*intensity) * omega;
+        // The midpoint rule's error at 10⁵ steps is far below 1e-4 for this smooth falloff.
+        assert!(
+            (flux / 1000.0 - 1.0).abs() < 1e-4,
+            "{inner}°/{outer}°: {flux} lm"
+        );
+        assert!((scene.lights[0].flux_lm.unwrap() / 1000.0 - 1.0).abs() < 1e-9);
+    }
+}

@@ -141,15 +141,26 @@ impl<'a> PathTracer<'a> {
         let start = p + n * self.epsilon;
         for source in &self.sources {
             match &source.kind {
-                LightKind::Point { position, .. } => {
-                    let to = *position - p;
-                    let d2 = to.length_squared();
-                    let cos = n.dot(to);
-                    if cos > 0.0 && d2 > 0.0 && self.occluders.segment_clear(start, *position) {
-                        let d = d2.sqrt();
-                        let i = source.intensity_towards(-to / d);
-                        for c in 0..3 {
-                            h[c] += i[c] * cos / (d * d2);
+                LightKind::Point {
+                    position, opening, ..
+                } => {
+                    // An area luminaire's opening points each carry their share.
+                    let (points, share) = if opening.is_empty() {
+                        (std::slice::from_ref(&DVec3::ZERO), 1.0)
+                    } else {
+                        (opening.as_slice(), 1.0 / opening.len() as f64)
+                    };
+                    for offset in points {
+                        let at = *position + *offset;
+                        let to = at - p;
+                        let d2 = to.length_squared();
+                        let cos = n.dot(to);
+                        if cos > 0.0 && d2 > 0.0 && self.occluders.segment_clear(start, at) {
+                            let d = d2.sqrt();
+                            let i = source.intensity_towards(-to / d);
+                            for c in 0..3 {
+                                h[c] += share * i[c] * cos / (d * d2);
+                            }
                         }
                     }
                 }

@@ -60,6 +60,9 @@ pub(super) trait BandLight: Sync {
         u2: f64,
         stratum: (f64, f64),
     ) -> Option<ReflectingHit>;
+    /// Radiance (W/(m²·sr)) a ray that leaves the scene along unit `d` brings: the sky's,
+    /// 0 without one.
+    fn sky_radiance(&self, d: DVec3) -> [f64; 3];
 }
 
 /// Rays per node (a 6 × 6 stratification): its value is read by many hits of the image's
@@ -226,6 +229,16 @@ impl ContactField {
         for (&(u1, u2), stratum) in directions.iter().zip(&light) {
             let Some(hit) = gather.reflecting_hit(shaded, occluders, p, normal, u1, u2, *stratum)
             else {
+                // Out of the scene: the sky's light, which the solution's interpolated
+                // indirect light holds elsewhere, arrives here directly (π·L per ray).
+                let d = crate::sampling::cosine_direction(normal, u1, u2);
+                let start = p + normal * (crate::accel::SEGMENT_EPSILON * mesh.scale);
+                if shaded.rays.closest_hit(start, d).is_none() {
+                    let l = gather.sky_radiance(d);
+                    for c in 0..3 {
+                        equation.constant[c] += scale * std::f64::consts::PI * l[c];
+                    }
+                }
                 continue;
             };
             let weight = gather.contact_weight(hit.position);

@@ -771,6 +771,10 @@ impl BandLight for GatherScene {
         (1.0 - (distance - half) / half).clamp(0.0, 1.0)
     }
 
+    fn sky_radiance(&self, d: DVec3) -> [f64; 3] {
+        self.sources.sky_radiance(d)
+    }
+
     /// The solution's indirect irradiance at `p` on element `id`, interpolated.
     fn interpolated_indirect(&self, mesh: &Mesh, id: ElementId, p: DVec3) -> [f64; 3] {
         interpolate_field(mesh, &self.indirect_vertex, id, p)

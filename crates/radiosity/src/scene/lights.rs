@@ -21,6 +21,9 @@ use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::Arc;
 
+/// The most points along each side of an area luminaire's opening (`area_samples`).
+pub const MAX_AREA_SAMPLES: u32 = 16;
+
 /// Lumens per watt of radiant power at 540 THz: the factor from radiometric to photometric.
 pub const LUMENS_PER_WATT: f64 = 683.0;
 
@@ -67,6 +70,10 @@ pub enum LightKind {
         intensity: [f64; 3],
         /// How the intensity varies with direction.
         emission: Emission,
+        /// An area luminaire's sub-sources: offsets (m, scene frame) from `position` of
+        /// points that each carry `intensity / opening.len()`, spread over the luminous
+        /// opening; empty for a single point.
+        opening: Vec<DVec3>,
     },
     /// Parallel light from `direction` (unit, towards the sun), `irradiance` W/m² per channel
     /// on a plane normal to the beam.
@@ -294,10 +301,15 @@ fn light_ground(lights: &mut [Light]) {
             _ => None,
         })
         .collect();
+    // The suns' light on the ground goes to the first sky with a ground only: the skies'
+    // radiances add up, and each sun lights the one ground plane once.
+    let mut suns_placed = false;
     for light in lights.iter_mut() {
         if let LightKind::Sky(sky) = &mut light.kind {
             let mut horizontal = sky.sky.horizontal_irradiance();
-            for (direction, irradiance) in &suns {
+            let with_suns = sky.ground_reflectance > 0.0 && !suns_placed;
+            suns_placed |= with_suns;
+            for (direction, irradiance) in suns.iter().filter(|_| with_suns) {
                 let elevation_sine = (sky.to_local * *direction).z.max(0.0);
                 for c in 0..3 {
                     horizontal[c] += irradiance[c] * elevation_sine;
@@ -411,6 +423,7 @@ fn point_light(d: &PointLightDesc, scale: f64) -> std::result::Result<LightKind,
         position: finite_point(d.position, "position", scale)?,
         intensity: point_brightness(d.intensity, d.candela, d.lumens, d.colour, 4.0 * PI)?,
         emission: Emission::Isotropic,
+        opening: Vec::new(),
     })
 }
 
@@ -418,11 +431,13 @@ fn point_light(d: &PointLightDesc, scale: f64) -> std::result::Result<LightKind,
 /// rule over cos θ in [cos o, cos i] (the falloff is a quadratic there, so it is exact) plus
 /// the full cap inside the inner cone.
 fn spot_solid_angle(cos_inner: f64, cos_outer: f64) -> f64 {
-    let cap = 2.0 * PI * (1.0 - cos_inner);
+    // Where the falloff reaches 1: the inner cone, or further in when cos i − cos o is below
+    // the falloff's clamp of 1e-3 (then the ramp is the clamped one, up to cos θ = 1).
+    let full = (cos_outer + (cos_inner - cos_outer).max(1e-3)).min(1.0);
+    let cap = 2.0 * PI * (1.0 - full);
     let ramp = |c: f64| spot_falloff(c, cos_inner, cos_outer);
-    let mid = 0.5 * (cos_inner + cos_outer);
-    let simpson =
-        (cos_inner - cos_outer) / 6.0 * (ramp(cos_outer) + 4.0 * ramp(mid) + ramp(cos_inner));
+    let mid = 0.5 * (full + cos_outer);
+    let simpson = (full - cos_outer) / 6.0 * (ramp(cos_outer) + 4.0 * ramp(mid) + ramp(full));
     cap + 2.0 * PI * simpson
 }
 
@@ -466,6 +481,7 @@ fn spot_light(d: &SpotLightDesc, scale: f64) -> std::result::Result<LightKind, F
             cos_inner,
             cos_outer,
         },
+        opening: Vec::new(),
     })
 }
 
@@ -519,13 +535,47 @@ fn luminaire(
         )
     })?;
     *stated_flux_lm = photometry.stated_flux_lm.map(|f| f * dimming);
+    let to_local = luminaire_frame(aim, rotate);
+    let opening = match d.area_samples.unwrap_or(1) {
+        1 => Vec::new(),
+        n @ 2..=MAX_AREA_SAMPLES => {
+            // LM-63: length along the C = 0–180 plane (local x), width along C = 90–270
+            // (local y); EULUMDAT's length and width likewise.
+            let [width, length, _] = photometry.luminous_size_m;
+            if !(width > 0.0 && length > 0.0) {
+                return Err((
+                    format!(
+                        "\"area_samples\" {n} asks to spread the light over the luminous \
+                         opening, but {:?} states none (width {width} m, length {length} m)",
+                        d.file
+                    ),
+                    "leave \"area_samples\" out (a point source), or use a file that states \
+                     its opening"
+                        .into(),
+                ));
+            }
+            let to_scene = to_local.transpose();
+            let step = |k: u32, size: f64| ((f64::from(k) + 0.5) / f64::from(n) - 0.5) * size;
+            (0..n)
+                .flat_map(|i| (0..n).map(move |j| (i, j)))
+                .map(|(i, j)| to_scene * DVec3::new(step(i, length), step(j, width), 0.0))
+                .collect()
+        }
+        n => {
+            return Err((
+                format!("\"area_samples\" {n} is not between 1 and {MAX_AREA_SAMPLES}"),
+                "give the number of points along each side of the luminous opening, e.g. 4".into(),
+            ));
+        }
+    };
     Ok(LightKind::Point {
         position,
         intensity: hue.map(|h| h * dimming / LUMENS_PER_WATT),
         emission: Emission::Photometric {
             distribution: Arc::new(photometry.distribution),
-            to_local: luminaire_frame(aim, rotate),
+            to_local,
         },
+        opening,
     })
 }
 

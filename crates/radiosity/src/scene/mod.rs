@@ -310,9 +310,14 @@ impl Scene {
         // renamed `name~2`, `name~3`, ... as surfaces are: only the scene file's own names
         // must be unique.
         let mut all_lights: Vec<desc::lights::LightDesc> = desc.lights.clone();
+        // Unnamed lights of the scene file are "light N" (their number), taken too.
         let mut taken: std::collections::HashSet<String> = all_lights
             .iter()
-            .filter_map(|l| l.name().map(str::to_owned))
+            .enumerate()
+            .map(|(k, l)| {
+                l.name()
+                    .map_or_else(|| format!("light {}", k + 1), str::to_owned)
+            })
             .collect();
         for mut light in parts.lights.drain(..) {
             if let Some(name) = light.name().map(str::to_owned) {

@@ -103,12 +103,30 @@ impl LightSources {
                     position,
                     intensity,
                     emission,
-                } => sources.points.push(PointSource {
+                    opening,
+                } if opening.is_empty() => sources.points.push(PointSource {
                     position: *position,
                     intensity: *intensity,
                     emission: emission.clone(),
                     group,
                 }),
+                // An area luminaire: each point of its opening with its share.
+                LightKind::Point {
+                    position,
+                    intensity,
+                    emission,
+                    opening,
+                } => {
+                    let share = 1.0 / opening.len() as f64;
+                    for offset in opening {
+                        sources.points.push(PointSource {
+                            position: *position + *offset,
+                            intensity: intensity.map(|i| i * share),
+                            emission: emission.clone(),
+                            group,
+                        });
+                    }
+                }
                 LightKind::Sun {
                     direction,
                     irradiance,
@@ -229,8 +247,8 @@ impl LightSources {
     /// `out` by group or in total as [`Self::punctual_at`]: per point source, the exact
     /// solid angle of the element times the kernel-weighted mean of I·V over its quadrature
     /// `points` (see the module documentation); per sun, E·cos θ times the visible fraction.
-    /// Where the quadrature points disagree on visibility (a shadow's edge crosses the
-    /// element) the visibility is taken again at [`PENUMBRA_POINTS`] stratified random
+    /// Where the quadrature points disagree on visibility (a shadow's edge, or a spot's cone
+    /// or a luminaire's cut-off, crosses the element) the visibility is taken again at [`PENUMBRA_POINTS`] stratified random
     /// points: the fixed points would bias every edge element the same way. Those points
     /// come from a stream of the element's own that no seed changes, so that the solve's
     /// source term and the final gather, which subtracts this direct part from the solved
@@ -293,6 +311,9 @@ impl LightSources {
                     kernel_sum += k;
                     let f = light.emission.factor(-to / d);
                     if f <= 0.0 {
+                        // Outside a spot's cone or a luminaire's cut-off: an edge of the light
+                        // crosses the element as a shadow's would.
+                        dark += 1;
                         continue;
                     }
                     if occluders.segment_clear(

@@ -142,6 +142,11 @@ pub struct LuminaireDesc {
     /// As [`PointLightDesc::colour`].
     #[serde(default)]
     pub colour: Option<[f64; 3]>,
+    /// An area luminaire: the light is spread over the luminous opening the file states
+    /// (length × width) as `area_samples` × `area_samples` points, each with its share of the
+    /// candela; what a receiver close to a large luminaire sees. Default 1 (a point).
+    #[serde(default)]
+    pub area_samples: Option<u32>,
 }
 
 /// Which way is up and which way is north, for the sun and the sky.

@@ -355,6 +355,12 @@ pub fn solve_hierarchical_lit(
     let tree = Tree::build(mesh);
     let reflectance = crate::mesh::reflectance::element_reflectances(scene, mesh);
     let mut emission = crate::mesh::reflectance::element_emissions(scene, mesh);
+    // Which elements get the emitter rays on their links: the surfaces that emit, not every
+    // element the lights reach (under a sky that would be nearly all of them).
+    let emits: Vec<bool> = emission
+        .iter()
+        .map(|e| e.iter().any(|&c| c > 0.0))
+        .collect();
     crate::solve::add_reflected_direct(&mut emission, &reflectance, direct);
     let linker = Linker {
         mesh,
@@ -363,10 +369,7 @@ pub fn solve_hierarchical_lit(
         polygons: (0..mesh.len())
             .map(|j| mesh.element_polygon(crate::mesh::ElementId(j as u32)))
             .collect(),
-        emits: emission
-            .iter()
-            .map(|e| e.iter().any(|&c| c > 0.0))
-            .collect(),
+        emits,
         link_rays: options.link_rays as usize,
         leaf_rays: options.leaf_rays as usize,
         emitter_rays: options.emitter_rays as usize,

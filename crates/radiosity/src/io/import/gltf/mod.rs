@@ -422,7 +422,9 @@ impl Importer<'_> {
             } => ImportedLightKind::Spot {
                 position,
                 direction: along.to_array(),
-                cones_deg: [inner_cone_angle, outer_cone_angle].map(|a| f64::from(a).to_degrees()),
+                // The extension allows an outer angle of π/2, which as f32 is a hair above 90°.
+                cones_deg: [inner_cone_angle, outer_cone_angle]
+                    .map(|a| f64::from(a).to_degrees().min(90.0)),
                 intensity: rgb,
             },
             Kind::Directional => ImportedLightKind::Directional {
