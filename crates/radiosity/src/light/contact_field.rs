@@ -235,8 +235,8 @@ impl ContactField {
                 let start = p + normal * (crate::accel::SEGMENT_EPSILON * mesh.scale);
                 if shaded.rays.closest_hit(start, d).is_none() {
                     let l = gather.sky_radiance(d);
-                    for c in 0..3 {
-                        equation.constant[c] += scale * std::f64::consts::PI * l[c];
+                    for (k, l) in equation.constant.iter_mut().zip(l) {
+                        *k += scale * std::f64::consts::PI * l;
                     }
                 }
                 continue;
