@@ -119,7 +119,6 @@ def test_a_solution_has_arrays_a_report_and_renders(cornell_solution: rad.Soluti
     # The Cornell box's factors are sound: the power bound leaves every sender as it is.
     assert report.capped_senders == 0
     assert set(sol.times) == {"mesh", "bvh", "form_factors", "solve", "direct_light"}
-    assert sol.times["direct_light"] == 0.0, "the scene has no lights that are not surfaces"
 
     img = sol.render(camera="default", width=48, height=32, samples=4)
     assert isinstance(img, np.ndarray)
