@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 use radiosity::accel::{
-    BruteForce, Occluders, RayCaster, RayQuery, SEGMENT_EPSILON, Visibility, intersect_triangle,
+    BruteForce, Occluders, RayCaster, RayQuery, Visibility, intersect_triangle,
 };
 use radiosity::mesh::{Mesh, MeshOptions};
 use radiosity::sampling::rng::Pcg32;
@@ -34,17 +34,16 @@ fn bvh_agrees_with_brute_force_on_random_rays_in_the_cornell_box() {
         .iter()
         .map(|t| t.vertices.map(|v| mesh.vertices[v.0 as usize]))
         .collect();
-    let epsilon = SEGMENT_EPSILON * mesh.scale;
     let (mut blocked, mut hits, mut borderline) = (0, 0, 0);
     for _ in 0..20_000 {
         let (a, b) = (point(), point());
         let clear = brute.segment_clear(a, b);
         // A hit within f32 rounding of a trimmed end may fall either way in f32 traversal.
         let length = a.distance(b);
+        let (trim_a, trim_b) = (mesh.lift_at(a), mesh.lift_at(b));
         let near_an_end = triangles.iter().any(|tri| {
-            intersect_triangle(a, (b - a) / length, tri).is_some_and(|t| {
-                (t - epsilon).abs() < 1e-6 || (t - (length - epsilon)).abs() < 1e-6
-            })
+            intersect_triangle(a, (b - a) / length, tri)
+                .is_some_and(|t| (t - trim_a).abs() < 1e-6 || (t - (length - trim_b)).abs() < 1e-6)
         });
         if near_an_end {
             borderline += 1;
@@ -148,4 +147,60 @@ fn input_polygon_occluders_block_exactly_what_the_mesh_blocks() {
         assert_eq!(ray.is_none_or(|r| occluders.ray_clear(&r)), clear);
     }
     assert!(blocked > 4_000, "{blocked} of 20000 blocked");
+}
+
+/// A speck far away (1e11 m from a 1 m box) changes nothing inside the box: the casters keep
+/// their precision about the surfaces' area-weighted median centroid, and their trims are
+/// local.
+#[test]
+fn a_far_away_speck_changes_no_segment_inside_the_scene() {
+    let mut desc: radiosity::scene::desc::SceneDesc =
+        serde_json::from_str(include_str!("data/scale/lit_box.json")).unwrap();
+    let near = radiosity::scene::Scene::from_desc(&desc, "box", "lit box").unwrap();
+    desc.surfaces.push(
+        serde_json::from_value(serde_json::json!({
+            "name": "speck", "material": "white",
+            "polygon": [[1e11, 0, 0], [1e11 + 0.01, 0, 0], [1e11, 0.01, 0]]
+        }))
+        .unwrap(),
+    );
+    let far = radiosity::scene::Scene::from_desc(&desc, "box", "lit box").unwrap();
+    let options = MeshOptions {
+        target_elements: 300,
+        max_element_area: None,
+    };
+    let (near_mesh, far_mesh) = (
+        Mesh::build(&near, &options).unwrap(),
+        Mesh::build(&far, &options).unwrap(),
+    );
+    assert_eq!(near_mesh.len() + 1, far_mesh.len());
+    let (a, b) = (
+        Occluders::new(&near, &near_mesh),
+        Occluders::new(&far, &far_mesh),
+    );
+    let (ra, rb) = (RayCaster::new(&near_mesh), RayCaster::new(&far_mesh));
+    let mut rng = Pcg32::new(9, 0);
+    let mut point = || DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) * 0.98 + 0.01;
+    let (mut blocked, mut differ, mut hits_differ) = (0, 0, 0);
+    for _ in 0..20_000 {
+        let (p, q) = (point(), point());
+        let clear = a.segment_clear(p, q);
+        blocked += usize::from(!clear);
+        differ += usize::from(clear != b.segment_clear(p, q));
+        let d = (q - p).normalize();
+        let (h, k) = (ra.closest_hit(p, d), rb.closest_hit(p, d));
+        hits_differ += usize::from(match (h, k) {
+            (Some(h), Some(k)) => (h.t - k.t).abs() > 1e-5,
+            (h, k) => h.is_some() != k.is_some(),
+        });
+    }
+    assert!(
+        blocked > 500,
+        "{blocked} of 20000 blocked: the test sees no blocker"
+    );
+    assert_eq!(differ, 0, "{differ} of 20000 segments changed by the speck");
+    assert_eq!(
+        hits_differ, 0,
+        "{hits_differ} of 20000 closest hits changed"
+    );
 }

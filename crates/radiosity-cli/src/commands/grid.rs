@@ -25,9 +25,11 @@ use std::path::{Path, PathBuf};
 /// Width the colour bar of the image may take at most, pixels, for the check before the solve.
 const LEGEND_ALLOWANCE: usize = 512;
 
-/// Offset of every point along its normal, relative to the scene's bounding-box diagonal, so
-/// that a point on a surface (a plane at the floor) is in front of it and not in it.
-const LIFT: f64 = 1e-6;
+/// Offset of every point along its normal, as a fraction of the ray casters' lift there
+/// (`Mesh::lift_at`: 64 f32 rounding units of its coordinates, so 8 of them), so that a point
+/// on a surface (a plane at the floor) is in front of it and not in it. Local to the point:
+/// a fraction of the scene's diagonal grew with a far-away speck.
+const LIFT: f64 = 1.0 / 8.0;
 
 /// A grid: the frame, the cells, and which of them are points.
 #[derive(Debug)]
@@ -373,15 +375,14 @@ pub fn run(args: &GridArgs) -> Result<()> {
     }
 
     let solved = options::solve_with_progress(&scene, &args.mesh, &args.solver, &args.quality)?;
-    let (lo, hi) = scene.bounds();
-    let lift = LIFT * (hi - lo).length();
+    let mesh = solved.prepared().mesh();
     let mpu = scene.metres_per_unit;
     let receivers: Vec<Receiver> = grid
         .cells
         .iter()
         .flatten()
         .map(|&p| Receiver {
-            position: p * mpu + grid.normal * lift,
+            position: p * mpu + grid.normal * (LIFT * mesh.lift_at(p * mpu)),
             normal: grid.normal,
         })
         .collect();

@@ -7,7 +7,27 @@ use glam::DVec3;
 /// The reference ray caster: tests every triangle for every ray, in f64.
 pub struct BruteForce {
     triangles: Vec<[DVec3; 3]>,
-    epsilon: f64,
+    trim: Trim,
+}
+
+/// How much of each segment end is not tested.
+enum Trim {
+    /// A fixed length, metres.
+    Fixed(f64),
+    /// The lift at the end, as the BVH casters trim ([`crate::mesh::lift_at`]).
+    Local { origin: DVec3, largest_surface: f64 },
+}
+
+impl Trim {
+    fn at(&self, p: DVec3) -> f64 {
+        match *self {
+            Trim::Fixed(length) => length,
+            Trim::Local {
+                origin,
+                largest_surface,
+            } => crate::mesh::lift_at(origin, largest_surface, p),
+        }
+    }
 }
 
 impl BruteForce {
@@ -20,15 +40,19 @@ impl BruteForce {
             .collect();
         BruteForce {
             triangles,
-            epsilon: SEGMENT_EPSILON * mesh.scale,
+            trim: Trim::Local {
+                origin: mesh.origin,
+                largest_surface: mesh.largest_surface,
+            },
         }
     }
 
-    /// A caster over given triangles in a scene of diagonal `scale` (metres).
+    /// A caster over given triangles in a scene of diagonal `scale` (metres): segment ends
+    /// are trimmed by [`SEGMENT_EPSILON`] times `scale`.
     pub fn from_triangles(triangles: Vec<[DVec3; 3]>, scale: f64) -> BruteForce {
         BruteForce {
             triangles,
-            epsilon: SEGMENT_EPSILON * scale,
+            trim: Trim::Fixed(SEGMENT_EPSILON * scale),
         }
     }
 }
@@ -60,13 +84,13 @@ impl Visibility for BruteForce {
     fn segment_clear(&self, from: DVec3, to: DVec3) -> bool {
         let d = to - from;
         let length = d.length();
-        if length <= 2.0 * self.epsilon {
+        let (start, end) = (self.trim.at(from), self.trim.at(to));
+        if length <= start + end {
             return true;
         }
         let dir = d / length;
         !self.triangles.iter().any(|tri| {
-            intersect_triangle(from, dir, tri)
-                .is_some_and(|t| t >= self.epsilon && t <= length - self.epsilon)
+            intersect_triangle(from, dir, tri).is_some_and(|t| t >= start && t <= length - end)
         })
     }
 

@@ -1,6 +1,6 @@
 //! The obvhs CWBVH over a triangle list, in scaled f32 coordinates.
 
-use super::{BVH_UNITS, SEGMENT_EPSILON};
+use super::BVH_UNITS;
 use glam::{DVec3, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::cwbvh::CwBvh;
@@ -21,25 +21,16 @@ pub(super) struct Bvh {
     origin: DVec3,
     /// BVH units per metre.
     units_per_metre: f64,
-    /// Trim of segment ends, metres.
-    epsilon: f64,
+    /// The extent of the largest surface, metres: with `origin`, what the trims of segment
+    /// ends are computed from ([`crate::mesh::lift_at`]).
+    largest_surface: f64,
 }
 
 impl Bvh {
-    /// `scale` is the scene's diagonal in metres.
-    pub(super) fn new(input: Vec<[DVec3; 3]>, scale: f64) -> Bvh {
-        let mut lo = DVec3::splat(f64::INFINITY);
-        let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for p in input.iter().flatten() {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
-        }
-        let origin = if input.is_empty() {
-            DVec3::ZERO
-        } else {
-            (lo + hi) * 0.5
-        };
-        let units_per_metre = BVH_UNITS / scale;
+    /// Coordinates are stored relative to `origin` (metres) and scaled so that
+    /// `largest_surface` (metres) is [`BVH_UNITS`] long.
+    pub(super) fn new(input: Vec<[DVec3; 3]>, origin: DVec3, largest_surface: f64) -> Bvh {
+        let units_per_metre = BVH_UNITS / largest_surface;
         let tris: Vec<Triangle> = input
             .iter()
             .map(|t| {
@@ -69,7 +60,7 @@ impl Bvh {
             input_index,
             origin,
             units_per_metre,
-            epsilon: SEGMENT_EPSILON * scale,
+            largest_surface,
         }
     }
 
@@ -87,13 +78,14 @@ impl Bvh {
         )
     }
 
-    /// The ray that tests the open segment from `from` to `to`: unit direction, both ends
-    /// trimmed by the epsilon. `None` when the segment is too short to test (it is clear).
+    /// The ray that tests the open segment from `from` to `to`: unit direction, each end
+    /// trimmed by the lift there. `None` when the segment is too short to test (it is clear).
     pub(super) fn segment_ray(&self, from: DVec3, to: DVec3) -> Option<Ray> {
         let d = to - from;
         let length = d.length();
-        (length > 2.0 * self.epsilon)
-            .then(|| self.ray(from, d / length, self.epsilon, length - self.epsilon))
+        let start = crate::mesh::lift_at(self.origin, self.largest_surface, from);
+        let end = crate::mesh::lift_at(self.origin, self.largest_surface, to);
+        (length > start + end).then(|| self.ray(from, d / length, start, length - end))
     }
 
     /// True when no triangle crosses the ray between its `tmin` and `tmax`.

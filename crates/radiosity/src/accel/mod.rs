@@ -15,11 +15,13 @@
 //!   measured Cornell red wall is twisted by 0.8 mm) keep their mesh triangles, so that points
 //!   sampled on their elements lie on the geometry rays are tested against.
 //!
-//! Geometry is stored in f32 relative to the scene's centre, which keeps the most precision
-//! where the scene is, and scaled so that the scene's diagonal is [`BVH_UNITS`] long: obvhs
+//! Geometry is stored in f32 relative to the surfaces' area-weighted median centroid
+//! ([`Mesh::origin`]), which keeps the most precision where the scene is (a far-away speck
+//! does not move it), and scaled so that the largest surface is [`BVH_UNITS`] long: obvhs
 //! culls BVH nodes entered before t = 1e-4 in its own units, which must stay far below the
-//! segment epsilon. Segment tests trim both ends by a small epsilon proportional to the scene
-//! size, so that a ray between two points on surfaces does not hit those surfaces.
+//! lifts. Segment tests trim each end by the lift there ([`Mesh::lift_at`]: a number of f32
+//! rounding units of the coordinates, local to the point), so that a ray between two points
+//! on surfaces does not hit those surfaces, whatever the scene's scale and extent.
 
 pub(crate) mod brute_force;
 mod bvh;
@@ -31,15 +33,18 @@ use crate::scene::Scene;
 use bvh::Bvh;
 use glam::DVec3;
 
-/// Length of the scene's diagonal in the BVH's coordinates: obvhs's fixed node epsilon of 1e-4
-/// is then 1e-7 of the scene, a hundred times below [`SEGMENT_EPSILON`].
+/// Length of the largest surface's extent in the BVH's coordinates: obvhs's fixed node
+/// epsilon of 1e-4 is then 1e-7 of it, far below the lift ([`crate::mesh::LIFT_ULPS`] f32
+/// units of it, 7.6e-6) at any point.
 pub const BVH_UNITS: f64 = 1000.0;
 
-/// Relative size of the epsilon that trims segment ends (times the scene diagonal).
+/// The relative epsilon that trimmed segment ends (times the scene diagonal) before the
+/// trims became local ([`crate::mesh::Mesh::lift_at`]); kept for the callers of
+/// [`BruteForce::from_triangles`], whose trim it still sets.
 pub const SEGMENT_EPSILON: f64 = 1e-5;
 
-/// Largest distance from its plane, relative to the scene, at which a surface's polygon still
-/// stands in for its elements as an occluder.
+/// Largest distance from its plane, relative to its own extent, at which a surface's polygon
+/// still stands in for its elements as an occluder.
 const PLANAR_ENOUGH: f64 = 1e-9;
 
 /// A closest hit: which mesh triangle, at what distance along the (unit) direction.
@@ -65,18 +70,18 @@ pub trait Visibility: Sync {
 }
 
 /// Whether nothing blocks the segment between surface points `x` and `y` (unit normals `nx`,
-/// `ny` on their live sides), both ends lifted `lift` metres off their surfaces first: a
+/// `ny` on their live sides), each end lifted off its surface by the lift there first: a
 /// segment that grazes either surface's plane could otherwise find that plane in its way
 /// at f32 precision, and it never starts inside its own surface's flat BVH boxes.
 pub(crate) fn segment_clear_lifted(
     rays: &dyn Visibility,
-    lift: f64,
+    lift: crate::mesh::LiftFrame,
     x: DVec3,
     nx: DVec3,
     y: DVec3,
     ny: DVec3,
 ) -> bool {
-    rays.segment_clear(x + nx * lift, y + ny * lift)
+    rays.segment_clear(x + nx * lift.at(x), y + ny * lift.at(y))
 }
 
 /// Closest hits on the mesh, what rendering needs.
@@ -99,7 +104,7 @@ impl RayCaster {
             .map(|t| t.vertices.map(|v| mesh.vertices[v.0 as usize]))
             .collect();
         RayCaster {
-            bvh: Bvh::new(triangles, mesh.scale),
+            bvh: Bvh::new(triangles, mesh.origin, mesh.largest_surface),
         }
     }
 }
@@ -128,13 +133,13 @@ pub struct Occluders {
 
 impl Occluders {
     /// The occluders of `scene` as meshed in `mesh`: a surface's input polygon where it deviates
-    /// from its plane by at most 1e-9 of the scene's diagonal, the triangles of its front
-    /// elements where it deviates more.
+    /// from its plane by at most 1e-9 of its own extent, the triangles of its front elements
+    /// where it deviates more.
     pub fn new(scene: &Scene, mesh: &Mesh) -> Occluders {
         let mut triangles = Vec::new();
         for (s, surface) in scene.surfaces.iter().enumerate() {
             let poly = &surface.polygon;
-            if poly.max_plane_deviation <= PLANAR_ENOUGH * mesh.scale {
+            if poly.max_plane_deviation <= PLANAR_ENOUGH * poly.extent() {
                 triangles.extend(
                     poly.triangles
                         .iter()
@@ -150,7 +155,7 @@ impl Occluders {
             }
         }
         Occluders {
-            bvh: Bvh::new(triangles.clone(), mesh.scale),
+            bvh: Bvh::new(triangles.clone(), mesh.origin, mesh.largest_surface),
             triangles,
         }
     }

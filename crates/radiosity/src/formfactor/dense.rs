@@ -2,7 +2,7 @@
 
 use super::analytic::point_to_polygon;
 use super::{Estimator, FormFactorOptions, FormFactorReport};
-use crate::accel::{SEGMENT_EPSILON, Visibility};
+use crate::accel::Visibility;
 use crate::error::{Error, Result};
 use crate::mesh::points::PointTable;
 use crate::mesh::sample::{QuadratureLevel, QuadraturePoint, quadrature, uniform_point};
@@ -244,7 +244,8 @@ impl RowContext<'_> {
     fn cannot_exchange(&self, i: usize, j: usize) -> bool {
         let ei = &self.mesh.elements[i];
         let ej = &self.mesh.elements[j];
-        let tolerance = 1e-9 * self.mesh.scale;
+        // Relative to the pair's own sizes, not the scene's.
+        let tolerance = 1e-9 * ei.diameter.max(ej.diameter);
         let behind = |plane: &crate::mesh::Element, poly: &([DVec3; 4], usize)| {
             poly.0[..poly.1]
                 .iter()
@@ -459,7 +460,7 @@ pub(crate) fn clear_between(
     y: DVec3,
     ny: DVec3,
 ) -> bool {
-    crate::accel::segment_clear_lifted(rays, SEGMENT_EPSILON * mesh.scale, x, nx, y, ny)
+    crate::accel::segment_clear_lifted(rays, mesh.lift_frame(), x, nx, y, ny)
 }
 
 /// Per-row state of the contour estimator: element i's quadrature rules (each made when a

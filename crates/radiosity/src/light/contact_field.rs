@@ -232,7 +232,7 @@ impl ContactField {
                 // Out of the scene: the sky's light, which the solution's interpolated
                 // indirect light holds elsewhere, arrives here directly (π·L per ray).
                 let d = crate::sampling::cosine_direction(normal, u1, u2);
-                let start = p + normal * (crate::accel::SEGMENT_EPSILON * mesh.scale);
+                let start = p + normal * mesh.lift_at(p);
                 if shaded.rays.closest_hit(start, d).is_none() {
                     let l = gather.sky_radiance(d);
                     for (k, l) in equation.constant.iter_mut().zip(l) {

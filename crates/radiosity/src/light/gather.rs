@@ -185,8 +185,8 @@ pub struct GatherScene {
     /// (empty until [`GatherScene::resolve_contacts`]).
     pub(super) contact_field: ContactField,
     seed: u64,
-    /// How far shadow rays' ends are lifted off their surfaces (m).
-    lift: f64,
+    /// How far shadow rays' ends are lifted off their surfaces.
+    lift: crate::mesh::LiftFrame,
 }
 
 /// A point seen along a ray.
@@ -245,7 +245,7 @@ impl GatherScene {
         let contact_band = 2.0 * (scene.total_area() / mesh.len().max(1) as f64).sqrt();
         let mut gather = GatherScene {
             emitters,
-            sources: LightSources::new(scene, mesh.scale),
+            sources: LightSources::for_mesh(scene, mesh),
             reflectance,
             emission,
             reflected,
@@ -255,7 +255,7 @@ impl GatherScene {
             contact_lines: ContactLines::new(&mesh.contact_lines, contact_band, mesh.scale),
             contact_field: ContactField::empty(),
             seed,
-            lift: crate::accel::SEGMENT_EPSILON * mesh.scale,
+            lift: mesh.lift_frame(),
         };
         let indirect: Vec<[f64; 3]> = (0..mesh.len())
             .into_par_iter()
@@ -670,7 +670,7 @@ impl GatherScene {
                     // A ray that leaves the scene brings the sky's radiance: its estimate of
                     // the irradiance is π·L, as a hit's is its radiosity.
                     let d = cosine_direction(n, u1, u2);
-                    let start = p + n * (crate::accel::SEGMENT_EPSILON * shaded.mesh.scale);
+                    let start = p + n * shaded.mesh.lift_at(p);
                     if shaded.rays.closest_hit(start, d).is_none() {
                         let l = self.sources.sky_radiance(d);
                         for c in 0..3 {
@@ -795,7 +795,7 @@ impl BandLight for GatherScene {
     ) -> Option<ReflectingHit> {
         // Start just off the surface, on the side seen: the ray caster has no minimum
         // distance, and the point lies on the surface only to f32 precision.
-        let start = p + n * (crate::accel::SEGMENT_EPSILON * shaded.mesh.scale);
+        let start = p + n * shaded.mesh.lift_at(p);
         let hit = surface_point(shaded, start, cosine_direction(n, u1, u2))?;
         let reflectance = self.reflectance[hit.element.0 as usize];
         if reflectance.iter().all(|&r| r <= 0.0) {

@@ -23,8 +23,10 @@ use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::builder::build_bvh2;
 
-/// Relative distance (times the scene's diagonal) within which points count as on a plane
-/// or as the same point: far above f64 rounding of measured scenes, far below any feature.
+/// Relative distance (times the surface's own extent) within which points count as on its
+/// plane or as the same point: far above f64 rounding of measured scenes, far below any
+/// feature. Relative to the surface, not the scene, so that a far-away speck, which grows the
+/// scene, does not make a lamp 1 cm below a ceiling count as touching it.
 const CONTACT_EPSILON: f64 = 1e-6;
 
 /// A surface split at its contact lines.
@@ -47,12 +49,12 @@ pub(super) struct ContactIndex {
     /// the candidates.
     bvh: Bvh2,
     origin: DVec3,
-    pad: f32,
+    /// Per box: its f32 rounding, padded past.
+    pads: Vec<f32>,
 }
 
 impl ContactIndex {
-    pub(super) fn new(scene: &Scene, scale: f64) -> ContactIndex {
-        let eps = CONTACT_EPSILON * scale;
+    pub(super) fn new(scene: &Scene) -> ContactIndex {
         let boxes: Vec<(DVec3, DVec3)> = scene
             .surfaces
             .iter()
@@ -61,18 +63,25 @@ impl ContactIndex {
                     (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
                     |(lo, hi), p| (lo.min(*p), hi.max(*p)),
                 );
+                let eps = CONTACT_EPSILON * s.polygon.extent();
                 (lo - DVec3::splat(eps), hi + DVec3::splat(eps))
             })
             .collect();
         let origin = scene.bounds().0;
-        // Coordinates relative to the scene's corner lie within its diagonal, so f32 rounds
-        // them by under 1e-7 of it: a pad of the contact epsilon covers that.
-        let pad = eps as f32;
+        // f32 rounds a coordinate relative to the scene's corner by at most f32::EPSILON of
+        // its magnitude: each box is padded by four times that, so no overlap is lost.
+        let pads = boxes
+            .iter()
+            .map(|&(lo, hi)| {
+                let reach = (lo - origin).abs().max(hi - origin).max_element();
+                (4.0 * f64::from(f32::EPSILON) * reach) as f32 + f32::MIN_POSITIVE
+            })
+            .collect();
         let mut index = ContactIndex {
             boxes,
             bvh: Bvh2::default(),
             origin,
-            pad,
+            pads,
         };
         let aabbs: Vec<Aabb> = (0..index.boxes.len()).map(|t| index.aabb(t)).collect();
         if !aabbs.is_empty() {
@@ -86,8 +95,8 @@ impl ContactIndex {
         let (lo, hi) = self.boxes[t];
         let f = |p: DVec3| (p - self.origin).as_vec3();
         Aabb::new(
-            Vec3A::from(f(lo)) - Vec3A::splat(self.pad),
-            Vec3A::from(f(hi)) + Vec3A::splat(self.pad),
+            Vec3A::from(f(lo)) - Vec3A::splat(self.pads[t]),
+            Vec3A::from(f(hi)) + Vec3A::splat(self.pads[t]),
         )
     }
 
@@ -119,7 +128,6 @@ impl ContactIndex {
 pub(super) fn split_at_contacts(
     scene: &Scene,
     index: usize,
-    scale: f64,
     candidates: &ContactIndex,
 ) -> Option<ContactPieces> {
     let surface = &scene.surfaces[index];
@@ -127,7 +135,7 @@ pub(super) fn split_at_contacts(
     if poly.ring_starts.len() != 1 {
         return None;
     }
-    let eps = CONTACT_EPSILON * scale;
+    let eps = CONTACT_EPSILON * poly.extent();
     let n = poly.normal;
     let origin = poly.points[0];
     let u_axis = (poly.points[1] - origin).normalize_or_zero();
@@ -253,10 +261,8 @@ mod tests {
     #[test]
     fn the_cornell_floor_splits_at_both_blocks_and_nothing_else_does() {
         let scene = crate::scene::builtin::cornell_box();
-        let (lo, hi) = scene.bounds();
-        let scale = (hi - lo).length();
         for (index, surface) in scene.surfaces.iter().enumerate() {
-            let pieces = split_at_contacts(&scene, index, scale, &ContactIndex::new(&scene, scale));
+            let pieces = split_at_contacts(&scene, index, &ContactIndex::new(&scene));
             if surface.name == "floor" {
                 let pieces = pieces.expect("the blocks stand on the floor");
                 assert_eq!(pieces.footprints.len(), 2);

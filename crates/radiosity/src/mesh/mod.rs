@@ -161,14 +161,165 @@ pub struct Mesh {
     pub surface_elements: Vec<Vec<ElementId>>,
     /// Vertex ↔ element incidence within each sheet.
     pub adjacency: Adjacency,
-    /// Bounding-box diagonal of the scene, in metres: the length scale for ray epsilons.
+    /// Bounding-box diagonal of the scene, in metres: how far is "beyond the scene" for rays
+    /// that leave it. No tolerance depends on it (a far-away speck would change them all):
+    /// see [`Mesh::lift_at`].
     pub scale: f64,
+    /// The surfaces' area-weighted median centroid, m: the origin of the single-precision ray
+    /// casters, where they keep the most precision. A far-away speck, with next to no area,
+    /// does not move it, where it moves the centre of the bounding box half-way to itself.
+    pub origin: DVec3,
+    /// The largest surface's bounding-box diagonal, m: with a point's distance from
+    /// [`Mesh::origin`], it bounds the coordinates of any triangle through that point, and so
+    /// the f32 rounding of that triangle's plane there.
+    pub largest_surface: f64,
     /// Segments along which one surface stands on another (the mesh is split there), in
     /// metres: where light changes fastest, for the final gather to look at closely.
     pub contact_lines: Vec<[DVec3; 2]>,
     /// Per element: true when it lies on a footprint (another surface stands on it there, so
     /// it is hidden and refining it would buy nothing).
     pub footprint: Vec<bool>,
+}
+
+/// How far, in units of f32 rounding (`f32::EPSILON` times the coordinates' magnitude), a
+/// point is lifted off its surface before a ray leaves it, and a segment's ends are trimmed:
+/// the ray casters hold triangles in f32, whose planes are rounded by a few such units, and
+/// the intersection test adds a few more. 64 is a wide margin over that, and at 64 the lift
+/// on the Cornell box (8 µm) is near the 9.5 µm that 1e-5 of the scene's diagonal gave.
+pub const LIFT_ULPS: f64 = 64.0;
+
+/// The lift at `p` for ray casters with origin `origin` whose largest triangle lies within a
+/// surface of extent `largest_surface` (see [`LIFT_ULPS`]): local, so that it scales with the
+/// scene, and a surface far away changes nothing near the origin.
+pub fn lift_at(origin: DVec3, largest_surface: f64, p: DVec3) -> f64 {
+    let reach = (p - origin).abs().max_element() + largest_surface;
+    LIFT_ULPS * f64::from(f32::EPSILON) * reach
+}
+
+/// What [`lift_at`] needs of a mesh, small enough to copy into whatever casts rays.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LiftFrame {
+    /// See [`Mesh::origin`].
+    pub origin: DVec3,
+    /// See [`Mesh::largest_surface`].
+    pub largest_surface: f64,
+}
+
+impl LiftFrame {
+    /// The lift at `p`, metres (see [`LIFT_ULPS`]).
+    pub fn at(&self, p: DVec3) -> f64 {
+        lift_at(self.origin, self.largest_surface, p)
+    }
+}
+
+/// The origin and length scale of [`Mesh::lift_at`]: the surfaces' area-weighted median
+/// centroid (per axis) and the largest surface's extent. A median, not a mean: a speck of
+/// 5e-5 m² 1e11 m away moves the area-weighted mean 800 km, and the median not at all.
+fn precision_frame(scene: &Scene) -> (DVec3, f64) {
+    let mut weighted: Vec<(DVec3, f64)> = Vec::with_capacity(scene.surfaces.len());
+    let mut largest: f64 = 0.0;
+    for s in &scene.surfaces {
+        let poly = &s.polygon;
+        let centroid = poly.points.iter().copied().sum::<DVec3>() / poly.points.len().max(1) as f64;
+        if poly.area.is_finite() && poly.area > 0.0 && centroid.is_finite() {
+            weighted.push((centroid, poly.area));
+        }
+        largest = largest.max(poly.extent());
+    }
+    let origin = if weighted.is_empty() {
+        let (lo, hi) = scene.bounds();
+        let centre = (lo + hi) * 0.5;
+        if centre.is_finite() {
+            centre
+        } else {
+            DVec3::ZERO
+        }
+    } else {
+        let total: f64 = weighted.iter().map(|w| w.1).sum();
+        let mut axis = [0.0; 3];
+        for (a, out) in axis.iter_mut().enumerate() {
+            weighted.sort_by(|p, q| p.0[a].total_cmp(&q.0[a]));
+            let mut below = 0.0;
+            *out = weighted[weighted.len() - 1].0[a];
+            for (c, w) in &weighted {
+                below += w;
+                if below >= 0.5 * total {
+                    *out = c[a];
+                    break;
+                }
+            }
+        }
+        DVec3::from_array(axis)
+    };
+    (origin, largest.max(f64::MIN_POSITIVE))
+}
+
+/// The farthest a vertex may lie from [`Mesh::origin`], in units of the largest surface's
+/// extent. The ray casters hold coordinates in f32 with that extent as 1000 units, and their
+/// intersection test multiplies three coordinates: at 1e27 extents (1e30 units) that product
+/// still stays below f32's 3.4e38 for triangles of the largest surface's size, and beyond it
+/// a ray could overflow to infinity and miss. No real scene comes near: a city of 10 km with
+/// a 1 cm part is 1e6 of its smallest, and this bound is about its largest.
+pub const MAX_REACH: f64 = 1e27;
+
+/// The smallest a surface may be, relative to the largest. The ray casters scale the largest
+/// to 1000 units, and their intersection test multiplies two edge vectors: a surface of 1e-12
+/// of it (1e-9 units) still gives products of 1e-18, far above f32's smallest normal number
+/// (1.2e-38), and a surface far smaller vanishes from visibility. In metres it is 1e-11 m in
+/// a 10 m room: only a unit mistake or a node translated past all reason comes near it
+/// (a polygon spanning ±1e50 m beside a 1 m box).
+pub const MIN_RELATIVE_EXTENT: f64 = 1e-12;
+
+/// Refuses a scene whose farthest vertex lies beyond [`MAX_REACH`] largest-surface extents
+/// from the surfaces' median centre, or one with a surface below [`MIN_RELATIVE_EXTENT`] of
+/// the largest: single-precision ray casting cannot hold it.
+fn check_single_precision_reach(scene: &Scene) -> Result<()> {
+    let (origin, largest) = precision_frame(scene);
+    let largest_name = scene
+        .surfaces
+        .iter()
+        .find(|s| s.polygon.extent() >= largest)
+        .map_or("", |s| s.name.as_str());
+    for s in &scene.surfaces {
+        let extent = s.polygon.extent();
+        if extent < MIN_RELATIVE_EXTENT * largest {
+            return Err(Error::InvalidScene {
+                file: scene.source.clone(),
+                element: format!("surface \"{}\"", s.name),
+                problem: format!(
+                    "it is {extent:.3e} m across, less than {MIN_RELATIVE_EXTENT:.0e} of the \
+                     largest surface (\"{largest_name}\", {largest:.3e} m across): \
+                     single-precision ray casting cannot hold both"
+                ),
+                fix: format!(
+                    "check the units and the transforms of \"{largest_name}\" and \"{}\", or \
+                     remove the one that is wrong",
+                    s.name
+                ),
+            });
+        }
+
+        for p in &s.polygon.points {
+            let reach = (*p - origin).abs().max_element();
+            if !(reach <= MAX_REACH * largest) {
+                return Err(Error::InvalidScene {
+                    file: scene.source.clone(),
+                    element: format!("surface \"{}\"", s.name),
+                    problem: format!(
+                        "its vertex at ({:e}, {:e}, {:e}) m lies {reach:.1e} m from the centre \
+                         of the other surfaces, more than {MAX_REACH:.0e} times the largest \
+                         surface ({largest:.3e} m across): single-precision ray casting cannot \
+                         hold both",
+                        p.x, p.y, p.z
+                    ),
+                    fix: "remove the far-away surface, or move it nearer (check the file's \
+                          units and its nodes' translations)"
+                        .into(),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The largest mesh the dense solvers are built for; beyond it ids would overflow u32.
@@ -192,10 +343,9 @@ impl Mesh {
             });
         }
 
-        let (lo, hi) = scene.bounds();
-        let scale = (hi - lo).length().max(1e-9);
+        check_single_precision_reach(scene)?;
         let mut builder = MeshBuilder::default();
-        let contacts = contact::ContactIndex::new(scene, scale);
+        let contacts = contact::ContactIndex::new(scene);
         for (index, surface) in scene.surfaces.iter().enumerate() {
             let id = SurfaceId(index as u32);
             let front = builder.elements.len();
@@ -203,7 +353,7 @@ impl Mesh {
             let cap = options
                 .max_element_area
                 .is_some_and(|max| max <= element_area * (1.0 + 1e-12));
-            if let Some(pieces) = contact::split_at_contacts(scene, index, scale, &contacts) {
+            if let Some(pieces) = contact::split_at_contacts(scene, index, &contacts) {
                 // Each piece with its own vertices: radiosity jumps at a contact line.
                 subdivide::mesh_triangulated(&mut builder, id, &pieces.outside, element_area, cap);
                 for footprint in &pieces.footprints {
@@ -229,6 +379,20 @@ impl Mesh {
             builder.surface_elements.push(ids);
         }
         Ok(builder.finish(scene))
+    }
+
+    /// How far a ray from surface point `p` starts off the surface (along its normal), and
+    /// how much of a segment's end at `p` is not tested, in metres (see [`LIFT_ULPS`]).
+    pub fn lift_at(&self, p: DVec3) -> f64 {
+        lift_at(self.origin, self.largest_surface, p)
+    }
+
+    /// What [`Mesh::lift_at`] needs, to copy.
+    pub fn lift_frame(&self) -> LiftFrame {
+        LiftFrame {
+            origin: self.origin,
+            largest_surface: self.largest_surface,
+        }
     }
 
     /// The element of `id`.
@@ -396,6 +560,7 @@ impl MeshBuilder {
     pub(super) fn finish(self, scene: &Scene) -> Mesh {
         let (lo, hi) = scene.bounds();
         let adjacency = Adjacency::build(self.vertices.len(), &self.elements);
+        let (origin, largest_surface) = precision_frame(scene);
         Mesh {
             vertices: self.vertices,
             elements: self.elements,
@@ -403,7 +568,9 @@ impl MeshBuilder {
             element_triangles: self.element_triangles,
             surface_elements: self.surface_elements,
             adjacency,
-            scale: (hi - lo).length().max(1e-9),
+            scale: (hi - lo).length().max(f64::MIN_POSITIVE),
+            origin,
+            largest_surface,
             contact_lines: self.contact_lines,
             footprint: self.footprint,
         }

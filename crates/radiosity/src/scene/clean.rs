@@ -2,11 +2,15 @@
 //! slivers (the living-room glTF: 3 537 of its 5 088 triangles) and faces stored twice.
 //!
 //! Dropped: polygons whose area is (numerically) zero, and polygons whose vertex cycle, after
-//! welding positions to a grid of 1e-6 of the scene's diagonal, repeats an earlier polygon's
+//! welding positions to a grid of 1e-6 of the polygon's own extent, repeats an earlier polygon's
 //! with the same winding. A face repeated back to back (opposite winding) is a surface seen
 //! from both sides: the first copy becomes two-sided and the second is dropped, since two
 //! coincident one-sided faces would make rays pick either at random (black speckle where the
 //! back is picked).
+//!
+//! Both tolerances are relative to the polygon itself, not to the scene: a far-away speck (or
+//! a lamp node translated by 1e38) grows the scene, and with it a scene-relative tolerance
+//! would drop the whole room as degenerate.
 
 use super::imported::ImportedPolygon;
 use glam::DVec3;
@@ -16,64 +20,52 @@ use std::collections::HashMap;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CleanReport {
     /// Polygons dropped as degenerate: not finite, or of area at most (1e-6 of the diagonal of
-    /// all the polygons' bounds)².
+    /// the polygon's own bounds)²: slivers and points, whatever their size.
     pub degenerate: usize,
-    /// Polygons dropped as repeats of an earlier one: the same vertices (to 1e-6 of the diagonal)
-    /// in the same cyclic order.
+    /// Polygons dropped as repeats of an earlier one: the same vertices (to 1e-6 of the
+    /// polygon's extent) in the same cyclic order.
     pub duplicate: usize,
     /// Back-to-back pairs merged into one two-sided face.
     pub back_to_back: usize,
 }
 
-/// Relative area below which a polygon counts as degenerate: (1e-6 of the diagonal)².
+/// Relative area below which a polygon counts as degenerate: (1e-6 of its own diagonal)².
 const DEGENERATE_AREA: f64 = 1e-12;
 
 /// Removes degenerate and duplicate polygons in place.
 pub fn clean_polygons(polygons: &mut Vec<ImportedPolygon>) -> CleanReport {
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for p in polygons.iter().flat_map(|p| &p.vertices) {
-        let v = DVec3::from_array(*p);
-        if v.is_finite() {
-            lo = lo.min(v);
-            hi = hi.max(v);
-        }
-    }
-    let diagonal = (hi - lo).length();
-    if !diagonal.is_finite() || diagonal <= 0.0 {
-        let degenerate = polygons.len();
-        polygons.clear();
-        return CleanReport {
-            degenerate,
-            ..Default::default()
-        };
-    }
-    let weld = 1e-6 * diagonal;
-    let key = |p: &[f64; 3]| -> [i64; 3] { p.map(|c| (c / weld).round() as i64) };
+    // Welded coordinates as the bits of the rounded quotient: distinct far beyond i64's range.
+    let key =
+        |p: &[f64; 3], weld: f64| -> [u64; 3] { p.map(|c| ((c / weld).round() + 0.0).to_bits()) };
     // Canonical cycle: rotated to start at its smallest vertex.
-    let canonical = |mut cycle: Vec<[i64; 3]>| -> Vec<[i64; 3]> {
+    let canonical = |mut cycle: Vec<[u64; 3]>| -> Vec<[u64; 3]> {
         let start = (0..cycle.len()).min_by_key(|&k| cycle[k]).unwrap_or(0);
         cycle.rotate_left(start);
         cycle
     };
-    let mut seen: HashMap<Vec<[i64; 3]>, usize> = HashMap::new();
+    let mut seen: HashMap<(u64, Vec<[u64; 3]>), usize> = HashMap::new();
     let mut keep = vec![true; polygons.len()];
     let mut make_two_sided = Vec::new();
     let mut report = CleanReport::default();
     for (index, poly) in polygons.iter().enumerate() {
-        if newell_area(&poly.vertices) <= DEGENERATE_AREA * diagonal * diagonal {
+        let diagonal = extent(&poly.vertices);
+        if !(diagonal.is_finite() && diagonal > 0.0)
+            || newell_area(&poly.vertices) <= DEGENERATE_AREA * diagonal * diagonal
+        {
             report.degenerate += 1;
             keep[index] = false;
             continue;
         }
-        let cycle: Vec<[i64; 3]> = poly.vertices.iter().map(key).collect();
-        let forward = canonical(cycle.clone());
+        // Copies have the same extent, so the same weld: it is part of the key.
+        let weld = 1e-6 * diagonal;
+        let cycle: Vec<[u64; 3]> = poly.vertices.iter().map(|p| key(p, weld)).collect();
+        let forward = (weld.to_bits(), canonical(cycle.clone()));
         if seen.contains_key(&forward) {
             report.duplicate += 1;
             keep[index] = false;
             continue;
         }
-        let backward = canonical(cycle.into_iter().rev().collect());
+        let backward = (weld.to_bits(), canonical(cycle.into_iter().rev().collect()));
         if let Some(&first) = seen.get(&backward) {
             report.back_to_back += 1;
             keep[index] = false;
@@ -91,6 +83,21 @@ pub fn clean_polygons(polygons: &mut Vec<ImportedPolygon>) -> CleanReport {
         keep[index - 1]
     });
     report
+}
+
+/// The diagonal of the vertices' bounding box; NaN or infinite where a coordinate is.
+fn extent(vertices: &[[f64; 3]]) -> f64 {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for v in vertices {
+        let v = DVec3::from_array(*v);
+        if !v.is_finite() {
+            return f64::NAN;
+        }
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    (hi - lo).length()
 }
 
 /// Area of a (near-)planar polygon by Newell's method; NaN coordinates give NaN (not kept).

@@ -146,7 +146,6 @@ pub fn shadow_marks(
     let emitters: Vec<usize> = (0..scene.surfaces.len())
         .filter(|&s| scene.material_of(SurfaceId(s as u32)).is_emitter())
         .collect();
-    let eps = 1e-6 * mesh.scale;
     (0..mesh.len())
         .into_par_iter()
         .map(|i| {
@@ -155,7 +154,7 @@ pub fn shadow_marks(
             {
                 return false;
             }
-            on_contact_line(mesh, i, eps)
+            on_contact_line(mesh, i, 1e-6 * mesh.elements[i].diameter)
                 || emitters
                     .iter()
                     .any(|&s| crosses_shadow_edge(scene, mesh, occluders, i, s, seed))

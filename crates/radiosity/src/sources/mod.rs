@@ -72,28 +72,50 @@ pub struct LightSources {
     skies: Vec<(SkyLight, usize)>,
     /// Length of a ray that leaves the scene from any point in it (m).
     far: f64,
-    /// How far shadow rays start off their surface (m).
-    lift: f64,
+    /// How far shadow rays start off their surface.
+    lift: crate::mesh::LiftFrame,
 }
 
 impl LightSources {
     /// Where a shadow ray from `p` (unit normal `n`) towards unit `d` starts: lifted off the
     /// surface, then stepped back 1.5 lifts along the ray. Segment tests skip a lift's length
-    /// at each end (accel's `SEGMENT_EPSILON`); from the lifted point alone, a wall within
+    /// at each end ([`crate::mesh::Mesh::lift_at`]); from the lifted point alone, a wall within
     /// that length ahead of `p` — a floor point at the foot of a sunlit wall — would be
     /// skipped and let the sun leak under it. Stepped back, the skipped part lies behind
     /// `p`, where the receiver's own plane is crossed (the start is below it whenever the
     /// step reaches past the lift).
     fn shadow_start(&self, p: DVec3, n: DVec3, d: DVec3) -> DVec3 {
-        p + n * self.lift - d * (1.5 * self.lift)
+        let lift = self.lift.at(p);
+        p + n * lift - d * (1.5 * lift)
     }
 
-    /// The lights of `scene`, meshed at `mesh_scale` (the scene's diagonal, m).
+    /// The lights of `scene`, meshed at `mesh_scale` (the scene's diagonal, m): shadow rays
+    /// are lifted as if the largest surface were that long, about the scene's centre.
+    /// [`LightSources::for_mesh`] lifts them as the mesh's ray casters need.
     pub fn new(scene: &Scene, mesh_scale: f64) -> LightSources {
+        let (lo, hi) = scene.bounds();
+        let centre = (lo + hi) * 0.5;
+        let frame = crate::mesh::LiftFrame {
+            origin: if centre.is_finite() {
+                centre
+            } else {
+                DVec3::ZERO
+            },
+            largest_surface: mesh_scale,
+        };
+        LightSources::with_frame(scene, mesh_scale, frame)
+    }
+
+    /// The lights of `scene` for rays cast in `mesh`.
+    pub fn for_mesh(scene: &Scene, mesh: &crate::mesh::Mesh) -> LightSources {
+        LightSources::with_frame(scene, mesh.scale, mesh.lift_frame())
+    }
+
+    fn with_frame(scene: &Scene, mesh_scale: f64, lift: crate::mesh::LiftFrame) -> LightSources {
         let groups = scene.light_groups();
         let mut sources = LightSources {
             far: 4.0 * mesh_scale.max(f64::MIN_POSITIVE),
-            lift: crate::accel::SEGMENT_EPSILON * mesh_scale,
+            lift,
             ..Default::default()
         };
         for (k, light) in scene.lights.iter().enumerate() {
@@ -226,7 +248,7 @@ impl LightSources {
         if self.skies.is_empty() || strata.is_empty() {
             return;
         }
-        let start = p + n * self.lift;
+        let start = p + n * self.lift.at(p);
         let weight = PI / strata.len() as f64;
         for &(u1, u2) in strata {
             let d = cosine_direction(n, u1, u2);
@@ -422,7 +444,7 @@ pub fn element_direct(
     seed: u64,
     monitor: Monitor<'_>,
 ) -> Result<ElementDirect> {
-    let sources = LightSources::new(scene, mesh.scale);
+    let sources = LightSources::for_mesh(scene, mesh);
     if sources.is_empty() {
         return Ok(ElementDirect::default());
     }

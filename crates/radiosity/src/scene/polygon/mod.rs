@@ -119,6 +119,16 @@ impl PlanarPolygon {
         self.max_plane_deviation *= factor;
         self
     }
+
+    /// The diagonal of the polygon's bounding box: its own length scale, which tolerances
+    /// about it are relative to (not the scene's, which a far-away speck would change).
+    pub fn extent(&self) -> f64 {
+        let (lo, hi) = self.points.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        (hi - lo).length()
+    }
 }
 
 /// Validates a polygon and triangulates it.

@@ -179,7 +179,8 @@ impl Linker<'_> {
 
     /// True when q lies wholly behind p's plane or p behind q's.
     fn cannot_exchange(&self, p: &Node, q: &Node) -> bool {
-        let tolerance = 1e-9 * self.mesh.scale;
+        // Relative to the two nodes' own sizes: the scene's would grow with a far-away speck.
+        let tolerance = 1e-9 * (p.hi - p.lo).length().max((q.hi - q.lo).length());
         let behind = |plane: &Node, other: &Node| {
             if plane.kind == NodeKind::Cluster {
                 return false;
@@ -399,7 +400,8 @@ impl Linker<'_> {
         let node = self.node(id);
         let leaves = &self.tree.leaf_order[node.leaves.start as usize..node.leaves.end as usize];
         let mut rng = self.rng(id, id);
-        let floor = 1e-9 * self.mesh.scale;
+        // Relative to the cluster's own size, not the scene's.
+        let floor = 1e-9 * (node.hi - node.lo).length();
         let mut landed = 0usize;
         for s in 0..AROUND_RAYS {
             let u = (s as f64 + rng.next_f64()) / AROUND_RAYS as f64;

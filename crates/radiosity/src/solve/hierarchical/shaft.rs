@@ -18,7 +18,6 @@
 //! may be kept although it misses the convex hull, which only costs the rays it saves.
 
 use super::tree::Tree;
-use crate::accel::SEGMENT_EPSILON;
 use crate::mesh::Mesh;
 use glam::DVec3;
 
@@ -181,10 +180,17 @@ impl Shafts {
         blockers: &[[DVec3; 3]],
         points: &[DVec3],
     ) -> Option<Shafts> {
-        let side_tolerance = 1e-9 * mesh.scale;
+        // Relative to each blocker's own size, not the scene's: a far-away speck would make
+        // the scene's tolerance larger than a room.
+        let side_tolerance = |t: &[DVec3; 3]| {
+            1e-9 * t[0]
+                .distance(t[1])
+                .max(t[1].distance(t[2]))
+                .max(t[2].distance(t[0]))
+        };
         let mut triangles: Vec<[DVec3; 3]> = blockers
             .iter()
-            .filter(|t| splits_the_scene(t, points, side_tolerance))
+            .filter(|t| splits_the_scene(t, points, side_tolerance(t)))
             .copied()
             .collect();
         if triangles.len() > MAX_BLOCKERS {
@@ -194,13 +200,13 @@ impl Shafts {
         if !triangles.is_empty() {
             build(&mut nodes, &mut triangles, 0);
         }
-        let lift = SEGMENT_EPSILON * mesh.scale;
         let mut lo = vec![DVec3::ZERO; tree.nodes.len()];
         let mut hi = vec![DVec3::ZERO; tree.nodes.len()];
         // Children have higher ids than their parents.
         for id in (0..tree.nodes.len()).rev() {
             let node = &tree.nodes[id];
             if node.is_leaf() {
+                let lift = mesh.lift_at(node.lo).max(mesh.lift_at(node.hi));
                 let out = node.normal * lift;
                 lo[id] = node.lo.min(node.lo + out);
                 hi[id] = node.hi.max(node.hi + out);
@@ -217,7 +223,8 @@ impl Shafts {
             lo,
             hi,
             // Far below any feature of a scene, far above the rounding of the planes.
-            tolerance: 1e-12 * mesh.scale,
+            // (the planes are in world coordinates, rounded relative to their magnitude).
+            tolerance: 1e-12 * (mesh.largest_surface + mesh.origin.abs().max_element()),
         })
     }
 
