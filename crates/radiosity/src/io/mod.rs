@@ -7,3 +7,4 @@ pub mod import;
 pub mod input;
 pub mod scene_file;
 pub mod solution_file;
+mod utf8;

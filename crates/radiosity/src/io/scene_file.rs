@@ -66,17 +66,22 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         };
         return Scene::from_desc_in(&desc, &name, &source, Some(includes(base_dir)));
     }
-    let text = crate::io::input::read_regular_file(path)
-        .and_then(|bytes| {
-            // The message `read_to_string` gave before, for the same cause.
-            String::from_utf8(bytes).map_err(|_| {
-                std::io::Error::new(
-                    std::io::ErrorKind::InvalidData,
-                    "stream did not contain valid UTF-8",
-                )
-            })
-        })
-        .map_err(|source| match source.kind() {
+    // The unit of a mesh file given as the scene; a JSON scene states its own, and applying
+    // one given from outside would silently disagree with it (or be ignored, as it was).
+    if let Some(units) = &options.mesh_units {
+        return Err(Error::InvalidOption {
+            problem: format!(
+                "{source}: `units={units}` is the length unit of a mesh file (.obj, .gltf, \
+                 .glb) given as the scene, but this is a JSON scene"
+            ),
+            fix: "leave out `units`: a JSON scene gives its length unit in its own \"units\" \
+                  field, and each mesh it includes under \"meshes\" in the include's \"units\" \
+                  (docs/scene-format.md)"
+                .into(),
+        });
+    }
+    let bytes =
+        crate::io::input::read_regular_file(path).map_err(|source| match source.kind() {
             std::io::ErrorKind::NotFound => missing(path),
             _ => Error::Io {
                 path: path.to_path_buf(),
@@ -86,6 +91,17 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
                 source,
             },
         })?;
+    // JSON is UTF-8: a byte that is not is named by its place, with the fix for its usual
+    // cause (an editor saving Latin-1), rather than as an I/O error.
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let fault = crate::io::utf8::first_invalid(e.as_bytes());
+        Error::InvalidScene {
+            file: source.clone(),
+            element: fault.map_or_else(|| "the file".into(), |f| f.place()),
+            problem: "the scene file is not valid UTF-8, which JSON requires".into(),
+            fix: crate::io::utf8::FIX_NOT_UTF8.into(),
+        }
+    })?;
     let desc = parse_scene_desc(&text, &source)?;
     Scene::from_desc_in(&desc, &name, &source, Some(includes(base_dir)))
 }

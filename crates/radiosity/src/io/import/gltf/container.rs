@@ -71,6 +71,7 @@ pub(super) fn parse(bytes: &[u8], file: &str) -> Result<Gltf> {
         }
         slice = &bytes[..length];
     }
+    check_utf8(slice, file)?;
     let gltf =
         Gltf::from_slice_without_validation(slice).map_err(|e| parse_error(e, slice, file))?;
     validate(&gltf.document, file)?;
@@ -160,6 +161,43 @@ fn validate(document: &Document, file: &str) -> Result<()> {
 }
 
 /// Turns a `gltf` parse error into a message that says what to do.
+/// The JSON (a `.gltf`, or a GLB's first chunk) must be UTF-8: a byte that is not is named by
+/// its place, instead of serde's "invalid unicode code point" with a fix for truncation.
+fn check_utf8(slice: &[u8], file: &str) -> Result<()> {
+    let (json, start) = if slice.starts_with(b"glTF") {
+        let length = slice
+            .get(12..16)
+            .and_then(|b| b.try_into().ok())
+            .map(u32::from_le_bytes);
+        match length.and_then(|n| slice.get(20..20usize.saturating_add(n as usize))) {
+            Some(json) => (json, 20),
+            // A broken chunk header: the gltf crate's own message says so.
+            None => return Ok(()),
+        }
+    } else {
+        (slice, 0)
+    };
+    let Some(fault) = crate::io::utf8::first_invalid(json) else {
+        return Ok(());
+    };
+    let place = if start == 0 {
+        fault.place()
+    } else {
+        format!(
+            "{} of the GLB's JSON chunk (file offset {})",
+            fault.place(),
+            start + fault.offset
+        )
+    };
+    Err(invalid(
+        file,
+        "glTF JSON",
+        format!("the JSON is not valid UTF-8, which glTF requires, at {place}"),
+        "export the model again, or save the .gltf as UTF-8 (an editor or exporter set to \
+         Latin-1 or Windows-1252 writes an accented letter in a name as one byte like this one)",
+    ))
+}
+
 fn parse_error(error: ::gltf::Error, slice: &[u8], file: &str) -> Error {
     match error {
         ::gltf::Error::Deserialize(e) => {

@@ -147,6 +147,21 @@ fn read_fix(error: &std::io::Error) -> &'static str {
     }
 }
 
+/// The warning for an OBJ or MTL file that is not UTF-8: where the first bad byte is, and the
+/// fix.
+pub(super) fn not_utf8_warning(file: &str, fault: &crate::io::utf8::Utf8Fault) -> String {
+    format!(
+        "{file}:{}:{}: the file is not valid UTF-8 (byte offset {}, 0x{:02x}, is the first \
+         byte that is not); such bytes were replaced by U+FFFD, which may change names in it. \
+         Fix: {}",
+        fault.line,
+        fault.column,
+        fault.offset,
+        fault.byte,
+        crate::io::utf8::FIX_NOT_UTF8
+    )
+}
+
 /// The file as text. OBJ is ASCII in practice, but old exporters write Latin-1 comments and
 /// names: bytes that are not UTF-8 are replaced (with a warning) rather than failing the whole
 /// file. A NUL byte means a binary file (a `.glb` or an image renamed `.obj`).
@@ -163,12 +178,8 @@ fn decode_text<'a>(
             "give a text .obj file (a binary glTF must end in .glb to be read as one)",
         ));
     }
-    let text = String::from_utf8_lossy(bytes);
-    if matches!(text, std::borrow::Cow::Owned(_)) {
-        warnings.push(format!(
-            "{file}: the file is not valid UTF-8; the bytes that are not were replaced by \
-             U+FFFD, which may change names in it."
-        ));
+    if let Some(fault) = crate::io::utf8::first_invalid(bytes) {
+        warnings.push(not_utf8_warning(file, &fault));
     }
-    Ok(text)
+    Ok(String::from_utf8_lossy(bytes))
 }

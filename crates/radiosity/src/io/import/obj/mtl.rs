@@ -86,6 +86,9 @@ impl Library {
     pub(super) fn read_mtl(&mut self, bytes: &[u8], path: &Path, warnings: &mut Vec<String>) {
         let mtl = path.display().to_string();
         let base = path.parent().unwrap_or_else(|| Path::new("."));
+        if let Some(fault) = crate::io::utf8::first_invalid(bytes) {
+            warnings.push(super::not_utf8_warning(&mtl, &fault));
+        }
         let text = String::from_utf8_lossy(bytes);
         let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
         // The material being defined, or None while statements are to be ignored (before the
