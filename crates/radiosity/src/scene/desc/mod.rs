@@ -71,13 +71,64 @@ fn default_units() -> String {
 }
 
 /// A grey value or an RGB triple.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+///
+/// Read by hand rather than as an untagged enum, whose only message for a wrong value is
+/// "data did not match any variant of untagged enum Spectrum": this one lists both forms.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum Spectrum {
     /// The same value in every channel.
     Grey(f64),
     /// Red, green and blue.
     Rgb([f64; 3]),
+}
+
+/// What a [`Spectrum`] may be, for serde's "expected ..." in messages.
+const SPECTRUM_FORMS: &str = "a number (one value for all three channels, e.g. 0.8) or an \
+    array of three numbers (red, green and blue, e.g. [0.8, 0.6, 0.2]; x, y and z for a scale)";
+
+impl<'de> Deserialize<'de> for Spectrum {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Forms;
+        impl<'de> serde::de::Visitor<'de> for Forms {
+            type Value = Spectrum;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(SPECTRUM_FORMS)
+            }
+
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Spectrum, E> {
+                Ok(Spectrum::Grey(v))
+            }
+
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Spectrum, E> {
+                Ok(Spectrum::Grey(v as f64))
+            }
+
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Spectrum, E> {
+                Ok(Spectrum::Grey(v as f64))
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Spectrum, A::Error> {
+                let mut rgb = [0.0; 3];
+                let mut count = 0;
+                while let Some(value) = seq.next_element::<f64>()? {
+                    if let Some(slot) = rgb.get_mut(count) {
+                        *slot = value;
+                    }
+                    count += 1;
+                }
+                if count != 3 {
+                    return Err(serde::de::Error::invalid_length(count, &self));
+                }
+                Ok(Spectrum::Rgb(rgb))
+            }
+        }
+        deserializer.deserialize_any(Forms)
+    }
 }
 
 impl Spectrum {
@@ -187,12 +238,23 @@ pub fn parse_scene_desc(json: &str, source: &str) -> crate::error::Result<SceneD
     // A byte-order mark (written by some Windows editors) carries no meaning in UTF-8 and JSON
     // forbids it: skipped, so that it does not fail as "expected value" at line 1, column 1.
     let json = json.strip_prefix('\u{feff}').unwrap_or(json);
-    serde_json::from_str(json).map_err(|e| crate::error::Error::Parse {
+    let parse_error = |path: String, e: serde_json::Error| crate::error::Error::Parse {
         file: source.to_string(),
         line: e.line(),
         column: e.column(),
-        message: strip_position(&e.to_string()),
-    })
+        message: match path.as_str() {
+            "" | "." => strip_position(&e.to_string()),
+            // The field's path (`materials.chalk.reflectance`) names the element.
+            _ => format!("{path}: {}", strip_position(&e.to_string())),
+        },
+    };
+    let mut deserializer = serde_json::Deserializer::from_str(json);
+    let desc = serde_path_to_error::deserialize(&mut deserializer)
+        .map_err(|e| parse_error(e.path().to_string(), e.into_inner()))?;
+    deserializer
+        .end()
+        .map_err(|e| parse_error(String::new(), e))?;
+    Ok(desc)
 }
 
 /// serde_json appends " at line L column C"; the error already carries both.
