@@ -87,7 +87,8 @@ pub enum Error {
 
     /// An iterative solver stopped at its iteration limit before reaching the tolerance.
     #[error(
-        "the {solver} solver did not converge: relative residual {residual:.3e} after {iterations} sweeps, tolerance {tolerance:.1e}. Fix: {}",
+        "the {solver} solver did not converge: relative residual {residual:.3e} after {iterations} {}, tolerance {tolerance:.1e}. Fix: {}",
+        if *solver == "progressive" { "shots" } else { "sweeps" },
         not_converged_fix(solver, *residual)
     )]
     NotConverged {
@@ -192,6 +193,7 @@ pub const OPTION_NAMES: &[&str] = &[
     "shots",
     "solver",
     "tolerance",
+    "units",
     "width",
 ];
 
@@ -289,8 +291,15 @@ fn not_converged_fix(solver: &str, residual: f64) -> String {
             "the iteration gains energy, as it does when surfaces coincide (duplicate \
              polygons, each gathering all the light that reaches it): remove the duplicates{other}"
         )
-    } else if solver == "gauss-seidel" {
+    } else if solver == "gauss-seidel" || solver == "hierarchical" {
+        // Gauss-Seidel is the fastest of the iterations; the hierarchy's sweeps are over its
+        // links, and a dense solver instead would need the matrix it avoids.
         "raise `max_iterations` or loosen `tolerance`".into()
+    } else if solver == "progressive" {
+        // `max_iterations` counts rounds of one shot per element.
+        "raise `max_iterations` (each allows one more shot per element), loosen `tolerance`, \
+         or use `solver=gauss-seidel`, which solves the same matrix in fewer steps"
+            .into()
     } else {
         "raise `max_iterations`, loosen `tolerance`, or use `solver=gauss-seidel`".into()
     }
@@ -353,6 +362,22 @@ mod tests {
         let slow = message("gauss-seidel", 1e-3);
         assert!(slow.contains("`max_iterations`"), "{slow}");
         assert!(!slow.contains("gauss-seidel`"), "{slow}");
+        // The hierarchy is not told to use a dense solver (or its own).
+        let hierarchical = message("hierarchical", 1e-3);
+        assert!(hierarchical.contains("`max_iterations`"), "{hierarchical}");
+        assert!(!hierarchical.contains("solver="), "{hierarchical}");
+        // Progressive refinement counts shots, not sweeps.
+        let progressive = message("progressive", 1e-3);
+        assert!(progressive.contains("after 500 shots"), "{progressive}");
+        assert!(
+            progressive.contains("one more shot per element"),
+            "{progressive}"
+        );
+        assert!(
+            !progressive.contains("`solver=progressive`"),
+            "{progressive}"
+        );
+        assert!(message("jacobi", 1e-3).contains("after 500 sweeps"));
         let jacobi = message("jacobi", 1e-3);
         assert!(jacobi.contains("`solver=gauss-seidel`"), "{jacobi}");
         // The core names no command-line flag; the front ends spell the options.
