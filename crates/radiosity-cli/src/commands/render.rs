@@ -133,7 +133,7 @@ fn render_and_write(
         irradiance
     } else {
         let image = solved.render_scene(scene, camera, render_options, monitor)?;
-        write_image(output, &image, args.exposure)?;
+        write_finite(output, &image, args.exposure)?;
         image
     };
     let render_seconds = t.elapsed().as_secs_f64();
@@ -187,7 +187,7 @@ fn solve_with_frames(
             Monitor::none(),
         )?;
         let path = dir.join(format!("shots-{:06}.{}", state.shots(), frames.extension));
-        write_image(&path, &image, args.exposure)?;
+        write_finite(&path, &image, args.exposure)?;
         frames.written.push(path);
         Ok(())
     };
@@ -276,4 +276,31 @@ impl Frames {
             let _ = std::fs::remove_dir(dir);
         }
     }
+}
+
+/// Writes a rendered image, refusing one with a pixel that is not finite: a PNG would show it
+/// black or white and an EXR or PFM would hold `inf` that `compare` rejects later, so an
+/// overflow is reported here instead of written silently.
+fn write_finite(
+    path: &std::path::Path,
+    image: &radiosity::render::Image,
+    exposure: f32,
+) -> radiosity::Result<()> {
+    let bad = image
+        .pixels
+        .iter()
+        .position(|p| p.iter().any(|v| !v.is_finite()));
+    if let Some(index) = bad {
+        let (x, y) = (index % image.width.max(1), index / image.width.max(1));
+        return Err(radiosity::Error::Image {
+            path: path.to_path_buf(),
+            message: format!(
+                "the rendered pixel (x {x}, y {y}) is {:?}, not finite, so nothing was written. \
+                 Fix: lower the scene's emission and lights (their values overflow); this is \
+                 a bug if they are moderate",
+                image.pixels[index]
+            ),
+        });
+    }
+    write_image(path, image, exposure)
 }

@@ -359,6 +359,18 @@ fn chromaticity(colour: Option<[f64; 3]>) -> std::result::Result<[f64; 3], Fault
     Ok(c.map(|v| v / y))
 }
 
+/// The largest value a light's intensity, power, irradiance or radiance may have, in its own
+/// unit, as for a material's emission ([`super::MAX_EMISSION`]): values near `f64::MAX`
+/// overflow in what is derived from them (flux over 4π, irradiance at a point close by).
+const MAX_LIGHT_VALUE: f64 = super::MAX_EMISSION;
+
+fn too_large(field: &str, value: String, unit: &str) -> Fault {
+    (
+        format!("\"{field}\" {value} is too large: above {MAX_LIGHT_VALUE:e} {unit} it overflows"),
+        format!("give \"{field}\" as at most {MAX_LIGHT_VALUE:e} {unit}"),
+    )
+}
+
 fn non_negative_rgb(s: Spectrum, field: &str, unit: &str) -> std::result::Result<[f64; 3], Fault> {
     let rgb = s.rgb();
     if rgb.iter().any(|v| !v.is_finite() || *v < 0.0) {
@@ -366,6 +378,9 @@ fn non_negative_rgb(s: Spectrum, field: &str, unit: &str) -> std::result::Result
             format!("\"{field}\" {rgb:?} is negative or not finite"),
             format!("give \"{field}\" as 0 or more {unit} per channel"),
         ));
+    }
+    if rgb.iter().any(|v| *v > MAX_LIGHT_VALUE) {
+        return Err(too_large(field, format!("{rgb:?}"), unit));
     }
     Ok(rgb)
 }
@@ -376,6 +391,9 @@ fn non_negative(v: f64, field: &str, unit: &str) -> std::result::Result<f64, Fau
             format!("\"{field}\" {v} is negative or not finite"),
             format!("give \"{field}\" as 0 or more {unit}"),
         ));
+    }
+    if v > MAX_LIGHT_VALUE {
+        return Err(too_large(field, format!("{v:e}"), unit));
     }
     Ok(v)
 }

@@ -165,6 +165,61 @@ fn transform_matrix(t: &TransformDesc, scene_scale: f64) -> std::result::Result<
     ))
 }
 
+/// Refuses a vertex out of the format's range (NaN, infinite or beyond ±1e100), in the file
+/// or once the include's units and transform are applied: the clean-up would drop its face as
+/// degenerate (and, by the scale its extent sets, weld every other face away), which names
+/// neither the cause nor the vertex.
+fn check_coordinates(
+    mesh: &MeshDesc,
+    mesh_scale: f64,
+    transform: DMat4,
+    scene_source: &str,
+) -> Result<()> {
+    use super::polygon::MAX_COORDINATE;
+    let in_range = |p: DVec3| p.is_finite() && p.abs().max_element() <= MAX_COORDINATE;
+    for (face, poly) in mesh.polygons.iter().enumerate() {
+        for (vertex, p) in poly.vertices.iter().enumerate() {
+            let element = format!(
+                "face {} (group {:?}), vertex {}",
+                face + 1,
+                poly.group,
+                vertex + 1
+            );
+            let v = DVec3::from_array(*p);
+            if !in_range(v) {
+                return Err(Error::InvalidScene {
+                    file: mesh.source.clone(),
+                    element,
+                    problem: format!(
+                        "the vertex {p:?} has a coordinate that is out of range (NaN, infinite \
+                         or beyond ±{MAX_COORDINATE:e})"
+                    ),
+                    fix: format!(
+                        "correct the vertex in the file (a damaged export?); every coordinate \
+                         must be finite and within ±{MAX_COORDINATE:e}"
+                    ),
+                });
+            }
+            let placed = transform.transform_point3(v * mesh_scale);
+            if !in_range(placed) {
+                return Err(Error::InvalidScene {
+                    file: scene_source.to_string(),
+                    element: format!("mesh {:?}: {element}", mesh.source),
+                    problem: format!(
+                        "the vertex {p:?} is at {:?} m once the include's units and transform \
+                         are applied, out of range (NaN, infinite or beyond ±{MAX_COORDINATE:e})",
+                        placed.to_array()
+                    ),
+                    fix: "give the include a smaller \"transform\" (\"scale\", \"translate\") \
+                          or the mesh's true \"units\""
+                        .into(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Appends a read mesh: cleans it, converts units, applies the transform, clamps materials.
 fn append(
     mesh: &mut MeshDesc,
@@ -176,6 +231,7 @@ fn append(
 ) -> Result<()> {
     let source = mesh.source.clone();
     parts.warnings.append(&mut mesh.warnings);
+    check_coordinates(mesh, mesh_scale, transform, scene_source)?;
     let report = clean_polygons(&mut mesh.polygons);
     if report.degenerate + report.duplicate > 0 {
         parts.warnings.push(format!(
@@ -329,10 +385,32 @@ fn append_materials(
                 let emission = m.emitted_radiance.map(|l| {
                     if l.is_finite() && l > 0.0 {
                         std::f64::consts::PI * l
+                    } else if l > 0.0 {
+                        f64::INFINITY
                     } else {
                         0.0
                     }
                 });
+                if emission.iter().any(|e| *e > super::MAX_EMISSION) {
+                    return Err(Error::InvalidScene {
+                        file: source.to_string(),
+                        element: format!("material {:?}", m.name),
+                        problem: format!(
+                            "the emitted radiance {:?} (OBJ Ke, or glTF emissiveFactor × \
+                             emissive_strength) gives an exitance above {:e} W/m², which \
+                             overflows",
+                            m.emitted_radiance,
+                            super::MAX_EMISSION
+                        ),
+                        fix: format!(
+                            "lower Ke (or the emissive strength) in the file to at most {:e}, \
+                             or override the material under the include's \"materials\" in a \
+                             JSON scene with an \"emission\" of at most {:e} W/m²",
+                            super::MAX_EMISSION / std::f64::consts::PI,
+                            super::MAX_EMISSION
+                        ),
+                    });
+                }
                 Material {
                     name: m.name.clone(),
                     reflectance,

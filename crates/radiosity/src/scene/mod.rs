@@ -304,6 +304,8 @@ impl Scene {
                 "check that the mesh files hold faces with an area".into(),
             ));
         }
+        check_emitted_power(&parts)
+            .map_err(|(element, problem, fix)| invalid(element, problem, fix))?;
 
         // The scene file's lights, then those the mesh files carry. A file's light whose
         // name is taken (files repeat names; a model included twice repeats all of them) is
@@ -490,6 +492,55 @@ impl Scene {
     }
 }
 
+/// The largest emission a material may have, W/m² per channel. The sun's surface emits
+/// 6.3e7 W/m²; the solver is scaled so that 1e200 solves like 1 (tests/conservation.rs),
+/// but values near `f64::MAX` overflow where they are used (an emission of 1e308 became an
+/// infinite emission and a solve "relative residual NaN after 0 sweeps"), so they are
+/// refused at load. The bound leaves room for π, areas and interreflection.
+pub const MAX_EMISSION: f64 = 1e250;
+
+/// The largest power the emitters may give out together, W per channel (Σ E·A·π): the same
+/// overflow as [`MAX_EMISSION`], reached by a moderate emission on a huge area; its headroom
+/// covers interreflection (B up to E/(1 − ρ)) and the solver's sums over elements.
+pub const MAX_EMITTED_POWER: f64 = 1e280;
+
+/// Refuses emitters whose power Σ E·A·π overflows (see [`MAX_EMITTED_POWER`]), naming the
+/// surface that gives the most, as (element, problem, fix).
+fn check_emitted_power(
+    parts: &mesh_include::Parts,
+) -> std::result::Result<(), (String, String, String)> {
+    let mut total = [0.0f64; 3];
+    let mut largest: Option<(f64, usize)> = None;
+    for (index, surface) in parts.surfaces.iter().enumerate() {
+        let emission = parts.materials[surface.material.0 as usize].emission;
+        let sides = if surface.two_sided { 2.0 } else { 1.0 };
+        let power = emission.map(|e| e * surface.polygon.area * std::f64::consts::PI * sides);
+        for (t, p) in total.iter_mut().zip(power) {
+            *t += p;
+        }
+        let most = power.iter().copied().fold(0.0, f64::max);
+        if largest.is_none_or(|(m, _)| most > m || most.is_nan()) {
+            largest = Some((most, index));
+        }
+    }
+    if total.iter().all(|t| *t <= MAX_EMITTED_POWER) {
+        return Ok(());
+    }
+    let (power, index) = largest.unwrap_or((f64::INFINITY, 0));
+    let surface = &parts.surfaces[index];
+    let material = &parts.materials[surface.material.0 as usize];
+    Err((
+        format!("surface {:?} (material {:?})", surface.name, material.name),
+        format!(
+            "the emitters give out {:e} W together (this surface {power:e} W: emission × area \
+             {:e} m² × π), above {MAX_EMITTED_POWER:e} W, where the solve's sums overflow",
+            total.iter().copied().fold(0.0, f64::max),
+            surface.polygon.area
+        ),
+        "lower the emission, or give the geometry in a unit that keeps its areas moderate".into(),
+    ))
+}
+
 /// A material from its description, or (problem, fix).
 pub(crate) fn material_from_desc(
     name: &str,
@@ -512,6 +563,15 @@ pub(crate) fn material_from_desc(
         return Err((
             format!("emission {bad} is negative or not finite"),
             "give emission as an exitance of 0 or more W/m² per channel".into(),
+        ));
+    }
+    if let Some(bad) = emission.iter().find(|e| **e > MAX_EMISSION) {
+        return Err((
+            format!("emission {bad:e} W/m² is too large: above {MAX_EMISSION:e} it overflows"),
+            format!(
+                "give emission as at most {MAX_EMISSION:e} W/m² per channel (the sun's surface \
+                 emits 6.3e7)"
+            ),
         ));
     }
     let material = Material {

@@ -41,7 +41,7 @@ use validate::*;
 
 /// Largest coordinate magnitude accepted. Beyond it squared distances could overflow `f64`,
 /// and no scene in metres comes anywhere near it.
-const MAX_COORDINATE: f64 = 1e100;
+pub(crate) const MAX_COORDINATE: f64 = 1e100;
 
 /// Distance, relative to the diameter, below which two vertices coincide or an edge touches
 /// another one.
