@@ -39,6 +39,12 @@ fn load_quietly(argument: &str, args: &MeshArgs) -> Result<Scene> {
         return Ok(load_scene_with(path, &options)?);
     }
     if let Some(scene) = builtin_scene(argument) {
+        if let Some(units) = &args.units {
+            bail!(
+                "--units {units} is the length unit of a mesh file given as the scene, but \
+                 {argument:?} is a built-in scene (in metres). Fix: leave out --units"
+            );
+        }
         return Ok(scene?);
     }
     let names: Vec<&str> = BUILTIN_SCENES.iter().map(|b| b.name).collect();

@@ -30,8 +30,10 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
         progress: &bars,
         cancel: None,
     };
-    let mut prepared = prepare(&scene, &opts, monitor)?;
-    let dense = prepared.dense_parts(&scene, monitor)?;
+    let mut prepared = prepare(&scene, &opts, monitor).map_err(dense_advice)?;
+    let dense = prepared
+        .dense_parts(&scene, monitor)
+        .map_err(dense_advice)?;
     let vf = surface_view_factors(&scene, dense.mesh, dense.form_factors);
     let text = match format {
         FormatArg::Json => {
@@ -65,6 +67,29 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The memory guard's advice for a dense matrix names `--solver hierarchical`, which
+/// `viewfactors` does not take (its sums need the dense matrix): the advice for this command
+/// instead.
+fn dense_advice(error: radiosity::Error) -> radiosity::Error {
+    match error {
+        radiosity::Error::OutOfMemory {
+            what,
+            needed_bytes,
+            available_bytes,
+            ..
+        } if what.contains("dense form-factor matrix") => radiosity::Error::OutOfMemory {
+            what,
+            needed_bytes,
+            available_bytes,
+            fix: "view factors are sums of the dense matrix, which `viewfactors` always builds: \
+                  ask for fewer elements (`elements=N`), or a larger --max-element-area, or \
+                  give a scene with fewer surfaces (each surface has at least one element)"
+                .into(),
+        },
+        other => other,
+    }
 }
 
 /// One row per surface: its name, its area in m², F to every surface, and the row sum.
