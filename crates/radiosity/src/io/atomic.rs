@@ -10,13 +10,57 @@
 
 use std::fs::File;
 use std::io::{self, BufWriter, ErrorKind, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, MutexGuard};
 
 use crate::error::{Error, Result};
 
 /// Longest part of the destination's file name kept in the temporary name, so that the temporary
 /// name stays under the usual 255-byte file-name limit even for long destination names.
 const MAX_NAME_IN_TEMP: usize = 200;
+
+/// Set by [`cancel_writes`]: no atomic write starts or finishes any more.
+static CANCELLED: AtomicBool = AtomicBool::new(false);
+
+/// The temporary files being written now, so that [`abandon_writes`] can remove them. Its lock
+/// is also held while a write is persisted (renamed over its destination), so that a write
+/// either finishes before an abandon or never.
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn pending() -> MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while the lock was held leaves the list as valid as before it.
+    PENDING
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// Stops all atomic writes of this process, for a program that was asked to stop (SIGINT,
+/// SIGTERM): a write that has not started is refused and one in progress is not persisted;
+/// both return [`Error::Cancelled`] and leave neither the destination changed nor a
+/// temporary behind. Cannot be undone; safe to call from any thread, at any time.
+pub fn cancel_writes() {
+    CANCELLED.store(true, Ordering::SeqCst);
+}
+
+/// True once [`cancel_writes`] (or [`abandon_writes`]) was called.
+pub fn writes_cancelled() -> bool {
+    CANCELLED.load(Ordering::SeqCst)
+}
+
+/// For a program about to exit at once (a second signal): cancels all writes as
+/// [`cancel_writes`], removes the temporary files of the writes in progress, then runs `then`
+/// (which usually exits the process) while no write can persist or start. No temporary is left
+/// behind, and no destination changes after this call; a write that was persisted before it
+/// stays complete.
+pub fn abandon_writes<R>(then: impl FnOnce() -> R) -> R {
+    cancel_writes();
+    let mut pending = pending();
+    for temporary in pending.drain(..) {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    then()
+}
 
 /// Builds an [`Error::Io`] for a failed write to `path`, with a fix that fits the cause.
 ///
@@ -82,6 +126,9 @@ fn temp_prefix(file_name: &std::ffi::OsStr) -> String {
 /// (`-o /dev/null`, a pipe) is written directly, as a stream cannot be replaced by a rename
 /// (which would turn the node into a plain file); a block device, a socket or a folder is
 /// refused.
+///
+/// After [`cancel_writes`] the write is refused, or not persisted if it is in progress, with
+/// [`Error::Cancelled`] (its stage is `action`).
 pub fn write_atomically(
     path: &Path,
     action: &'static str,
@@ -98,6 +145,9 @@ pub fn write_atomically(
     let target = match output_target(path, action)? {
         Target::File(target) => target,
         Target::Stream(stream) => {
+            if writes_cancelled() {
+                return Err(Error::Cancelled { stage: action });
+            }
             let file = std::fs::OpenOptions::new()
                 .write(true)
                 .open(&stream)
@@ -120,10 +170,19 @@ pub fn write_atomically(
     // `tempfile` creates the file with `create_new` (so it never truncates someone else's file)
     // and removes it when the `TempPath` is dropped: on every early return below, and on a
     // panic in `write`.
-    let (file, temp_path) = builder
-        .tempfile_in(dir)
-        .map_err(|e| write_error(path, action, e))?
-        .into_parts();
+    // Created and listed under the lock, so that `abandon_writes` finds every temporary.
+    let (file, mut listed) = {
+        let mut pending = pending();
+        if writes_cancelled() {
+            return Err(Error::Cancelled { stage: action });
+        }
+        let (file, temp_path) = builder
+            .tempfile_in(dir)
+            .map_err(|e| write_error(path, action, e))?
+            .into_parts();
+        pending.push(temp_path.to_path_buf());
+        (file, Listed(Some(temp_path)))
+    };
 
     let mut writer = BufWriter::new(file);
     write(&mut writer)?;
@@ -136,11 +195,23 @@ pub fn write_atomically(
     file.sync_all().map_err(|e| write_error(path, action, e))?;
     drop(file);
 
-    // On failure `persist` hands the `TempPath` back inside the error; dropping it removes the
-    // temporary file.
-    temp_path
-        .persist(&target)
-        .map_err(|e| write_error(path, action, e.error))?;
+    // Persisted under the lock: a cancel before it keeps the destination as it was (dropping
+    // the `TempPath` removes the temporary); an abandon waits until the rename is done. On
+    // failure `persist` hands the `TempPath` back inside the error, which removes it too.
+    {
+        let mut pending = pending();
+        let Some(temp_path) = listed.0.take() else {
+            return Err(Error::Cancelled { stage: action });
+        };
+        pending.retain(|p| p.as_path() != &*temp_path);
+        if writes_cancelled() {
+            drop(temp_path);
+            return Err(Error::Cancelled { stage: action });
+        }
+        temp_path
+            .persist(&target)
+            .map_err(|e| write_error(path, action, e.error))?;
+    }
 
     // Make the rename itself durable. Not possible everywhere (directories cannot be opened as
     // files on Windows), and the data is complete either way, so failures are ignored.
@@ -149,6 +220,20 @@ pub fn write_atomically(
         let _ = dir.sync_all();
     }
     Ok(())
+}
+
+/// A temporary file listed in [`PENDING`]: on an early return (or a panic) it is removed and
+/// unlisted under the lock, so that no abandon can miss it in between.
+struct Listed(Option<tempfile::TempPath>);
+
+impl Drop for Listed {
+    fn drop(&mut self) {
+        if let Some(temp_path) = self.0.take() {
+            let mut pending = pending();
+            pending.retain(|p| p.as_path() != &*temp_path);
+            drop(temp_path);
+        }
+    }
 }
 
 /// Where an output goes.
