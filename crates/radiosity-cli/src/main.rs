@@ -1,12 +1,14 @@
 //! `radiosity`: the command-line program over the `radiosity` library.
 //!
 //! Exit status: 0 on success, 1 on a failure (with a message naming the file, the element and
-//! the fix), 2 on a usage error (clap's convention).
+//! the fix), 2 on a usage error (clap's convention), 128 + the signal's number when SIGINT
+//! (130), SIGTERM (143) or SIGHUP (129) stopped it.
 
 mod args;
 mod commands;
 mod progress;
 mod scene_arg;
+mod signals;
 mod view;
 
 use clap::Parser;
@@ -20,7 +22,23 @@ fn main() -> ExitCode {
         eprintln!("error: {error:#}");
         return ExitCode::from(2);
     }
-    match commands::run(cli.command) {
+    // `view` handles Ctrl-C itself (it stops its server).
+    if !matches!(cli.command, args::Command::View(_))
+        && let Err(error) = signals::install()
+    {
+        eprintln!("error: could not install the handler of SIGINT, SIGTERM and SIGHUP: {error}");
+        return ExitCode::from(1);
+    }
+    let result = commands::run(cli.command);
+    if let Some(status) = signals::received_status() {
+        let name = signals::name(signals::received());
+        match result {
+            Ok(()) => eprintln!("stopped by {name}, after the command had finished"),
+            Err(_) => eprintln!("stopped by {name}"),
+        }
+        return ExitCode::from(status);
+    }
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
             if is_broken_pipe(&error) {

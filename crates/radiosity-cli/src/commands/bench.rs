@@ -18,7 +18,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let bars = Bars::new(args.quiet);
     let monitor = Monitor {
         progress: &bars,
-        cancel: None,
+        cancel: Some(crate::signals::token()),
     };
     let render = RenderOptions {
         width: args.width,

@@ -52,7 +52,7 @@ pub fn run_check(
     let bars = Bars::new(quiet);
     let monitor = Monitor {
         progress: &bars,
-        cancel: None,
+        cancel: Some(crate::signals::token()),
     };
     Ok(check(scene, solved, options, monitor)?)
 }

@@ -388,7 +388,7 @@ pub fn run(args: &GridArgs) -> Result<()> {
     let bars = Bars::new(args.mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
-        cancel: None,
+        cancel: Some(crate::signals::token()),
     };
     let irradiance = solved.irradiance_at(&scene, &receivers, &options, monitor)?;
     let lux: Vec<f64> = irradiance.iter().map(|&e| photometric(e)).collect();

@@ -96,7 +96,7 @@ pub fn solve_with_elements(
     let bars = Bars::new(mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
-        cancel: None,
+        cancel: Some(crate::signals::token()),
     };
     let solved = solve_scene(
         scene,
@@ -141,7 +141,7 @@ pub fn solve_progressive(
     let bars = Bars::new(mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
-        cancel: None,
+        cancel: Some(crate::signals::token()),
     };
     let options = pipeline_with_elements(mesh, Some(solver), default_elements, refine);
     scene.require_emitter()?;

@@ -112,7 +112,7 @@ fn render_and_write(
     let bars = Bars::new(args.mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
-        cancel: None,
+        cancel: Some(crate::signals::token()),
     };
     let t = Instant::now();
     let image = if args.false_colour.is_some() {

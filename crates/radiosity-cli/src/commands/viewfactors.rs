@@ -28,7 +28,7 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
     let bars = Bars::new(args.mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
-        cancel: None,
+        cancel: Some(crate::signals::token()),
     };
     let mut prepared = prepare(&scene, &opts, monitor)?;
     let dense = prepared.dense_parts(&scene, monitor)?;
