@@ -3,13 +3,15 @@
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use radiosity::check::CheckOptions;
+use radiosity::check::{BATCHES, CheckOptions};
 use radiosity::error::UnknownName;
-use radiosity::formfactor::{Estimator, FormFactorOptions};
+use radiosity::formfactor::{Estimator, FormFactorOptions, MAX_RAYS_PER_PAIR};
 use radiosity::io::image_file::DEFAULT_EXPOSURE;
-use radiosity::pipeline::irradiance::IrradianceOptions;
+use radiosity::light::gather::MAX_GATHER_RAYS;
+use radiosity::pipeline::irradiance::{IrradianceOptions, MAX_RECEIVER_RAYS};
 use radiosity::pipeline::quality::Quality;
-use radiosity::render::RenderOptions;
+use radiosity::render::{MAX_SAMPLES_PER_PIXEL, RenderOptions};
+use radiosity::solve::adaptive::MAX_REFINE_LEVELS;
 use radiosity::solve::hierarchical::HierarchicalOptions;
 use radiosity::solve::{SolveOptions, SolverKind};
 use radiosity::tools::{bench, compare};
@@ -21,8 +23,8 @@ use std::str::FromStr;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
-    /// Worker threads (default: one per core). Results do not depend on it.
-    #[arg(long, global = true)]
+    /// Worker threads, 1 to 1024 (default: one per core). Results do not depend on it.
+    #[arg(long, global = true, value_parser = between("--threads", 1, MAX_THREADS))]
     pub threads: Option<usize>,
 }
 
@@ -83,22 +85,25 @@ pub enum Command {
 #[derive(Args, Debug)]
 pub struct BenchArgs {
     /// Element counts of the Cornell box cases with dense form factors (all solvers).
-    #[arg(long, value_delimiter = ',', default_values_t = bench::DEFAULT_DENSE_ELEMENTS)]
+    #[arg(long, value_delimiter = ',', default_values_t = bench::DEFAULT_DENSE_ELEMENTS,
+          value_parser = at_least("--elements", 1_usize))]
     pub elements: Vec<usize>,
     /// Leaf element counts of the Cornell box cases solved hierarchically.
-    #[arg(long, value_delimiter = ',', default_values_t = bench::DEFAULT_HIERARCHICAL_ELEMENTS)]
+    #[arg(long, value_delimiter = ',', default_values_t = bench::DEFAULT_HIERARCHICAL_ELEMENTS,
+          value_parser = at_least("--hierarchical", 1_usize))]
     pub hierarchical: Vec<usize>,
     /// Scene files solved hierarchically at their own element count (each face at least one
     /// element), e.g. a real model with lights added in JSON.
     #[arg(long = "scene")]
     pub scenes: Vec<std::path::PathBuf>,
     /// Link error of the hierarchical cases.
-    #[arg(long, default_value_t = HierarchicalOptions::default().link_error)]
+    #[arg(long, default_value_t = HierarchicalOptions::default().link_error,
+          value_parser = fraction("--link-error"))]
     pub link_error: f64,
     /// Render size of each case.
-    #[arg(long, default_value_t = bench::DEFAULT_WIDTH)]
+    #[arg(long, default_value_t = bench::DEFAULT_WIDTH, value_parser = at_least("--width", 1_usize))]
     pub width: usize,
-    #[arg(long, default_value_t = bench::DEFAULT_HEIGHT)]
+    #[arg(long, default_value_t = bench::DEFAULT_HEIGHT, value_parser = at_least("--height", 1_usize))]
     pub height: usize,
     /// Print JSON instead of a table.
     #[arg(long)]
@@ -116,20 +121,22 @@ pub struct MeshArgs {
     pub units: Option<String>,
     /// Target number of elements over the whole scene [default: 2000, or the render's
     /// --quality preset].
-    #[arg(long)]
+    #[arg(long, value_parser = at_least("--elements", 1_usize))]
     pub elements: Option<usize>,
     /// Largest element area in m² (applied together with --elements).
-    #[arg(long)]
+    #[arg(long, value_parser = positive("--max-element-area"))]
     pub max_element_area: Option<f64>,
     /// Form-factor estimator.
     #[arg(long, value_parser = core_names::<Estimator>(Estimator::NAMES.iter().copied()), default_value_t = FormFactorOptions::default().estimator)]
     pub form_factors: Estimator,
     /// Most visibility rays per element pair (contour: pairs get rays in proportion to their
     /// form factor, at least one), or sample pairs per element pair (Monte Carlo).
-    #[arg(long, default_value_t = FormFactorOptions::default().rays_per_pair)]
+    #[arg(long, default_value_t = FormFactorOptions::default().rays_per_pair,
+          value_parser = between("--rays-per-pair", 1, MAX_RAYS_PER_PAIR))]
     pub rays_per_pair: u32,
     /// Visibility rays per element pair when one element emits light.
-    #[arg(long, default_value_t = FormFactorOptions::default().emitter_rays_per_pair)]
+    #[arg(long, default_value_t = FormFactorOptions::default().emitter_rays_per_pair,
+          value_parser = between("--emitter-rays-per-pair", 1, MAX_RAYS_PER_PAIR))]
     pub emitter_rays_per_pair: u32,
     /// Seed of all random sampling: the same seed gives the same result on any thread count.
     #[arg(long, default_value_t = FormFactorOptions::default().seed)]
@@ -147,18 +154,22 @@ pub struct SolverArgs {
     pub solver: SolverKind,
     /// Hierarchical solver: refine a link while the uncertain part of what it carries exceeds
     /// this fraction of its receiver's irradiance (smaller: more accurate, more links).
-    #[arg(long, default_value_t = HierarchicalOptions::default().link_error)]
+    #[arg(long, default_value_t = HierarchicalOptions::default().link_error,
+          value_parser = fraction("--link-error"))]
     pub link_error: f64,
     /// Hierarchical solver: rounds of splitting elements below the mesh where even their
     /// leaf links miss the link error, each followed by a new solve (0: the mesh's elements
     /// stay the leaves).
-    #[arg(long, default_value_t = HierarchicalOptions::default().subdivision_rounds)]
+    #[arg(long, default_value_t = HierarchicalOptions::default().subdivision_rounds,
+          value_parser = between("--subdivision-rounds", 0, MAX_REFINE_LEVELS))]
     pub subdivision_rounds: u32,
     /// Stop at this relative residual ‖E − M·B‖ / ‖E‖.
-    #[arg(long, default_value_t = SolveOptions::default().tolerance)]
+    #[arg(long, default_value_t = SolveOptions::default().tolerance,
+          value_parser = positive("--tolerance"))]
     pub tolerance: f64,
     /// Give up after this many sweeps.
-    #[arg(long, default_value_t = SolveOptions::default().max_iterations)]
+    #[arg(long, default_value_t = SolveOptions::default().max_iterations,
+          value_parser = at_least("--max-iterations", 1_usize))]
     pub max_iterations: usize,
 }
 
@@ -169,9 +180,9 @@ pub struct RenderArgs {
     /// Output image; the extension picks the format (.png, .exr, .pfm). Default: SCENE.png.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    #[arg(long, default_value_t = RenderOptions::default().width)]
+    #[arg(long, default_value_t = RenderOptions::default().width, value_parser = at_least("--width", 1_usize))]
     pub width: usize,
-    #[arg(long, default_value_t = RenderOptions::default().height)]
+    #[arg(long, default_value_t = RenderOptions::default().height, value_parser = at_least("--height", 1_usize))]
     pub height: usize,
     /// A camera of the scene by name (default: "default", else the first, else a framing one).
     #[arg(long)]
@@ -180,7 +191,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = DEFAULT_EXPOSURE, allow_negative_numbers = true, value_parser = finite_stops)]
     pub exposure: f32,
     /// Anti-aliasing samples per pixel (stratified, box filter) [default: from --quality].
-    #[arg(long)]
+    #[arg(long, value_parser = between("--samples", 1, MAX_SAMPLES_PER_PIXEL))]
     pub samples: Option<usize>,
     /// Show each element's constant radiosity instead of interpolating.
     #[arg(long)]
@@ -190,15 +201,15 @@ pub struct RenderArgs {
     #[arg(long, value_parser = core_names::<Quality>(Quality::NAMES.iter().copied()), default_value_t = Quality::default())]
     pub quality: Quality,
     /// Final gather: shadow rays per emitter per pixel sample [default: from --quality].
-    #[arg(long)]
+    #[arg(long, value_parser = between("--shadow-rays", 1, MAX_GATHER_RAYS))]
     pub shadow_rays: Option<u32>,
     /// Final gather: hemisphere rays per pixel sample for indirect light; 0 interpolates the
     /// solved indirect light [default: from --quality].
-    #[arg(long)]
+    #[arg(long, value_parser = between("--gather-rays", 0, MAX_GATHER_RAYS))]
     pub gather_rays: Option<u32>,
     /// Final gather: hemisphere rays per pixel sample near contact lines, where indirect
     /// light is gathered even with --gather-rays 0 [default: from --quality].
-    #[arg(long)]
+    #[arg(long, value_parser = between("--contact-rays", 0, MAX_GATHER_RAYS))]
     pub contact_rays: Option<u32>,
     /// No final gather: show the interpolated solution (as --quality draft does).
     #[arg(long, conflicts_with_all = ["shadow_rays", "gather_rays", "contact_rays"])]
@@ -245,12 +256,13 @@ pub struct SolveArgs {
         long,
         value_name = "N",
         requires = "check",
-        conflicts_with = "check_target_error"
+        conflicts_with = "check_target_error",
+        value_parser = at_least("--check-samples", 2 * BATCHES)
     )]
     pub check_samples: Option<usize>,
     /// Relative standard error each surface's sample of --check is sized for, as `radiosity
     /// check --target-error` [default: 0.005].
-    #[arg(long, value_name = "E", requires = "check")]
+    #[arg(long, value_name = "E", requires = "check", value_parser = fraction("--check-target-error"))]
     pub check_target_error: Option<f64>,
     /// Also give each surface's mean luminance (cd/m²) and illuminance (lux): 683 lm/W times
     /// the Rec. 709 luminance of the radiometric values.
@@ -270,10 +282,12 @@ pub struct CheckArgs {
     pub scene: String,
     /// Path-traced points per surface (rounded up to a multiple of 32, the batches)
     /// [default: sized per surface by a pilot run for --target-error].
-    #[arg(long, value_name = "N", conflicts_with = "target_error")]
+    #[arg(long, value_name = "N", conflicts_with = "target_error",
+          value_parser = at_least("--samples", 2 * BATCHES))]
     pub samples: Option<usize>,
     /// Relative standard error each surface's sample is sized for (0.005: 0.5 %).
-    #[arg(long, value_name = "E", default_value_t = CheckOptions::default().target_relative_error)]
+    #[arg(long, value_name = "E", default_value_t = CheckOptions::default().target_relative_error,
+          value_parser = fraction("--target-error"))]
     pub target_error: f64,
     /// Print the report as JSON instead of the table.
     #[arg(long)]
@@ -299,7 +313,7 @@ pub struct CompareArgs {
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Tile size in pixels for the worst-tiles list.
-    #[arg(long, default_value_t = compare::DEFAULT_TILE)]
+    #[arg(long, default_value_t = compare::DEFAULT_TILE, value_parser = at_least("--tile", 1_usize))]
     pub tile: usize,
     /// How many of the worst tiles to list.
     #[arg(long, default_value_t = compare::DEFAULT_WORST)]
@@ -366,7 +380,8 @@ pub struct GridArgs {
     pub image: Option<PathBuf>,
     /// Hemisphere rays per point for the interreflected light and the sky (0: direct light
     /// only).
-    #[arg(long, value_name = "N", default_value_t = IrradianceOptions::default().hemisphere_rays)]
+    #[arg(long, value_name = "N", default_value_t = IrradianceOptions::default().hemisphere_rays,
+          value_parser = between("--rays", 0, MAX_RECEIVER_RAYS))]
     pub rays: u32,
     #[command(flatten)]
     pub quality: SolutionQualityArgs,
@@ -462,6 +477,59 @@ pub struct ViewFactorArgs {
     pub format: Option<FormatArg>,
     #[command(flatten)]
     pub mesh: MeshArgs,
+}
+
+/// The most worker threads `--threads` takes: far more than the cores of any machine this runs
+/// on, and few enough that starting them takes no noticeable time.
+pub const MAX_THREADS: usize = 1024;
+
+/// A parser of whole numbers from `min` up, with a message naming the option, the value and
+/// the range.
+fn at_least<T>(option: &'static str, min: T) -> impl Fn(&str) -> Result<T, String> + Clone
+where
+    T: FromStr + PartialOrd + Copy + std::fmt::Display + Send + Sync + 'static,
+{
+    move |text: &str| match text.trim().parse::<T>() {
+        Ok(n) if n >= min => Ok(n),
+        _ => Err(format!(
+            "{option} takes a whole number of at least {min}, not {text:?}"
+        )),
+    }
+}
+
+/// A parser of whole numbers in `min..=max`, with a message naming the option, the value and
+/// the range.
+fn between<T>(option: &'static str, min: T, max: T) -> impl Fn(&str) -> Result<T, String> + Clone
+where
+    T: FromStr + PartialOrd + Copy + std::fmt::Display + Send + Sync + 'static,
+{
+    move |text: &str| match text.trim().parse::<T>() {
+        Ok(n) if n >= min && n <= max => Ok(n),
+        _ => Err(format!(
+            "{option} takes a whole number from {min} to {max}, not {text:?}"
+        )),
+    }
+}
+
+/// A parser of positive, finite numbers, with a message naming the option and the value.
+fn positive(option: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+    move |text: &str| match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "{option} takes a positive, finite number, not {text:?}"
+        )),
+    }
+}
+
+/// A parser of relative errors: numbers strictly between 0 and 1, with a message naming the
+/// option and the value.
+fn fraction(option: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+    move |text: &str| match text.trim().parse::<f64>() {
+        Ok(v) if v > 0.0 && v < 1.0 => Ok(v),
+        _ => Err(format!(
+            "{option} takes a number between 0 and 1 (exclusive), e.g. 0.01, not {text:?}"
+        )),
+    }
 }
 
 /// A parser of counts that must be at least 1, with a message naming the option.
