@@ -6,7 +6,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use radiosity::check::{BATCHES, CheckOptions};
 use radiosity::error::UnknownName;
 use radiosity::formfactor::{Estimator, FormFactorOptions, MAX_RAYS_PER_PAIR};
-use radiosity::io::image_file::DEFAULT_EXPOSURE;
+use radiosity::io::image_file::{DEFAULT_EXPOSURE, ImageFormat};
 use radiosity::light::gather::MAX_GATHER_RAYS;
 use radiosity::pipeline::irradiance::{IrradianceOptions, MAX_RECEIVER_RAYS};
 use radiosity::pipeline::quality::Quality;
@@ -32,6 +32,21 @@ impl Cli {
     /// Usage errors clap cannot see: option combinations that depend on a value. Exits with
     /// status 2, as clap does for its own.
     pub fn check_usage(&self) {
+        if let Command::Render(render) = &self.command
+            && render.format.is_none()
+            && render
+                .output
+                .as_deref()
+                .is_some_and(crate::commands::is_stdout)
+        {
+            use clap::CommandFactory;
+            Cli::command()
+                .error(
+                    clap::error::ErrorKind::MissingRequiredArgument,
+                    "-o - (standard output) has no extension to pick the image format from, so                      it needs --format png, exr or pfm",
+                )
+                .exit();
+        }
         if let Command::Render(render) = &self.command {
             let stepped = render.shots.is_some() || render.progress_images.is_some();
             if stepped && render.solver.solver != SolverKind::Progressive {
@@ -178,8 +193,13 @@ pub struct RenderArgs {
     /// A scene file, or the name of a built-in scene (see `radiosity scenes`). Default: cornell.
     pub scene: Option<String>,
     /// Output image; the extension picks the format (.png, .exr, .pfm). Default: SCENE.png.
+    /// `-`: standard output, in the --format given.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// Image format: needed for `-o -` (standard output); with a file it must agree with the
+    /// extension.
+    #[arg(long, value_parser = core_names::<ImageFormat>(["png", "exr", "pfm"]))]
+    pub format: Option<ImageFormat>,
     #[arg(long, default_value_t = RenderOptions::default().width, value_parser = at_least("--width", 1_usize))]
     pub width: usize,
     #[arg(long, default_value_t = RenderOptions::default().height, value_parser = at_least("--height", 1_usize))]

@@ -14,6 +14,9 @@ pub fn refuse_outputs_onto<'a>(
     outputs: impl IntoIterator<Item = &'a std::path::PathBuf>,
 ) -> Result<()> {
     for output in outputs {
+        if crate::commands::is_stdout(output) {
+            continue;
+        }
         radiosity::io::atomic::refuse_overwriting_input(output, Path::new(argument), "scene")?;
     }
     Ok(())

@@ -81,6 +81,8 @@ const CASES: &[(&str, &str, &[&str])] = &[
         "0",
         &["render", "--solver", "progressive", "--shots", "0"],
     ),
+    ("--format", "hdr", &["render", "-o", "-", "--format", "hdr"]),
+    ("--format", "-o -", &["render", "-o", "-"]),
     ("--elements", "0", &["solve", "cornell", "--elements", "0"]),
     (
         "--check-samples",

@@ -26,6 +26,10 @@ pub fn run(args: &CheckArgs) -> Result<()> {
     let report = run_check(&scene, &solved, &options, args.mesh.quiet)?;
     let mut json = serde_json::to_string_pretty(&report)?;
     json.push('\n');
+    // `-o -`: the JSON is the standard output (and the table is not shown).
+    if args.output.as_deref().is_some_and(super::is_stdout) {
+        return super::write_stdout(json.as_bytes());
+    }
     if let Some(path) = &args.output {
         radiosity::io::atomic::write_bytes_atomically(
             path,

@@ -430,7 +430,11 @@ pub fn run(args: &GridArgs) -> Result<()> {
         None => None,
     };
     if let (Some(path), Some(text)) = (&args.output, &csv) {
-        write_bytes_atomically(path, "writing the grid's CSV", text.as_bytes())?;
+        if super::is_stdout(path) {
+            super::write_stdout(text.as_bytes())?;
+        } else {
+            write_bytes_atomically(path, "writing the grid's CSV", text.as_bytes())?;
+        }
     }
     if let (Some(path), Some(text)) = (&args.json, &document) {
         write_bytes_atomically(path, "writing the grid's JSON", text.as_bytes())?;
@@ -450,7 +454,16 @@ pub fn run(args: &GridArgs) -> Result<()> {
             .write_all(table(&where_, &grid, args.spacing, &stats).as_bytes())?;
     }
     if !args.mesh.quiet {
-        let wrote: Vec<String> = outputs.iter().map(|p| p.display().to_string()).collect();
+        let wrote: Vec<String> = outputs
+            .iter()
+            .map(|p| {
+                if super::is_stdout(p) {
+                    "the CSV to standard output".to_string()
+                } else {
+                    p.display().to_string()
+                }
+            })
+            .collect();
         let wrote = if wrote.is_empty() {
             String::new()
         } else {

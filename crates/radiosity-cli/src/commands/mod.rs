@@ -14,6 +14,21 @@ mod viewfactors;
 
 use crate::args::Command;
 use anyhow::Result;
+use std::path::Path;
+
+/// `-o -`: the output goes to standard output (for the formats that allow it).
+pub fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// Writes an output's bytes to standard output, all at once.
+fn write_stdout(bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    stdout.write_all(bytes)?;
+    stdout.flush()?;
+    Ok(())
+}
 
 pub fn run(command: Command) -> Result<()> {
     match command {

@@ -6,12 +6,12 @@ use crate::args::RenderArgs;
 use crate::progress::Bars;
 use crate::scene_arg;
 use anyhow::Result;
-use radiosity::io::image_file::{format_from_path, write_image};
+use radiosity::io::image_file::{encode_image, format_from_path, write_image};
 use radiosity::pipeline::quality::Quality;
 use radiosity::progress::Monitor;
 use radiosity::render::{FinalGather, RenderOptions};
 use radiosity::shade::Shading;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -23,10 +23,29 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.png", scene.name)));
     // Check what can be checked before the long work.
-    if args.false_colour.is_some() {
+    let to_stdout = super::is_stdout(&output);
+    if to_stdout {
+        if args.false_colour.is_some() || args.progress_images.is_some() {
+            anyhow::bail!(
+                "-o - (standard output) takes the picture only. Fix: give a file name for \
+                 --false-colour and --progress-images"
+            );
+        }
+    } else if args.false_colour.is_some() {
         radiosity::tools::compare::check_png_path(&output)?;
     } else {
-        format_from_path(&output)?;
+        let from_path = format_from_path(&output)?;
+        if let Some(format) = args.format
+            && format != from_path
+        {
+            anyhow::bail!(
+                "{}: --format {} disagrees with the file's extension. Fix: leave --format out \
+                 (the extension picks the format) or give the file a .{} name",
+                output.display(),
+                format.name(),
+                format.name()
+            );
+        }
     }
     let camera = scene.camera(args.camera.as_deref())?;
     let quality = args.quality;
@@ -133,7 +152,14 @@ fn render_and_write(
         irradiance
     } else {
         let image = solved.render_scene(scene, camera, render_options, monitor)?;
-        write_image(output, &image, args.exposure)?;
+        match args.format.filter(|_| super::is_stdout(output)) {
+            Some(format) => {
+                let bytes =
+                    encode_image(Path::new("standard output"), format, &image, args.exposure)?;
+                super::write_stdout(&bytes)?;
+            }
+            None => write_image(output, &image, args.exposure)?,
+        }
         image
     };
     let render_seconds = t.elapsed().as_secs_f64();

@@ -23,7 +23,9 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         options.validate()?;
     }
     scene_arg::refuse_outputs_onto(&args.scene, args.output.iter().chain(&args.elements_out))?;
-    if let (Some(output), Some(elements)) = (&args.output, &args.elements_out) {
+    if let (Some(output), Some(elements)) = (&args.output, &args.elements_out)
+        && !super::is_stdout(output)
+    {
         refuse_overwriting_input(elements, output, "--output file")?;
     }
     let scene = scene_arg::load(&args.scene, &args.mesh)?;
@@ -49,7 +51,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         )?);
     }
     let text = document.to_json()?;
-    match &args.output {
+    match args.output.as_deref().filter(|p| !super::is_stdout(p)) {
         Some(path) => {
             radiosity::io::atomic::write_bytes_atomically(
                 path,
@@ -60,10 +62,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
                 eprintln!("wrote {} ({})", path.display(), summary(&solved));
             }
         }
-        None => {
-            use std::io::Write;
-            std::io::stdout().lock().write_all(text.as_bytes())?;
-        }
+        None => super::write_stdout(text.as_bytes())?,
     }
     Ok(())
 }

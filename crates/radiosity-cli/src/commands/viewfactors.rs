@@ -41,7 +41,7 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
         }
         FormatArg::Csv => to_csv(&vf),
     };
-    match &args.output {
+    match args.output.as_deref().filter(|p| !super::is_stdout(p)) {
         Some(path) => {
             radiosity::io::atomic::write_bytes_atomically(
                 path,
@@ -59,10 +59,7 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
                 );
             }
         }
-        None => {
-            use std::io::Write;
-            std::io::stdout().lock().write_all(text.as_bytes())?;
-        }
+        None => super::write_stdout(text.as_bytes())?,
     }
     Ok(())
 }

@@ -11,7 +11,7 @@ use crate::io::atomic::write_error;
 pub(super) fn write_exr(
     path: &Path,
     image: &Image,
-    writer: &mut std::io::BufWriter<std::fs::File>,
+    writer: &mut (impl std::io::Write + std::io::Seek),
 ) -> Result<()> {
     use exr::prelude::{
         Encoding, Layer, LayerAttributes, SpecificChannels, Text, Vec2, WritableImage as _,

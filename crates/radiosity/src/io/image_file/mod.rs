@@ -99,6 +99,41 @@ pub fn format_from_path(path: &Path) -> Result<ImageFormat> {
     }
 }
 
+/// Encodes `image` in `format` into memory, byte for byte what [`write_image`] writes to a
+/// file of that format (for standard output); `name` names the output in errors.
+pub fn encode_image(
+    name: &Path,
+    format: ImageFormat,
+    image: &Image,
+    exposure: f32,
+) -> Result<Vec<u8>> {
+    image.check_consistent(name)?;
+    match format {
+        ImageFormat::Png => png::encode_png(name, image, exposure),
+        ImageFormat::Exr => {
+            if i32::try_from(image.width).is_err() || i32::try_from(image.height).is_err() {
+                return Err(too_large_to_write(name, image, format));
+            }
+            let mut bytes = std::io::Cursor::new(Vec::new());
+            exr::write_exr(name, image, &mut bytes)?;
+            Ok(bytes.into_inner())
+        }
+        ImageFormat::Pfm => {
+            let mut bytes = Vec::new();
+            pfm::write_pfm(image, &mut bytes)
+                .map_err(|e| write_error(name, "writing the image", e))?;
+            Ok(bytes)
+        }
+        ImageFormat::Hdr => Err(Error::InvalidOption {
+            problem: format!(
+                "{}: Radiance HDR can be read but not written",
+                name.display()
+            ),
+            fix: "write exr or pfm for linear output (or png for viewing)".into(),
+        }),
+    }
+}
+
 /// Writes `image` to `path` in the format given by the extension:
 /// PNG (tone-mapped sRGB 8-bit RGB, exposure applied), OpenEXR (linear `f32` RGB, exposure NOT
 /// applied, ZIP compressed, lossless) or PFM (linear `f32`, exposure not applied).

@@ -87,6 +87,25 @@ pub(super) fn write_png(
     })
 }
 
+/// Encodes `image` tone-mapped as an 8-bit RGB PNG into memory; `path` names it in errors.
+pub(super) fn encode_png(path: &Path, image: &Image, exposure: f32) -> Result<Vec<u8>> {
+    let width = u32::try_from(image.width);
+    let height = u32::try_from(image.height);
+    let (Ok(width), Ok(height)) = (width, height) else {
+        return Err(too_large_to_write(path, image, ImageFormat::Png));
+    };
+    let pixels = tone_map_srgb8(image, exposure);
+    let mut bytes = Vec::new();
+    use ::image::ImageEncoder as _;
+    ::image::codecs::png::PngEncoder::new(&mut bytes)
+        .write_image(&pixels, width, height, ::image::ExtendedColorType::Rgb8)
+        .map_err(|e| Error::Image {
+            path: path.to_path_buf(),
+            message: format!("could not encode the PNG: {e}"),
+        })?;
+    Ok(bytes)
+}
+
 /// PNG decoding via the `image` crate (which applies its default memory limits).
 pub(super) fn decode_png(bytes: &[u8]) -> std::result::Result<Image, String> {
     use ::image::DynamicImage as D;
