@@ -283,8 +283,12 @@ fn too_few_samples_fail_before_the_solve_and_name_the_fix() {
         dir.path(),
         &["check", "cornell", "--samples", "10", "-o", "r.json"],
     );
-    assert_eq!(out.status.code(), Some(1), "{}", describe(&out));
+    // A usage error (issue 16, item 9), refused by the option's parser.
+    assert_eq!(out.status.code(), Some(2), "{}", describe(&out));
     let message = common::stderr_of(&out);
-    assert!(message.contains("--samples 64"), "{message}");
+    assert!(
+        message.contains("--samples") && message.contains("at least 64"),
+        "{message}"
+    );
     assert!(entries(dir.path()).is_empty());
 }
