@@ -70,10 +70,11 @@ fn zero_shadow_rays_are_refused_before_any_work() {
     let mut args = vec!["render", "--shadow-rays", "0", "-o", "out.pfm"];
     args.extend(TINY);
     let out = run_in(dir.path(), &args);
-    assert_eq!(out.status.code(), Some(1), "{}", stderr_of(&out));
+    // A usage error (issue 16, item 9): the option's parser names it and its range.
+    assert_eq!(out.status.code(), Some(2), "{}", stderr_of(&out));
     let message = stderr_of(&out);
     assert!(
-        message.contains("shadow rays") && message.contains("Fix:"),
+        message.contains("--shadow-rays") && message.contains("from 1 to 4096"),
         "{message}"
     );
     assert!(!dir.path().join("out.pfm").exists());
