@@ -28,7 +28,7 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
     let bars = Bars::new(args.mesh.quiet);
     let monitor = Monitor {
         progress: &bars,
-        cancel: None,
+        cancel: Some(crate::signals::token()),
     };
     let mut prepared = prepare(&scene, &opts, monitor).map_err(dense_advice)?;
     let dense = prepared
@@ -43,7 +43,7 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
         }
         FormatArg::Csv => to_csv(&vf),
     };
-    match &args.output {
+    match args.output.as_deref().filter(|p| !super::is_stdout(p)) {
         Some(path) => {
             radiosity::io::atomic::write_bytes_atomically(
                 path,
@@ -61,10 +61,7 @@ pub fn run(args: &ViewFactorArgs) -> Result<()> {
                 );
             }
         }
-        None => {
-            use std::io::Write;
-            std::io::stdout().lock().write_all(text.as_bytes())?;
-        }
+        None => super::write_stdout(text.as_bytes())?,
     }
     Ok(())
 }
