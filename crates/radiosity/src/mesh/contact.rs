@@ -47,6 +47,10 @@ pub(super) struct ContactIndex {
     /// the candidates.
     bvh: Bvh2,
     origin: DVec3,
+    /// Index units per metre: 1 / the scene's diagonal, so that f32 holds every scene whose
+    /// coordinates f64 holds (in metres, a polygon spanning ±1e50 m overflowed f32 to
+    /// infinities, on which the BVH builder panicked).
+    units_per_metre: f64,
     pad: f32,
 }
 
@@ -65,13 +69,14 @@ impl ContactIndex {
             })
             .collect();
         let origin = scene.bounds().0;
-        // Coordinates relative to the scene's corner lie within its diagonal, so f32 rounds
-        // them by under 1e-7 of it: a pad of the contact epsilon covers that.
-        let pad = eps as f32;
+        // Coordinates relative to the scene's corner, in diagonals, lie within [0, 1], so f32
+        // rounds them by under 1e-7: a pad of the contact epsilon (in diagonals) covers that.
+        let pad = CONTACT_EPSILON as f32;
         let mut index = ContactIndex {
             boxes,
             bvh: Bvh2::default(),
             origin,
+            units_per_metre: 1.0 / scale,
             pad,
         };
         let aabbs: Vec<Aabb> = (0..index.boxes.len()).map(|t| index.aabb(t)).collect();
@@ -84,7 +89,7 @@ impl ContactIndex {
 
     fn aabb(&self, t: usize) -> Aabb {
         let (lo, hi) = self.boxes[t];
-        let f = |p: DVec3| (p - self.origin).as_vec3();
+        let f = |p: DVec3| ((p - self.origin) * self.units_per_metre).as_vec3();
         Aabb::new(
             Vec3A::from(f(lo)) - Vec3A::splat(self.pad),
             Vec3A::from(f(hi)) + Vec3A::splat(self.pad),

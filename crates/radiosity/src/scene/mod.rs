@@ -26,6 +26,107 @@ use polygon::{PlanarPolygon, PlanarityTolerance, build_polygon};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
+/// The smallest a surface may be, as a fraction of the scene's bounding-box diagonal.
+/// Visibility works in single precision (f32) relative to the scene's box: a surface below
+/// about 10⁻⁷ of it spans a step or two of f32, so its rays and form factors would be noise
+/// (a 1 m room beside a polygon spanning ±1e38 m solved to all zeros, one spanning ±1e50 m
+/// panicked in the BVH builder).
+pub const MIN_RELATIVE_SURFACE_EXTENT: f64 = 1e-7;
+
+/// The largest bounding-box diagonal a scene may have, in metres. Form factors multiply
+/// areas and divide by distances to the fourth power: beyond about 1e75 m these overflow f64
+/// (a box of side 1e80 m gave a NaN residual and a misleading message); 1e60 leaves room.
+pub const MAX_SCENE_EXTENT: f64 = 1e60;
+
+/// Refuses a scene whose extent the solver cannot hold: a diagonal beyond
+/// [`MAX_SCENE_EXTENT`], or a surface smaller than [`MIN_RELATIVE_SURFACE_EXTENT`] of the
+/// diagonal (single-precision visibility). The error (element, problem, fix) names the
+/// surface that stretches the scene, and the smallest one.
+fn check_extent(surfaces: &[Surface]) -> std::result::Result<(), (String, String, String)> {
+    let extent = |points: &[DVec3]| {
+        let (lo, hi) = points.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        (lo, hi, (hi - lo).length())
+    };
+    let all: Vec<DVec3> = surfaces
+        .iter()
+        .flat_map(|s| s.polygon.points.iter().copied())
+        .collect();
+    let (_, _, diagonal) = extent(&all);
+    let sizes: Vec<f64> = surfaces
+        .iter()
+        .map(|s| extent(&s.polygon.points).2)
+        .collect();
+    let Some((smallest, &size)) = sizes
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1).then(a.0.cmp(&b.0)))
+    else {
+        return Ok(());
+    };
+    if size >= MIN_RELATIVE_SURFACE_EXTENT * diagonal && diagonal <= MAX_SCENE_EXTENT {
+        return Ok(());
+    }
+    // The surface that stretches the box: the one with the vertex farthest from the median
+    // (per axis) of the surfaces' centres, where most of the scene is.
+    let median = |axis: usize| {
+        let mut c: Vec<f64> = surfaces
+            .iter()
+            .map(|s| {
+                let (lo, hi, _) = extent(&s.polygon.points);
+                (lo[axis] + hi[axis]) * 0.5
+            })
+            .collect();
+        c.sort_by(f64::total_cmp);
+        c[c.len() / 2]
+    };
+    let centre = DVec3::new(median(0), median(1), median(2));
+    let farthest = surfaces
+        .iter()
+        .map(|s| {
+            s.polygon
+                .points
+                .iter()
+                .map(|p| (*p - centre).length())
+                .fold(0.0, f64::max)
+        })
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
+        .map_or(0, |(k, _)| k);
+    let small = &surfaces[smallest].name;
+    let far = &surfaces[farthest].name;
+    if diagonal > MAX_SCENE_EXTENT {
+        return Err((
+            format!("surface {far:?}"),
+            format!(
+                "the scene spans {diagonal:.3e} m, more than the {MAX_SCENE_EXTENT:e} m for \
+                 which form factors (areas times areas over distances to the fourth power) \
+                 stay finite in double precision"
+            ),
+            format!(
+                "remove surface {far:?} or bring it closer, or scale the whole scene down so \
+                 that it spans at most {MAX_SCENE_EXTENT:e} m"
+            ),
+        ));
+    }
+    Err((
+        format!("surface {small:?}"),
+        format!(
+            "it is {size:.3e} m across, less than {MIN_RELATIVE_SURFACE_EXTENT:e} of the \
+             scene's extent ({diagonal:.3e} m, stretched by surface {far:?}): visibility in \
+             single precision (f32) cannot resolve a surface that small within an extent \
+             that large, so its light would be noise or zero"
+        ),
+        format!(
+            "remove surface {far:?} or bring it closer and make it smaller, or solve the \
+             distant parts as separate scenes, so that every surface is at least \
+             {MIN_RELATIVE_SURFACE_EXTENT:e} of the scene's extent"
+        ),
+    ))
+}
+
 /// Index of a surface in [`Scene::surfaces`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct SurfaceId(pub u32);
@@ -304,6 +405,9 @@ impl Scene {
                 "check that the mesh files hold faces with an area".into(),
             ));
         }
+
+        check_extent(&parts.surfaces)
+            .map_err(|(element, problem, fix)| invalid(element, problem, fix))?;
 
         // The scene file's lights, then those the mesh files carry. A file's light whose
         // name is taken (files repeat names; a model included twice repeats all of them) is
