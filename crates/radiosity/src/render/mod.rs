@@ -51,6 +51,9 @@ impl Default for RenderOptions {
     }
 }
 
+/// The most pixels a render may ask for (16384 × 16384, the cap of the image readers).
+pub const MAX_PIXELS: usize = 1 << 28;
+
 /// The most samples per pixel a render may ask for.
 pub const MAX_SAMPLES_PER_PIXEL: usize = 1 << 16;
 
@@ -61,6 +64,8 @@ impl RenderOptions {
         let bytes = pixels.and_then(|p| p.checked_mul(std::mem::size_of::<[f32; 3]>()));
         let too_big = match (bytes, crate::memory::available_bytes()) {
             (None, _) => true,
+            // Beyond the cap a render is hours of work even where its memory would fit.
+            _ if pixels.is_some_and(|p| p > MAX_PIXELS) => true,
             (Some(b), Some(available)) => b as u64 > available / 2,
             (Some(_), None) => false,
         };
@@ -70,7 +75,10 @@ impl RenderOptions {
                     "an image of {}×{} pixels was asked for",
                     self.width, self.height
                 ),
-                fix: "give a positive `width` and `height` whose image fits in memory".into(),
+                fix: format!(
+                    "give a positive `width` and `height` whose image fits in memory and \
+                     has at most {MAX_PIXELS} pixels (16384×16384)"
+                ),
             });
         }
         if self.samples_per_pixel == 0 || self.samples_per_pixel > MAX_SAMPLES_PER_PIXEL {

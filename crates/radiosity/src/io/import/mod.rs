@@ -57,6 +57,9 @@ pub(crate) fn read_mesh_bytes(
             std::io::ErrorKind::InvalidInput | std::io::ErrorKind::OutOfMemory => {
                 super::input::fix_for(&source).unwrap_or(fix(&source))
             }
+            _ if super::input::is_outside_scene(&source) => {
+                super::input::fix_for(&source).unwrap_or(fix(&source))
+            }
             _ => fix(&source),
         },
         source,

@@ -108,6 +108,7 @@ pub fn read_gltf(path: &Path) -> Result<MeshDesc> {
         skinned_nodes: 0,
         morphed_primitives: 0,
         available_bytes: crate::memory::available_bytes(),
+        decoded_bytes: std::cell::Cell::new(0),
     };
     importer.read_materials();
     importer.walk_scene()?;
@@ -152,9 +153,48 @@ struct Importer<'a> {
     /// Memory available when the import started, if known: instancing multiplies triangles,
     /// so a small file can describe more polygons than fit in memory.
     available_bytes: Option<u64>,
+    /// Bytes the accessors read so far decode to: an accessor's count is only a number (a
+    /// sparse accessor has no data behind it), so a 10 kB file could claim gigabytes.
+    decoded_bytes: std::cell::Cell<u64>,
 }
 
+/// Bytes one decoded accessor component costs: the `f64` that `read_accessor` returns and
+/// the copy it is collected into.
+const BYTES_PER_DECODED_COMPONENT: u64 = 16;
+
 impl Importer<'_> {
+    /// Counts `accessor`'s decoded size against the memory guard before it is read: refuses
+    /// when all the accessors read so far, with this one, need more than half of the memory
+    /// available when the import started.
+    fn charge_accessor(&self, accessor: &::gltf::Accessor<'_>, components: usize) -> Result<()> {
+        let bytes = (accessor.count() as u64)
+            .saturating_mul(components as u64)
+            .saturating_mul(BYTES_PER_DECODED_COMPONENT);
+        let total = self.decoded_bytes.get().saturating_add(bytes);
+        crate::memory::refuse_beyond_half(
+            || {
+                format!(
+                    "importing {}: its accessors decode to {total} bytes so far (accessor {} \
+                     claims {} elements{})",
+                    self.file,
+                    accessor.index(),
+                    accessor.count(),
+                    if accessor.sparse().is_some() {
+                        ", most of them from a sparse part"
+                    } else {
+                        ""
+                    }
+                )
+            },
+            total,
+            self.available_bytes,
+            "the file claims more vertices than fit in memory: if it is a real model, \
+             simplify it or free memory; otherwise it is damaged, so export it again",
+        )?;
+        self.decoded_bytes.set(total);
+        Ok(())
+    }
+
     fn warn(&mut self, message: String) {
         self.desc.warnings.push(message);
     }
@@ -262,12 +302,12 @@ impl Importer<'_> {
         let loaded = match (view, uri) {
             (Some(view), _) => view_bytes(&view, self.buffers)
                 .map(|bytes| (bytes.to_vec(), format!("{} {label}", self.file))),
-            (None, Some(uri)) if uri.starts_with("data:") => read_uri(uri, self.base)
+            (None, Some(uri)) if uri.starts_with("data:") => read_uri(uri, self.base, u64::MAX)
                 .map(|bytes| (bytes, format!("{} {label}", self.file)))
                 .map_err(uri_problem),
             (None, Some(uri)) => {
                 let shown = self.base.join(uri).display().to_string();
-                read_uri(uri, self.base)
+                read_uri(uri, self.base, u64::MAX)
                     .map(|bytes| (bytes, shown))
                     .map_err(uri_problem)
             }
@@ -564,6 +604,7 @@ impl Importer<'_> {
                 accessor.dimensions()
             )));
         }
+        self.charge_accessor(&accessor, 3)?;
         let positions: Vec<[f64; 3]> = read_accessor(&accessor, 3, self.buffers)
             .map_err(broken)?
             .chunks_exact(3)
@@ -597,6 +638,7 @@ impl Importer<'_> {
                         accessor.index()
                     )));
                 }
+                self.charge_accessor(&accessor, 1)?;
                 let raw = read_accessor(&accessor, 1, self.buffers).map_err(broken)?;
                 // Exact: u32 values are integers that f64 holds exactly.
                 let indices: Vec<usize> = raw.into_iter().map(|v| v as usize).collect();
@@ -660,6 +702,7 @@ impl Importer<'_> {
                 accessor.dimensions()
             )));
         }
+        self.charge_accessor(&accessor, 2)?;
         let uvs: Vec<[f64; 2]> = read_accessor(&accessor, 2, self.buffers)
             .map_err(broken)?
             .chunks_exact(2)

@@ -21,8 +21,13 @@ pub(super) fn decode_texture(bytes: &[u8], source: String) -> std::result::Resul
         }
         None => return Err("it is neither a PNG nor a JPEG image".to_owned()),
     }
+    // The header's size goes through the memory guard before a pixel is decoded.
+    let (width, height) = ::image::ImageReader::new(Cursor::new(bytes))
+        .with_guessed_format()
+        .and_then(|r| r.into_dimensions().map_err(std::io::Error::other))
+        .map_err(|e| e.to_string())?;
+    crate::io::input::check_texture_fits(width.into(), height.into())?;
     let decoded = reader.decode().map_err(|e| e.to_string())?;
-    crate::io::input::check_texture_fits(decoded.width().into(), decoded.height().into())?;
     let (width, height) = (decoded.width() as usize, decoded.height() as usize);
     let count = width
         .checked_mul(height)

@@ -16,8 +16,12 @@ pub(super) enum UriError {
 }
 
 /// Reads what a URI points to: a `data:` URI, a `file:` URI, or a path relative to the glTF
-/// file (percent-encoded, as URIs are).
-pub(super) fn read_uri(uri: &str, base: &Path) -> std::result::Result<Vec<u8>, UriError> {
+/// file (percent-encoded, as URIs are). Of a file, at most `limit` bytes are read.
+pub(super) fn read_uri(
+    uri: &str,
+    base: &Path,
+    limit: u64,
+) -> std::result::Result<Vec<u8>, UriError> {
     if let Some(rest) = uri.strip_prefix("data:") {
         let Some((header, data)) = rest.split_once(',') else {
             return Err(UriError::Bad(
@@ -50,7 +54,7 @@ pub(super) fn read_uri(uri: &str, base: &Path) -> std::result::Result<Vec<u8>, U
         ))
     })?;
     let path = base.join(decoded);
-    crate::io::input::read_regular_file(&path).map_err(|e| UriError::Io(path, e))
+    crate::io::input::read_regular_file_at_most(&path, limit).map_err(|e| UriError::Io(path, e))
 }
 
 /// The scheme of an absolute URI (`http`, `https`, ...), if it has one. A single letter
@@ -133,16 +137,23 @@ pub(super) fn load_buffers(
                 )
             })?,
             ::gltf::buffer::Source::Uri(uri) => {
-                read_uri(uri, base).map_err(|error| match error {
+                // A buffer is its byteLength: a larger file (or one that names a huge
+                // file) costs no more than that.
+                read_uri(uri, base, buffer.length() as u64).map_err(|error| match error {
                     // Not `Error::Io`: its message could name only the buffer file, and the
                     // user needs both that and the glTF file that refers to it.
                     UriError::Io(path, source) => invalid(
                         file,
                         element.as_str(),
                         format!("its file {} cannot be read: {source}", path.display()),
-                        "a .gltf file names its buffer files in buffers[].uri, relative to \
-                         itself: keep the .bin file next to the .gltf with that name, or export \
-                         a single .glb instead",
+                        match crate::io::input::fix_for(&source) {
+                            Some(fix) if crate::io::input::is_outside_scene(&source) => fix,
+                            _ => {
+                                "a .gltf file names its buffer files in buffers[].uri, \
+                                 relative to itself: keep the .bin file next to the .gltf \
+                                 with that name, or export a single .glb instead"
+                            }
+                        },
                     ),
                     UriError::Bad(problem) => invalid(file, element.as_str(), problem, FIX_BROKEN),
                 })?

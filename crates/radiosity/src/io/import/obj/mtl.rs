@@ -346,13 +346,19 @@ fn pop_token(text: &str) -> (&str, &str) {
 fn decode_texture(path: &Path) -> std::result::Result<Texture, String> {
     let bytes =
         crate::io::input::read_regular_file(path).map_err(|e| format!("cannot be read: {e}"))?;
-    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
-        .with_guessed_format()
-        .map_err(|e| format!("cannot be read: {e}"))?;
-    let image = reader
+    let reader = || {
+        image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .map_err(|e| format!("cannot be read: {e}"))
+    };
+    // The header's size goes through the memory guard before a pixel is decoded.
+    let (width, height) = reader()?
+        .into_dimensions()
+        .map_err(|e| format!("cannot be decoded: {e}; only PNG and JPEG textures are read"))?;
+    crate::io::input::check_texture_fits(width.into(), height.into())?;
+    let image = reader()?
         .decode()
         .map_err(|e| format!("cannot be decoded: {e}; only PNG and JPEG textures are read"))?;
-    crate::io::input::check_texture_fits(image.width().into(), image.height().into())?;
     let rgb = image.to_rgb32f();
     let (width, height) = rgb.dimensions();
     let pixels = rgb
