@@ -114,6 +114,11 @@ pub struct MeshArgs {
     /// always metres.
     #[arg(long)]
     pub units: Option<String>,
+    /// Let the scene name files outside its own folder and its subfolders (absolute paths,
+    /// `../`, symbolic links that lead out); by default they are refused. Only for scenes you
+    /// trust.
+    #[arg(long)]
+    pub allow_outside_paths: bool,
     /// Target number of elements over the whole scene [default: 2000, or the render's
     /// --quality preset].
     #[arg(long)]

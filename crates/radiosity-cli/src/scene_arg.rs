@@ -34,6 +34,7 @@ fn load_quietly(argument: &str, args: &MeshArgs) -> Result<Scene> {
     let path = Path::new(argument);
     let options = LoadOptions {
         mesh_units: args.units.clone(),
+        allow_outside_paths: args.allow_outside_paths,
     };
     if path.exists() || radiosity::io::import::MeshFormat::of(path).is_some() {
         return Ok(load_scene_with(path, &options)?);

@@ -109,10 +109,19 @@ fn a_device_as_a_material_library_is_a_warning_and_the_scene_solves() {
     )
     .unwrap();
     std::fs::write(scratch.path("scene.json"), scene_with_mesh("box.obj")).unwrap();
-    // Not --quiet: that silences the warnings too.
+    // Not --quiet: that silences the warnings too. /dev/zero lies outside the scene's
+    // folder: allowed here, so that the device check is what refuses it.
     let output = run_limited(
         scratch.dir(),
-        &["solve", "scene.json", "--elements", "40", "-o", "out.json"],
+        &[
+            "solve",
+            "scene.json",
+            "--allow-outside-paths",
+            "--elements",
+            "40",
+            "-o",
+            "out.json",
+        ],
     );
     assert!(output.status.success(), "{}", describe(&output));
     let stderr = stderr_of(&output);

@@ -3,6 +3,7 @@
 use crate::error::{Error, Result};
 use crate::io::import::MeshFormat;
 use crate::io::import::read_mesh_file;
+use crate::io::input::{Confinement, with_confinement};
 use crate::scene::desc::{MeshIncludeDesc, SceneDesc};
 use crate::scene::{MeshIncludes, Scene};
 use std::collections::BTreeMap;
@@ -14,14 +15,34 @@ pub use crate::scene::parse_scene;
 
 /// Parses scene JSON whose mesh includes are relative to `base_dir` (without one, a scene
 /// with includes is refused), reading them with this crate's importers.
+/// The files it names must lie in `base_dir` or its subfolders (see [`LoadOptions`]).
 pub fn parse_scene_in(
     json: &str,
     name: &str,
     source: &str,
     base_dir: Option<&Path>,
 ) -> Result<Scene> {
+    parse_scene_in_with(json, name, source, base_dir, &LoadOptions::default())
+}
+
+/// [`parse_scene_in`] with options (`mesh_units` does not apply: the scene is JSON).
+pub fn parse_scene_in_with(
+    json: &str,
+    name: &str,
+    source: &str,
+    base_dir: Option<&Path>,
+    options: &LoadOptions,
+) -> Result<Scene> {
     let desc = parse_scene_desc(json, source)?;
-    Scene::from_desc_in(&desc, name, source, base_dir.map(includes))
+    let confinement = match base_dir {
+        Some(dir) if !options.allow_outside_paths => {
+            Some(Confinement::of_folder(dir, source).map_err(|e| folder_error(dir, e))?)
+        }
+        _ => None,
+    };
+    with_confinement(confinement, || {
+        Scene::from_desc_in(&desc, name, source, base_dir.map(includes))
+    })
 }
 
 /// How to read a scene file.
@@ -29,6 +50,22 @@ pub fn parse_scene_in(
 pub struct LoadOptions {
     /// The length unit of a mesh file given as the scene (OBJ has none; glTF is metres).
     pub mesh_units: Option<String>,
+    /// Lets the scene name files outside its own folder and its subfolders: absolute paths,
+    /// `../` and symbolic links that lead out. By default every file a scene names (mesh
+    /// includes, `mtllib`, texture maps, glTF buffers and images, photometric files) must
+    /// lie, symbolic links resolved, in the scene file's folder or below it, so that a
+    /// scene from elsewhere cannot make the program read `/etc/passwd` or `~/.ssh`.
+    pub allow_outside_paths: bool,
+}
+
+/// The error for a scene folder that cannot be resolved.
+fn folder_error(dir: &Path, source: std::io::Error) -> Error {
+    Error::Io {
+        path: dir.to_path_buf(),
+        action: "resolving the scene's folder",
+        fix: "check that the scene's folder exists and can be searched",
+        source,
+    }
 }
 
 /// Reads and validates a scene file: JSON, or an `.obj`, `.gltf` or `.glb` on its own.
@@ -38,6 +75,24 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 
 /// [`load_scene`] with options.
 pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
+    if options.allow_outside_paths {
+        return load_unconfined(path, options);
+    }
+    let confinement = match Confinement::of_scene(path) {
+        Ok(confinement) => confinement,
+        // A scene that does not exist gives its own error below, before anything it names
+        // is read.
+        Err(_) if !path.exists() => return load_unconfined(path, options),
+        Err(e) => {
+            let dir = path.parent().unwrap_or(Path::new("."));
+            return Err(folder_error(dir, e));
+        }
+    };
+    with_confinement(Some(confinement), || load_unconfined(path, options))
+}
+
+/// Reads the scene at `path` with whatever confinement the caller set.
+fn load_unconfined(path: &Path, options: &LoadOptions) -> Result<Scene> {
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -66,7 +121,8 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         };
         return Scene::from_desc_in(&desc, &name, &source, Some(includes(base_dir)));
     }
-    let text = crate::io::input::read_regular_file(path)
+    // The scene itself is the file the user named: only what it names is confined.
+    let text = with_confinement(None, || crate::io::input::read_regular_file(path))
         .and_then(|bytes| {
             // The message `read_to_string` gave before, for the same cause.
             String::from_utf8(bytes).map_err(|_| {
@@ -95,6 +151,7 @@ fn includes(base_dir: &Path) -> MeshIncludes<'_> {
     MeshIncludes {
         base_dir,
         read: &read_mesh_file,
+        read_file: &crate::io::input::read_regular_file,
     }
 }
 

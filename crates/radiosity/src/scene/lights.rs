@@ -189,6 +189,8 @@ pub(super) struct LightContext<'a> {
     pub source: &'a str,
     /// The folder photometric files are relative to (`None`: a scene given as a string).
     pub base_dir: Option<&'a Path>,
+    /// Reads a photometric file (the scene loader's guarded reader).
+    pub read_file: &'a dyn Fn(&Path) -> std::io::Result<Vec<u8>>,
 }
 
 /// A light's fault: which field, what is wrong, and the fix.
@@ -528,12 +530,15 @@ fn luminaire(
             "load the scene from a file in the folder that holds the photometric file".into(),
         ));
     };
-    let photometry = super::photometry::read_photometry(&base.join(&d.file)).map_err(|e| {
-        (
-            format!("its photometric file cannot be used: {e}"),
-            "fix the file, or point \"file\" at another one".to_string(),
-        )
-    })?;
+    let photometry =
+        super::photometry::read_photometry_with(&base.join(&d.file), context.read_file).map_err(
+            |e| {
+                (
+                    format!("its photometric file cannot be used: {e}"),
+                    "fix the file, or point \"file\" at another one".to_string(),
+                )
+            },
+        )?;
     *stated_flux_lm = photometry.stated_flux_lm.map(|f| f * dimming);
     let to_local = luminaire_frame(aim, rotate);
     let opening = match d.area_samples.unwrap_or(1) {

@@ -245,6 +245,8 @@ pub struct MeshIncludes<'a> {
     pub base_dir: &'a Path,
     /// Reads one mesh file into plain data.
     pub read: &'a dyn Fn(&Path) -> Result<MeshDesc>,
+    /// Reads any other file the scene names (a luminaire's photometric file) whole.
+    pub read_file: &'a dyn Fn(&Path) -> std::io::Result<Vec<u8>>,
 }
 
 /// Parses scene JSON. `name` is the scene's short name, `source` names it in messages.
@@ -442,6 +444,9 @@ impl Scene {
                 scale,
                 source,
                 base_dir: includes.as_ref().map(|i| i.base_dir),
+                read_file: includes
+                    .as_ref()
+                    .map_or(&|p: &Path| std::fs::read(p), |i| i.read_file),
             },
         )?;
 

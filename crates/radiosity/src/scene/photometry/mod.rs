@@ -68,6 +68,15 @@ pub struct Photometry {
 /// Latin-1, one character per byte, rather than failing: the text fields may show the odd
 /// wrong letter, the numbers are ASCII either way.
 pub fn read_photometry(path: &Path) -> Result<Photometry> {
+    read_photometry_with(path, &|p| std::fs::read(p))
+}
+
+/// [`read_photometry`] reading the file with `read` (a scene's loader passes
+/// [`crate::io::input::read_regular_file`]: regular files only, within the scene's folder).
+pub fn read_photometry_with(
+    path: &Path,
+    read: &dyn Fn(&Path) -> std::io::Result<Vec<u8>>,
+) -> Result<Photometry> {
     let file = path.display().to_string();
     let extension = path
         .extension()
@@ -85,10 +94,18 @@ pub fn read_photometry(path: &Path) -> Result<Photometry> {
             });
         }
     };
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    let bytes = read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         action: "reading the photometry file",
-        fix: "check that the file exists and is readable",
+        fix: if source.kind() == std::io::ErrorKind::PermissionDenied && source.get_ref().is_some()
+        {
+            // The loader's refusal of a file outside the scene's folder says how to allow it.
+            "move the file into the scene's folder (or a subfolder of it), or, for a scene \
+             you trust, allow files elsewhere with --allow-outside-paths (Python: \
+             allow_outside_paths=True)"
+        } else {
+            "check that the file exists and is a readable regular file"
+        },
         source,
     })?;
     parse(&decode(&bytes), &file)
