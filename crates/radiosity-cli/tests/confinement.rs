@@ -13,7 +13,7 @@ use common::{Scratch, describe, run_in, stderr_of};
 /// files outside it.
 fn layout(name: &str) -> Scratch {
     let scratch = Scratch::new(name);
-    std::fs::create_dir_all(scratch.path("scene/sub")).unwrap();
+    std::fs::create_dir_all(scratch.path("scene/sub")).expect("create scene/sub");
     scratch
 }
 

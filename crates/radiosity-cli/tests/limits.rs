@@ -263,12 +263,12 @@ fn a_furnace_beyond_1e60_metres_is_refused() {
 
 /// A binary glTF of `json` and its BIN chunk.
 fn glb(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
-    let mut text = serde_json::to_vec(json).unwrap();
-    while text.len() % 4 != 0 {
+    let mut text = serde_json::to_vec(json).expect("JSON");
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
     let mut bin = bin.to_vec();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + text.len() + 8 + bin.len();

@@ -173,6 +173,7 @@ fn json_obj_and_gltf_give_the_same_radiosity() {
         &write_obj(&desc, &dir),
         &radiosity::io::scene_file::LoadOptions {
             mesh_units: Some("mm".into()),
+            ..Default::default()
         },
     )
     .unwrap();

@@ -119,6 +119,7 @@ fn obj_units_scale_the_geometry() {
         &path,
         &LoadOptions {
             mesh_units: Some("cm".into()),
+            ..Default::default()
         },
     )
     .unwrap();
@@ -128,7 +129,8 @@ fn obj_units_scale_the_geometry() {
         load_scene_with(
             &path,
             &LoadOptions {
-                mesh_units: Some("furlong".into())
+                mesh_units: Some("furlong".into()),
+                ..Default::default()
             }
         )
         .is_err()
@@ -170,6 +172,7 @@ fn holodeck_loads_with_its_texture_and_warnings() {
         &repo("scenes/third-party/holodeck/holodeck.obj"),
         &LoadOptions {
             mesh_units: Some("cm".into()),
+            ..Default::default()
         },
     )
     .unwrap();
