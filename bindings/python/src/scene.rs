@@ -4,7 +4,7 @@ use crate::errors::py_err;
 use crate::mesh::PyMesh;
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use radiosity::io::scene_file::{LoadOptions, load_scene_with, parse_scene_in};
+use radiosity::io::scene_file::{LoadOptions, load_scene_with, parse_scene_in_with};
 use radiosity::mesh::MeshOptions;
 use radiosity::scene::Scene;
 use radiosity::scene::builtin::{BUILTIN_SCENES, builtin_scene as core_builtin};
@@ -108,11 +108,20 @@ impl PyScene {
     }
 }
 
-/// Reads and validates a scene file: JSON, or an `.obj`, `.gltf` or `.glb` on its own.
+/// Reads and validates a scene file: JSON, or an `.obj`, `.gltf` or `.glb` on its own. The
+/// files it names must lie in its folder unless `allow_outside_paths`.
 #[pyfunction]
-#[pyo3(signature = (path, units = None))]
-pub fn load_scene(py: Python<'_>, path: PathBuf, units: Option<String>) -> PyResult<PyScene> {
-    let options = LoadOptions { mesh_units: units };
+#[pyo3(signature = (path, units = None, allow_outside_paths = false))]
+pub fn load_scene(
+    py: Python<'_>,
+    path: PathBuf,
+    units: Option<String>,
+    allow_outside_paths: bool,
+) -> PyResult<PyScene> {
+    let options = LoadOptions {
+        mesh_units: units,
+        allow_outside_paths,
+    };
     let scene = py
         .detach(|| load_scene_with(&path, &options))
         .map_err(py_err(py))?;
@@ -121,18 +130,24 @@ pub fn load_scene(py: Python<'_>, path: PathBuf, units: Option<String>) -> PyRes
     })
 }
 
-/// Parses and validates scene JSON; mesh includes are relative to `base_dir` (none: refused).
+/// Parses and validates scene JSON; mesh includes are relative to `base_dir` (none: refused)
+/// and must lie in it unless `allow_outside_paths`.
 #[pyfunction]
-#[pyo3(signature = (json, name, source, base_dir = None))]
+#[pyo3(signature = (json, name, source, base_dir = None, allow_outside_paths = false))]
 pub fn parse_scene(
     py: Python<'_>,
     json: &str,
     name: &str,
     source: &str,
     base_dir: Option<PathBuf>,
+    allow_outside_paths: bool,
 ) -> PyResult<PyScene> {
+    let options = LoadOptions {
+        allow_outside_paths,
+        ..LoadOptions::default()
+    };
     let scene = py
-        .detach(|| parse_scene_in(json, name, source, base_dir.as_deref()))
+        .detach(|| parse_scene_in_with(json, name, source, base_dir.as_deref(), &options))
         .map_err(py_err(py))?;
     Ok(PyScene {
         scene: Arc::new(scene),

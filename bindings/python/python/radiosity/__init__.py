@@ -115,6 +115,7 @@ def load(
     units: str | None = None,
     name: str = "scene",
     base_dir: str | os.PathLike[str] | None = None,
+    allow_outside_paths: bool = False,
 ) -> Scene:
     """Reads and validates a scene.
 
@@ -127,6 +128,12 @@ def load(
         name: the short name of a dict scene (a file's name is its stem).
         base_dir: the folder that the mesh includes (``"meshes"``) of a dict scene are
             relative to; without it a dict scene may not include mesh files.
+        allow_outside_paths: let the scene name files outside its folder (a file's, or
+            `base_dir` for a dict) and its subfolders: absolute paths, ``../`` and symbolic
+            links that lead out. By default every file a scene names (mesh includes,
+            ``mtllib``, texture maps, glTF buffers and images, photometric files) must lie
+            there, so that a scene from elsewhere cannot read other files. Only for scenes
+            you trust.
 
     Raises:
         SceneError: the scene is not valid (the message names the element and the fix).
@@ -137,16 +144,25 @@ def load(
     if isinstance(scene, Mapping):
         text = json.dumps(dict(scene), indent=1, default=_json_default)
         folder = None if base_dir is None else os.fspath(base_dir)
-        return _radiosity.parse_scene(text, name, f"<dict scene {name!r}>", folder)
+        return _radiosity.parse_scene(
+            text, name, f"<dict scene {name!r}>", folder, allow_outside_paths
+        )
     if isinstance(scene, str | os.PathLike):
-        return _radiosity.load_scene(os.fspath(scene), units)
+        return _radiosity.load_scene(os.fspath(scene), units, allow_outside_paths)
     raise TypeError(f"a scene is a path, a dict or a radiosity.Scene, not a {type(scene).__name__}")
 
 
-def _mesh(scene: SceneLike | Mesh, elements: int, max_element_area: float | None) -> Mesh:
+def _mesh(
+    scene: SceneLike | Mesh,
+    elements: int,
+    max_element_area: float | None,
+    allow_outside_paths: bool = False,
+) -> Mesh:
     if isinstance(scene, Mesh):
         return scene
-    return load(scene).mesh(elements=elements, max_element_area=max_element_area)
+    return load(scene, allow_outside_paths=allow_outside_paths).mesh(
+        elements=elements, max_element_area=max_element_area
+    )
 
 
 def view_factors(
@@ -159,6 +175,7 @@ def view_factors(
     emitter_rays_per_pair: int = _radiosity.DEFAULT_EMITTER_RAYS_PER_PAIR,
     seed: int = 0,
     progress: Progress | None = None,
+    allow_outside_paths: bool = False,
 ) -> npt.NDArray[np.float64]:
     """The surface-to-surface view-factor matrix, occlusion included.
 
@@ -176,12 +193,14 @@ def view_factors(
         seed: seed of all random sampling; the same seed gives the same bits on any number
             of threads.
         progress: optional callback `progress(stage, done, total)`.
+        allow_outside_paths: let a scene read from a path name files outside its folder
+            (see `load`).
 
     Returns:
         A (n_surfaces, n_surfaces) float64 array.
     """
     return _view_factors(
-        _mesh(scene, elements, max_element_area),
+        _mesh(scene, elements, max_element_area, allow_outside_paths),
         estimator=estimator,
         rays_per_pair=rays_per_pair,
         emitter_rays_per_pair=emitter_rays_per_pair,
@@ -206,6 +225,7 @@ def solve(
     link_error: float = _radiosity.DEFAULT_LINK_ERROR,
     shots: int | None = None,
     progress: Progress | None = None,
+    allow_outside_paths: bool = False,
 ) -> Solution:
     """Computes the form factors and solves B = E + ρ F B for every element, per channel.
 
@@ -236,6 +256,8 @@ def solve(
             whose `render()` shows `display_radiosity`, B_i + ρ_i · `ambient`, the light not
             yet shot spread as Cohen et al.'s (1988) ambient term.
         progress: optional callback `progress(stage, done, total)`.
+        allow_outside_paths: let a scene read from a path name files outside its folder
+            (see `load`).
 
     Returns:
         The `Solution`: `radiosity` in W/m², the `report`, and `render()`.
@@ -251,7 +273,7 @@ def solve(
     base = _quality_elements(quality)
     meshed = isinstance(scene, Mesh)
     return _solve(
-        _mesh(scene, base if elements is None else elements, max_element_area),
+        _mesh(scene, base if elements is None else elements, max_element_area, allow_outside_paths),
         quality=None if meshed else quality,
         solver=solver,
         tolerance=tolerance,
@@ -278,6 +300,7 @@ def check(
     solver: str = _radiosity.DEFAULT_SOLVER,
     tolerance: float = _radiosity.DEFAULT_TOLERANCE,
     progress: Progress | None = None,
+    allow_outside_paths: bool = False,
 ) -> CheckReport:
     """Error bars on every surface: an independent path-traced estimate against the solution.
 
@@ -298,6 +321,8 @@ def check(
             report on any number of threads.
         progress: optional callback `progress(stage, done, total)`; the check's stage is
             "check".
+        allow_outside_paths: let a scene read from a path name files outside its folder
+            (see `load`).
 
     Returns:
         A `CheckReport` dict, the JSON of `radiosity check --json`: per surface its area
@@ -320,6 +345,7 @@ def check(
             max_element_area=max_element_area,
             seed=seed,
             progress=progress,
+            allow_outside_paths=allow_outside_paths,
         )
     text = _check(scene, samples=samples, target_error=target_error, seed=seed, progress=progress)
     report: CheckReport = json.loads(text)

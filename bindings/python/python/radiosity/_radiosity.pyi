@@ -240,10 +240,16 @@ class Solution:
     def lights(self) -> list[dict[str, Any]]:
         """The scene's lights that are not surfaces: name, type, group, flux_lm, stated_flux_lm."""
 
-def load_scene(path: str, units: str | None = None) -> Scene:
+def load_scene(path: str, units: str | None = None, allow_outside_paths: bool = False) -> Scene:
     """Reads and validates a scene file."""
 
-def parse_scene(json: str, name: str, source: str, base_dir: str | None = None) -> Scene:
+def parse_scene(
+    json: str,
+    name: str,
+    source: str,
+    base_dir: str | None = None,
+    allow_outside_paths: bool = False,
+) -> Scene:
     """Parses and validates scene JSON."""
 
 def builtin_scene(name: str) -> Scene | None:
