@@ -49,7 +49,11 @@ pub(super) struct ContactIndex {
     /// the candidates.
     bvh: Bvh2,
     origin: DVec3,
-    /// Per box: its f32 rounding, padded past.
+    /// Index units per metre: 1 / the scene's diagonal, so that f32 holds every scene whose
+    /// coordinates f64 holds (in metres, a polygon spanning ±1e50 m overflowed f32 to
+    /// infinities, on which the BVH builder panicked).
+    units_per_metre: f64,
+    /// Per box, in index units: its f32 rounding, padded past.
     pads: Vec<f32>,
 }
 
@@ -68,19 +72,23 @@ impl ContactIndex {
             })
             .collect();
         let origin = scene.bounds().0;
+        let (lo, hi) = scene.bounds();
+        let units_per_metre = 1.0 / (hi - lo).length().max(f64::MIN_POSITIVE);
         // f32 rounds a coordinate relative to the scene's corner by at most f32::EPSILON of
         // its magnitude: each box is padded by four times that, so no overlap is lost.
         let pads = boxes
             .iter()
             .map(|&(lo, hi)| {
                 let reach = (lo - origin).abs().max(hi - origin).max_element();
-                (4.0 * f64::from(f32::EPSILON) * reach) as f32 + f32::MIN_POSITIVE
+                (4.0 * f64::from(f32::EPSILON) * reach * units_per_metre) as f32
+                    + f32::MIN_POSITIVE
             })
             .collect();
         let mut index = ContactIndex {
             boxes,
             bvh: Bvh2::default(),
             origin,
+            units_per_metre,
             pads,
         };
         let aabbs: Vec<Aabb> = (0..index.boxes.len()).map(|t| index.aabb(t)).collect();
@@ -93,7 +101,7 @@ impl ContactIndex {
 
     fn aabb(&self, t: usize) -> Aabb {
         let (lo, hi) = self.boxes[t];
-        let f = |p: DVec3| (p - self.origin).as_vec3();
+        let f = |p: DVec3| ((p - self.origin) * self.units_per_metre).as_vec3();
         Aabb::new(
             Vec3A::from(f(lo)) - Vec3A::splat(self.pads[t]),
             Vec3A::from(f(hi)) + Vec3A::splat(self.pads[t]),

@@ -26,6 +26,74 @@ use polygon::{PlanarPolygon, PlanarityTolerance, build_polygon};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
+/// The largest bounding-box diagonal a scene may have, in metres. Form factors multiply
+/// areas and divide by distances to the fourth power: beyond about 1e75 m these overflow f64
+/// (a box of side 1e80 m gave a NaN residual and a misleading message); 1e60 leaves room.
+pub const MAX_SCENE_EXTENT: f64 = 1e60;
+
+/// Refuses a scene whose extent the solver cannot hold: a diagonal beyond
+/// [`MAX_SCENE_EXTENT`]. The error (element, problem, fix) names the surface that stretches
+/// the scene. What single-precision visibility cannot hold (a surface far smaller than the
+/// largest, or one far away from the rest) is refused when the scene is meshed
+/// ([`crate::mesh::MIN_RELATIVE_EXTENT`], [`crate::mesh::MAX_REACH`]), relative to the
+/// surfaces themselves: a speck far away does not stop the rest from solving.
+fn check_extent(surfaces: &[Surface]) -> std::result::Result<(), (String, String, String)> {
+    let extent = |points: &[DVec3]| {
+        let (lo, hi) = points.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        (lo, hi, (hi - lo).length())
+    };
+    let all: Vec<DVec3> = surfaces
+        .iter()
+        .flat_map(|s| s.polygon.points.iter().copied())
+        .collect();
+    let (_, _, diagonal) = extent(&all);
+    if diagonal <= MAX_SCENE_EXTENT {
+        return Ok(());
+    }
+    // The surface that stretches the box: the one with the vertex farthest from the median
+    // (per axis) of the surfaces' centres, where most of the scene is.
+    let median = |axis: usize| {
+        let mut c: Vec<f64> = surfaces
+            .iter()
+            .map(|s| {
+                let (lo, hi, _) = extent(&s.polygon.points);
+                (lo[axis] + hi[axis]) * 0.5
+            })
+            .collect();
+        c.sort_by(f64::total_cmp);
+        c[c.len() / 2]
+    };
+    let centre = DVec3::new(median(0), median(1), median(2));
+    let farthest = surfaces
+        .iter()
+        .map(|s| {
+            s.polygon
+                .points
+                .iter()
+                .map(|p| (*p - centre).length())
+                .fold(0.0, f64::max)
+        })
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
+        .map_or(0, |(k, _)| k);
+    let far = &surfaces[farthest].name;
+    Err((
+        format!("surface {far:?}"),
+        format!(
+            "the scene spans {diagonal:.3e} m, more than the {MAX_SCENE_EXTENT:e} m for \
+             which form factors (areas times areas over distances to the fourth power) \
+             stay finite in double precision"
+        ),
+        format!(
+            "remove surface {far:?} or bring it closer, or scale the whole scene down so \
+             that it spans at most {MAX_SCENE_EXTENT:e} m"
+        ),
+    ))
+}
+
 /// Index of a surface in [`Scene::surfaces`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct SurfaceId(pub u32);
@@ -144,6 +212,8 @@ pub struct MeshIncludes<'a> {
     pub base_dir: &'a Path,
     /// Reads one mesh file into plain data.
     pub read: &'a dyn Fn(&Path) -> Result<MeshDesc>,
+    /// Reads any other file the scene names (a luminaire's photometric file) whole.
+    pub read_file: &'a dyn Fn(&Path) -> std::io::Result<Vec<u8>>,
 }
 
 /// Parses scene JSON. `name` is the scene's short name, `source` names it in messages.
@@ -307,6 +377,9 @@ impl Scene {
         check_emitted_power(&parts)
             .map_err(|(element, problem, fix)| invalid(element, problem, fix))?;
 
+        check_extent(&parts.surfaces)
+            .map_err(|(element, problem, fix)| invalid(element, problem, fix))?;
+
         // The scene file's lights, then those the mesh files carry. A file's light whose
         // name is taken (files repeat names; a model included twice repeats all of them) is
         // renamed `name~2`, `name~3`, ... as surfaces are: only the scene file's own names
@@ -340,6 +413,9 @@ impl Scene {
                 scale,
                 source,
                 base_dir: includes.as_ref().map(|i| i.base_dir),
+                read_file: includes
+                    .as_ref()
+                    .map_or(&|p: &Path| std::fs::read(p), |i| i.read_file),
             },
         )?;
 
