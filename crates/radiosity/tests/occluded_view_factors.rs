@@ -9,12 +9,14 @@
 //! near the source, halfway and near the receiver; they are squares, 16-gons and 512-gons,
 //! small and larger than the source, facing the source, facing away, and two-sided.
 //!
-//! Tolerances, from measurements across seeds (BENCHMARKS.md): at the defaults the estimate's
-//! own noise is up to about 0.7 % (one standard deviation) in the most occluded cases (a
-//! blocker larger than the source, or one close above it), where single runs reached 2.0 %;
-//! so each case is held within 3 %, their mean signed error within 0.5 % (no bias: before
-//! the fix it was +2 % to +5 % on the larger blockers), and at 16 rays per pair, where the
-//! noise is a quarter, every case within 1 %.
+//! Tolerances: each case within 1 % at the defaults, for both estimators, as the issue asks;
+//! their mean signed error within 0.3 % (no bias: before the kernel-weighted visibility it
+//! was +2 % to +5 % on the larger blockers); at 16 rays per pair every case within 1 %.
+//! The defaults' noise was up to about 0.7 % (one standard deviation) in the most occluded
+//! cases (a blocker larger than the source, or one close above it), where single runs
+//! reached 2.0 %: the second pass for partly hidden pairs (formfactor/dense.rs,
+//! `RowContext::second_pass`), unbiased, gives them four times the rays, and the worst of
+//! the 30 cases is now 0.56 % (contour mean +0.04 %, Monte Carlo mean −0.00 %).
 
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)] // tests may panic on failure
 
@@ -233,14 +235,14 @@ fn blockers_anywhere_any_shape_and_facing_at_the_defaults() {
         let errors = errors(&options, |_| true);
         for (name, error) in &errors {
             assert!(
-                error.abs() < 0.03,
+                error.abs() < 0.01,
                 "{estimator:?}, {name}: {:+.2} %",
                 100.0 * error
             );
         }
         let mean = errors.iter().map(|(_, e)| e).sum::<f64>() / errors.len() as f64;
         assert!(
-            mean.abs() < 0.005,
+            mean.abs() < 0.003,
             "{estimator:?}: mean {:+.2} %",
             100.0 * mean
         );

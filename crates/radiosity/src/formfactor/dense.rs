@@ -123,16 +123,29 @@ pub fn compute_form_factors(
     };
 
     let mut data = vec![0f32; n * n];
+    // Per row i, one bit per j: some visibility ray of pair (i, j) was blocked.
+    let words = n.div_ceil(64).max(1);
+    let mut blocked = vec![0u64; n * words];
     let ray_count = AtomicU64::new(0);
-    monitor.progress.start("form factors", n as u64);
+    monitor.progress.start("form factors", 2 * n as u64);
+    data.par_chunks_mut(n.max(1))
+        .zip(blocked.par_chunks_mut(words))
+        .enumerate()
+        .try_for_each(|(i, (row, bits))| -> Result<()> {
+            monitor.check("form factors")?;
+            let cast = context.row(i, row, bits);
+            ray_count.fetch_add(cast, Ordering::Relaxed);
+            monitor.progress.advance(1);
+            Ok(())
+        })?;
+    // Second pass: pairs whose reverse pair found a blocker are estimated again, from rays of
+    // their own stream, PARTLY_HIDDEN_RAYS times as many (see `RowContext::second_pass`).
+    let reverse_blocked = |i: usize, j: usize| blocked[j * words + i / 64] >> (i % 64) & 1 == 1;
     data.par_chunks_mut(n.max(1))
         .enumerate()
         .try_for_each(|(i, row)| -> Result<()> {
             monitor.check("form factors")?;
-            let cast = match options.estimator {
-                Estimator::Contour => context.contour_row(i, row),
-                Estimator::MonteCarlo => context.monte_carlo_row(i, row),
-            };
+            let cast = context.second_pass(i, row, |j| reverse_blocked(i, j));
             ray_count.fetch_add(cast, Ordering::Relaxed);
             monitor.progress.advance(1);
             Ok(())
@@ -189,6 +202,14 @@ const CANDIDATES: [usize; 3] = [1, 4, 16];
 /// The most a large element multiplies its pairs' visibility rays by (see
 /// `RowContext::rays_for`).
 const LARGE_ELEMENT_RAYS: f64 = 16.0;
+
+/// How many times its first-pass rays a pair gets in the second pass, when its reverse pair
+/// found a blocker (see `RowContext::second_pass`): a quarter of the visibility variance
+/// where shadows are, at the cost of the partly and wholly hidden pairs' rays.
+const PARTLY_HIDDEN_RAYS: usize = 4;
+
+/// Salt of the second pass's random streams: independent of the first pass's.
+const SECOND_PASS: u64 = 0x5ec0_4d9a_55e5_f00d;
 
 /// What every row computation reads.
 struct RowContext<'a> {
@@ -254,23 +275,68 @@ impl RowContext<'_> {
         behind(ei, &self.polygons[j]) || behind(ej, &self.polygons[i])
     }
 
-    /// Fills row i with the contour estimator; returns the rays cast.
-    fn contour_row(&self, i: usize, row: &mut [f32]) -> u64 {
+    /// Fills row i with the options' estimator, setting bit j of `blocked` where a visibility
+    /// ray of pair (i, j) was blocked; returns the rays cast.
+    fn row(&self, i: usize, row: &mut [f32], blocked: &mut [u64]) -> u64 {
         let mut scratch = ContourScratch::new(self.mesh, i, self.options.seed);
         for (j, out) in row.iter_mut().enumerate() {
-            *out = if j == i || self.cannot_exchange(i, j) {
-                0.0
-            } else {
-                self.contour_pair(i, j, &mut scratch) as f32
-            };
+            *out = 0.0;
+            if j == i || self.cannot_exchange(i, j) {
+                continue;
+            }
+            let (value, hidden) = self.pair(i, j, 1, &mut scratch);
+            *out = value as f32;
+            if hidden {
+                blocked[j / 64] |= 1 << (j % 64);
+            }
         }
         scratch.rays_cast
     }
 
-    /// F_ij by the contour formula from quadrature points of i, times sampled visibility.
-    fn contour_pair(&self, i: usize, j: usize, scratch: &mut ContourScratch) -> f64 {
-        let rays_for = |unoccluded| self.rays_for(i, j, unoccluded);
-        contour_pair(
+    /// The second pass over row i: every pair (i, j) for which `again(j)` holds — its reverse
+    /// pair (j, i) found a blocker, so it is likely partly hidden — is estimated anew from
+    /// [`PARTLY_HIDDEN_RAYS`] times its rays, drawn from a stream of its own, and the first
+    /// estimate is dropped. Returns the rays cast.
+    ///
+    /// Unbiased: whether a pair is estimated again depends only on the reverse pair's rays,
+    /// which are independent of this pair's first and second rays, so each estimate kept is
+    /// unbiased given the choice. Choosing by the pair's own first rays would not be: a pair
+    /// kept when its few rays all arrived is kept where it looked lit (+5 % at V = 0.9 with 4
+    /// rays). Wholly visible pairs, the most, cost nothing more; partly hidden ones, whose
+    /// variance V(1 − V)/m the noise of occluded view factors comes from, get a quarter of it.
+    fn second_pass(&self, i: usize, row: &mut [f32], again: impl Fn(usize) -> bool) -> u64 {
+        let mut scratch = ContourScratch::new(self.mesh, i, self.options.seed ^ SECOND_PASS);
+        for (j, out) in row.iter_mut().enumerate() {
+            if *out == 0.0 && (j == i || self.cannot_exchange(i, j)) || !again(j) {
+                continue;
+            }
+            *out = self.pair(i, j, PARTLY_HIDDEN_RAYS, &mut scratch).0 as f32;
+        }
+        scratch.rays_cast
+    }
+
+    /// F_ij by the options' estimator with `factor` times the usual rays, and whether a
+    /// visibility ray was blocked.
+    fn pair(&self, i: usize, j: usize, factor: usize, scratch: &mut ContourScratch) -> (f64, bool) {
+        match self.options.estimator {
+            Estimator::MonteCarlo if !self.is_near_pair(i, j) => {
+                self.monte_carlo_pair(i, j, factor, scratch)
+            }
+            _ => self.contour_pair(i, j, factor, scratch),
+        }
+    }
+
+    /// F_ij by the contour formula from quadrature points of i, times sampled visibility from
+    /// `factor` times the usual rays; and whether a ray was blocked.
+    fn contour_pair(
+        &self,
+        i: usize,
+        j: usize,
+        factor: usize,
+        scratch: &mut ContourScratch,
+    ) -> (f64, bool) {
+        let rays_for = |unoccluded| factor * self.rays_for(i, j, unoccluded);
+        let (unoccluded, value) = contour_pair(
             self.mesh,
             &self.points,
             self.rays,
@@ -279,8 +345,8 @@ impl RowContext<'_> {
             &self.polygons[j],
             rays_for,
             scratch,
-        )
-        .1
+        );
+        (value, value < unoccluded)
     }
 
     fn clear_between(&self, x: DVec3, nx: DVec3, y: DVec3, ny: DVec3) -> bool {
@@ -296,55 +362,52 @@ impl RowContext<'_> {
         ei.centroid.distance(ej.centroid) < ei.diameter.max(ej.diameter)
     }
 
-    /// Fills row i with stratified area-to-area Monte Carlo; returns the rays cast.
-    fn monte_carlo_row(&self, i: usize, row: &mut [f32]) -> u64 {
+    /// F_ij by stratified area-to-area Monte Carlo from `factor` times the usual point pairs,
+    /// and whether a ray was blocked. Not for near pairs (see [`Self::is_near_pair`]).
+    fn monte_carlo_pair(
+        &self,
+        i: usize,
+        j: usize,
+        factor: usize,
+        scratch: &mut ContourScratch,
+    ) -> (f64, bool) {
         let mesh = self.mesh;
-        let mut scratch = ContourScratch::new(mesh, i, self.options.seed);
-        let mut strata_i = Vec::new();
-        let mut strata_j = Vec::new();
-        for (j, out) in row.iter_mut().enumerate() {
-            *out = 0.0;
-            if j == i || self.cannot_exchange(i, j) {
-                continue;
-            }
-            if self.is_near_pair(i, j) {
-                *out = self.contour_pair(i, j, &mut scratch) as f32;
-                continue;
-            }
-            let rng = &mut scratch.rng;
-            let m = self
+        let m = factor
+            * self
                 .rays_for(i, j, 0.0)
                 .max(self.options.rays_per_pair as usize);
-            stratified_2d(rng, m, &mut strata_i);
-            stratified_2d(rng, m, &mut strata_j);
-            // Pair the strata of i with a random permutation of the strata of j.
-            for k in (1..strata_j.len()).rev() {
-                let r = rng.below(k as u32 + 1) as usize;
-                strata_j.swap(k, r);
-            }
-            let mut sum = 0.0;
-            for (&(a1, a2), &(b1, b2)) in strata_i.iter().zip(&strata_j) {
-                let (x, nx) = uniform_point(mesh, ElementId(i as u32), a1, a2);
-                let (y, ny) = uniform_point(mesh, ElementId(j as u32), b1, b2);
-                let d = y - x;
-                let r2 = d.length_squared();
-                if r2 <= 0.0 {
-                    continue;
-                }
-                let cos_x = nx.dot(d);
-                let cos_y = -ny.dot(d);
-                if cos_x <= 0.0 || cos_y <= 0.0 {
-                    continue;
-                }
-                scratch.rays_cast += 1;
-                if self.clear_between(x, nx, y, ny) {
-                    // d is not normalised: cos θ_x cos θ_y / r² = (n_x·d)(−n_y·d) / r⁴.
-                    sum += cos_x * cos_y / (std::f64::consts::PI * r2 * r2);
-                }
-            }
-            *out = (sum / strata_i.len() as f64 * mesh.elements[j].area) as f32;
+        let rng = &mut scratch.rng;
+        stratified_2d(rng, m, &mut scratch.strata_i);
+        stratified_2d(rng, m, &mut scratch.strata);
+        // Pair the strata of i with a random permutation of the strata of j.
+        for k in (1..scratch.strata.len()).rev() {
+            let r = rng.below(k as u32 + 1) as usize;
+            scratch.strata.swap(k, r);
         }
-        scratch.rays_cast
+        let (mut sum, mut hidden) = (0.0, false);
+        for (&(a1, a2), &(b1, b2)) in scratch.strata_i.iter().zip(&scratch.strata) {
+            let (x, nx) = uniform_point(mesh, ElementId(i as u32), a1, a2);
+            let (y, ny) = uniform_point(mesh, ElementId(j as u32), b1, b2);
+            let d = y - x;
+            let r2 = d.length_squared();
+            if r2 <= 0.0 {
+                continue;
+            }
+            let cos_x = nx.dot(d);
+            let cos_y = -ny.dot(d);
+            if cos_x <= 0.0 || cos_y <= 0.0 {
+                continue;
+            }
+            scratch.rays_cast += 1;
+            if self.clear_between(x, nx, y, ny) {
+                // d is not normalised: cos θ_x cos θ_y / r² = (n_x·d)(−n_y·d) / r⁴.
+                sum += cos_x * cos_y / (std::f64::consts::PI * r2 * r2);
+            } else {
+                hidden = true;
+            }
+        }
+        let count = scratch.strata_i.len().max(1) as f64;
+        (sum / count * mesh.elements[j].area, hidden)
     }
 }
 
