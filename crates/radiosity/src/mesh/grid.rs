@@ -42,10 +42,11 @@ pub(super) fn mesh_quad(
     let len_s = 0.5 * (p[0].distance(p[1]) + p[3].distance(p[2]));
     let len_t = 0.5 * (p[0].distance(p[3]) + p[1].distance(p[2]));
     let (mut nu, mut nv) = (cells_along(len_s, side), cells_along(len_t, side));
-    // Rounding can leave cells above the area asked for (a hard cap when the user gave
-    // --max-element-area): refine the coarser direction until the cells fit.
     let quad_area = 0.5
         * ((p[1] - p[0]).cross(p[3] - p[0]).length() + (p[1] - p[2]).cross(p[3] - p[2]).length());
+    (nu, nv) = within_area(nu, nv, quad_area / element_area);
+    // Rounding can leave cells above the area asked for (a hard cap when the user gave
+    // --max-element-area): refine the coarser direction until the cells fit.
     while cap && quad_area / ((nu * nv) as f64) > element_area * (1.0 + 1e-9) {
         if len_s / nu as f64 >= len_t / nv as f64 {
             nu += 1;
@@ -69,6 +70,27 @@ pub(super) fn mesh_quad(
             );
         }
     }
+}
+
+/// How many times more cells than its area asks for a quad's grid may have.
+const MAX_CELL_EXCESS: f64 = 16.0;
+
+/// The grid's `nu` × `nv` cells, fewer if they are more than [`MAX_CELL_EXCESS`] times the
+/// `wanted` cells (the quad's area over the element area), keeping the ratio of `nu` to `nv`.
+///
+/// The counts come from the side lengths, which for a sliver (a quad whose long sides nearly
+/// fold onto each other) say nothing of its area: one corner typed `548E8` for `548.8` gave
+/// 10^10 cells for a quad whose area asked for 64, and the memory ran out before the mesh was
+/// built. A rectangle, or a parallelogram of angles above 3.6°, is not changed.
+fn within_area(nu: usize, nv: usize, wanted: f64) -> (usize, usize) {
+    let wanted = wanted.max(1.0);
+    if (nu as f64) * (nv as f64) <= MAX_CELL_EXCESS * wanted {
+        return (nu, nv);
+    }
+    let ratio = nu as f64 / nv as f64;
+    let nu = ((wanted * ratio).sqrt().round() as usize).clamp(1, 1 << 20);
+    let nv = ((wanted / nu as f64).round() as usize).clamp(1, 1 << 20);
+    (nu, nv)
 }
 
 /// Number of cells of size about `side` along a length, at least 1.

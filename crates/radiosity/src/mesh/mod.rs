@@ -193,6 +193,7 @@ impl Mesh {
         }
 
         let (lo, hi) = scene.bounds();
+        check_extent(scene, lo, hi)?;
         let scale = (hi - lo).length().max(1e-9);
         let mut builder = MeshBuilder::default();
         let contacts = contact::ContactIndex::new(scene, scale);
@@ -271,6 +272,50 @@ impl Mesh {
         }
         (pts, e.corner_count as usize)
     }
+}
+
+/// The largest scene extent (its bounding box's diagonal, in metres) that the mesh takes.
+/// Visibility is computed in single precision relative to the scene's corner: beyond about
+/// 3.4e38 m a coordinate is infinite in `f32`, and sums and products of coordinates overflow
+/// well before that (a polygon spanning ±1e50 m panicked in the BVH builder).
+pub const MAX_SCENE_EXTENT: f64 = 1e30;
+
+/// An [`Error::InvalidScene`] naming the surface that reaches farthest if the scene is larger
+/// than [`MAX_SCENE_EXTENT`].
+fn check_extent(scene: &Scene, lo: DVec3, hi: DVec3) -> Result<()> {
+    let extent = (hi - lo).length();
+    if extent <= MAX_SCENE_EXTENT {
+        return Ok(());
+    }
+    let reach = |s: &crate::scene::Surface| {
+        s.polygon
+            .points
+            .iter()
+            .map(|p| p.abs().max_element())
+            .fold(0.0, f64::max)
+    };
+    let farthest = scene
+        .surfaces
+        .iter()
+        .max_by(|a, b| reach(a).total_cmp(&reach(b)));
+    let (element, reaches) = match farthest {
+        Some(s) => (
+            format!("surface \"{}\"", s.name),
+            format!(" (this surface has a coordinate of ±{:.3e} m)", reach(s)),
+        ),
+        None => ("surfaces".to_owned(), String::new()),
+    };
+    Err(Error::InvalidScene {
+        file: scene.source.clone(),
+        element,
+        problem: format!(
+            "the scene spans {extent:.3e} m, more than the {MAX_SCENE_EXTENT:.0e} m that its \
+             single-precision visibility can hold{reaches}"
+        ),
+        fix: "check the coordinates of this surface (a mistyped exponent?) and the scene's \
+              units, or remove the surface"
+            .into(),
+    })
 }
 
 /// Meshes one polygon: a structured grid if it is a convex quad, else its triangulation
