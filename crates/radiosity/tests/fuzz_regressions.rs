@@ -104,6 +104,12 @@ fn inputs(target: &str) -> Vec<PathBuf> {
     files
 }
 
+/// The size of a kept `exr` input.
+fn len(name: &str) -> u64 {
+    let path = common::repo(&format!("crates/radiosity/tests/data/fuzz/exr/{name}"));
+    std::fs::metadata(path).unwrap().len()
+}
+
 /// One file of `target`'s folder by name, its outcome.
 fn outcome_of(target: &'static str, name: &str) -> Outcome {
     let file_name = TARGETS.iter().find(|(t, _)| *t == target).unwrap().1;
@@ -173,5 +179,32 @@ fn a_scene_beyond_single_precision_is_refused_naming_the_surface() {
             assert!(fix.contains("mistyped exponent"), "{fix}");
         }
         other => panic!("expected InvalidScene, got {other:?}"),
+    }
+}
+
+/// Found by `exr` (625-byte files, minimised to 311–497 bytes): a data window of 8 × 4
+/// pixels turned into 50 million pixels wide (or inverted) made the `exr` crate allocate 1.9
+/// to 3.2 GB before it found the data missing (an abort under the fuzzer's 4 GB limit; up to
+/// 7.7 s and 2 GB resident without it). They are now refused from the header.
+#[test]
+fn an_exr_declaring_more_pixels_than_its_file_can_hold_is_refused_from_the_header() {
+    for name in [
+        "chunk-size-2GB.exr",
+        "data-window-50M-wide.exr",
+        "inverted-data-window.exr",
+    ] {
+        let start = Instant::now();
+        let message = outcome_of("exr", name).expect("an error");
+        assert!(
+            message.contains("cannot read as OpenEXR")
+                && message.contains("more than its compression")
+                && message.contains(&format!("in a file of {} bytes", len(name))),
+            "{name}: {message}"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(2),
+            "{name}: {:?}",
+            start.elapsed()
+        );
     }
 }

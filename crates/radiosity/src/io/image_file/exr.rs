@@ -76,6 +76,7 @@ pub(super) fn decode_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
     checked_size(header.layer_size.x(), header.layer_size.y())?;
     let display = header.shared_attributes.display_window;
     checked_size(display.size.x(), display.size.y())?;
+    check_fits_in_file(header, bytes.len())?;
 
     let read = exr::prelude::read()
         .no_deep_data()
@@ -128,4 +129,43 @@ pub(super) fn decode_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
         }
     }
     Ok(image)
+}
+
+/// At most how many times its stored size a block's pixels can be after decompression by
+/// `compression` (`None` for the methods without a small bound).
+fn max_expansion(compression: exr::compression::Compression) -> Option<usize> {
+    use exr::compression::Compression;
+    match compression {
+        Compression::Uncompressed => Some(1),
+        // A run of at most 128 bytes is stored in 2.
+        Compression::RLE => Some(64),
+        // Deflate stores a 258-byte match in a few bits: at most about 1032 to 1.
+        Compression::ZIP1 | Compression::ZIP16 => Some(1032),
+        _ => None,
+    }
+}
+
+/// Refuses a header that declares more pixel data than its compression can hold in a file of
+/// `file_len` bytes, before the `exr` crate allocates for it: a 625-byte file whose data
+/// window was 50 million pixels wide made it allocate 2.4 GB (found by fuzzing; see
+/// FUZZING.md).
+fn check_fits_in_file(
+    header: &exr::meta::header::Header,
+    file_len: usize,
+) -> std::result::Result<(), String> {
+    let Some(ratio) = max_expansion(header.compression) else {
+        return Ok(());
+    };
+    let pixel_bytes = header.total_pixel_bytes();
+    if pixel_bytes / ratio <= file_len {
+        return Ok(());
+    }
+    Err(format!(
+        "the header declares {}x{} pixels ({pixel_bytes} bytes), more than its compression \
+         ({:?}, at most {ratio} to 1) can store in a file of {file_len} bytes: the file is \
+         truncated or its header is corrupt",
+        header.layer_size.x(),
+        header.layer_size.y(),
+        header.compression
+    ))
 }
