@@ -164,8 +164,9 @@ fn a_sliver_quad_is_meshed_by_its_area_not_its_side_lengths() {
     );
 }
 
-/// Issue 16, item 2 (and found by `scene_json`): a polygon spanning ±1e50 m panicked in the
-/// BVH builder (its f32 boxes were infinite). It is now refused, naming the surface.
+/// Issue 16, item 2 (its reproducer; the fuzzer did not reach it in its runs): a polygon
+/// spanning ±1e50 m panicked in the BVH builder (its f32 boxes were infinite). It is now
+/// refused, naming the surface.
 #[test]
 fn a_scene_beyond_single_precision_is_refused_naming_the_surface() {
     let message = outcome_of("scene_json", "span-1e50.json").expect("an error");
