@@ -156,7 +156,14 @@ fn check_fits_in_file(
     let Some(ratio) = max_expansion(header.compression) else {
         return Ok(());
     };
-    let pixel_bytes = header.total_pixel_bytes();
+    // The largest level's pixels as if no channel were subsampled: an upper bound that cannot
+    // panic (the crate's `total_pixel_bytes` divides by a channel's sampling, which a corrupt
+    // header can make 0, and overflows).
+    let pixel_bytes = header
+        .layer_size
+        .x()
+        .saturating_mul(header.layer_size.y())
+        .saturating_mul(header.channels.bytes_per_pixel);
     if pixel_bytes / ratio <= file_len {
         return Ok(());
     }
