@@ -275,30 +275,51 @@ pub const MIN_RELATIVE_EXTENT: f64 = 1e-12;
 /// the largest: single-precision ray casting cannot hold it.
 fn check_single_precision_reach(scene: &Scene) -> Result<()> {
     let (origin, largest) = precision_frame(scene);
-    let largest_name = scene
+    // Which of the smallest and the largest surface is the odd one out: the one farther, in
+    // orders of magnitude, from the median surface (a mistyped exponent makes one huge, a
+    // stray speck one tiny).
+    let mut sizes: Vec<(f64, &str)> = scene
         .surfaces
         .iter()
-        .find(|s| s.polygon.extent() >= largest)
-        .map_or("", |s| s.name.as_str());
+        .map(|s| (s.polygon.extent(), s.name.as_str()))
+        .collect();
+    sizes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if let (Some(&(small, small_name)), Some(&(large, large_name))) = (sizes.first(), sizes.last())
+        && small < MIN_RELATIVE_EXTENT * largest
+    {
+        let median = sizes[sizes.len() / 2].0;
+        let large_is_odd = (large / median).ln() > (median / small.max(f64::MIN_POSITIVE)).ln();
+        let (blamed, problem) = if large_is_odd {
+            (
+                large_name,
+                format!(
+                    "it is {large:.3e} m across, more than {:.0e} times the smallest surface \
+                     (\"{small_name}\", {small:.3e} m across): single-precision ray casting \
+                     cannot hold both",
+                    1.0 / MIN_RELATIVE_EXTENT
+                ),
+            )
+        } else {
+            (
+                small_name,
+                format!(
+                    "it is {small:.3e} m across, less than {MIN_RELATIVE_EXTENT:.0e} of the \
+                     largest surface (\"{large_name}\", {large:.3e} m across): single-precision \
+                     ray casting cannot hold both"
+                ),
+            )
+        };
+        return Err(Error::InvalidScene {
+            file: scene.source.clone(),
+            element: format!("surface \"{blamed}\""),
+            problem,
+            fix: format!(
+                "check the coordinates of \"{blamed}\" (a mistyped exponent?), its mesh's units \
+                 and transform, or remove it"
+            ),
+        });
+    }
     for s in &scene.surfaces {
-        let extent = s.polygon.extent();
-        if extent < MIN_RELATIVE_EXTENT * largest {
-            return Err(Error::InvalidScene {
-                file: scene.source.clone(),
-                element: format!("surface \"{}\"", s.name),
-                problem: format!(
-                    "it is {extent:.3e} m across, less than {MIN_RELATIVE_EXTENT:.0e} of the \
-                     largest surface (\"{largest_name}\", {largest:.3e} m across): \
-                     single-precision ray casting cannot hold both"
-                ),
-                fix: format!(
-                    "check the units and the transforms of \"{largest_name}\" and \"{}\", or \
-                     remove the one that is wrong",
-                    s.name
-                ),
-            });
-        }
-
         for p in &s.polygon.points {
             let reach = (*p - origin).abs().max_element();
             if !(reach <= MAX_REACH * largest) {
