@@ -136,18 +136,19 @@ fn load_unconfined(path: &Path, options: &LoadOptions) -> Result<Scene> {
         });
     }
     // The scene itself is the file the user named: only what it names is confined.
-    let bytes = with_confinement(None, || crate::io::input::read_regular_file(path)).map_err(
-        |source| match source.kind() {
-            std::io::ErrorKind::NotFound => missing(path),
-            _ => Error::Io {
-                path: path.to_path_buf(),
-                action: "reading the scene",
-                fix: crate::io::input::fix_for(&source)
-                    .unwrap_or("check that the file is readable"),
-                source,
-            },
-        },
-    )?;
+    let bytes =
+        with_confinement(None, || crate::io::input::read_regular_file(path)).map_err(|source| {
+            match source.kind() {
+                std::io::ErrorKind::NotFound => missing(path),
+                _ => Error::Io {
+                    path: path.to_path_buf(),
+                    action: "reading the scene",
+                    fix: crate::io::input::fix_for(&source)
+                        .unwrap_or("check that the file is readable"),
+                    source,
+                },
+            }
+        })?;
     // JSON is UTF-8: a byte that is not is named by its place, with the fix for its usual
     // cause (an editor saving Latin-1), rather than as an I/O error.
     let text = String::from_utf8(bytes).map_err(|e| {

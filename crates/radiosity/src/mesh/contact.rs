@@ -80,8 +80,7 @@ impl ContactIndex {
             .iter()
             .map(|&(lo, hi)| {
                 let reach = (lo - origin).abs().max(hi - origin).max_element();
-                (4.0 * f64::from(f32::EPSILON) * reach * units_per_metre) as f32
-                    + f32::MIN_POSITIVE
+                (4.0 * f64::from(f32::EPSILON) * reach * units_per_metre) as f32 + f32::MIN_POSITIVE
             })
             .collect();
         let mut index = ContactIndex {
