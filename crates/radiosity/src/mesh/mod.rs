@@ -322,7 +322,7 @@ fn check_single_precision_reach(scene: &Scene) -> Result<()> {
     for s in &scene.surfaces {
         for p in &s.polygon.points {
             let reach = (*p - origin).abs().max_element();
-            if !(reach <= MAX_REACH * largest) {
+            if !reach.is_finite() || reach > MAX_REACH * largest {
                 return Err(Error::InvalidScene {
                     file: scene.source.clone(),
                     element: format!("surface \"{}\"", s.name),
