@@ -196,10 +196,14 @@ fn json_obj_and_gltf_give_the_same_radiosity() {
                 (area - other_area).abs() < 1e-6 * area,
                 "{format} {name}: area {other_area} vs {area}"
             );
+            // The same geometry, but glTF stores positions in f32: a visibility ray that
+            // rounding flips also flips which pairs the form factors' second pass estimates
+            // again (from other rays), so the formats differ by the visibility noise of a
+            // few pairs, measured up to 1.2e-3 on the ceiling (before that pass, below 1e-3).
             for c in 0..3 {
                 let err = (b[c] - other_b[c]).abs() / b[c].max(1e-3);
                 assert!(
-                    err < 1e-3,
+                    err < 2e-3,
                     "{format} {name} channel {c}: {} vs {} ({err:.1e})",
                     other_b[c],
                     b[c]

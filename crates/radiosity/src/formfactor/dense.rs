@@ -310,6 +310,13 @@ impl RowContext<'_> {
             if *out == 0.0 && (j == i || self.cannot_exchange(i, j)) || !again(j) {
                 continue;
             }
+            // A stream of the pair's own, not the row's: whether one pair is estimated again
+            // then changes no other pair's rays (a visibility ray that rounding flips, at
+            // another scale or in another file format, flips one pair's choice, not a row's).
+            scratch.rng = Pcg32::new(
+                self.options.seed ^ SECOND_PASS,
+                (i as u64) * (self.mesh.len() as u64) + j as u64,
+            );
             *out = self.pair(i, j, PARTLY_HIDDEN_RAYS, &mut scratch).0 as f32;
         }
         scratch.rays_cast
