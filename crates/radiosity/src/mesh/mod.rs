@@ -287,7 +287,8 @@ fn check_single_precision_reach(scene: &Scene) -> Result<()> {
     if let (Some(&(small, small_name)), Some(&(large, large_name))) = (sizes.first(), sizes.last())
         && small < MIN_RELATIVE_EXTENT * largest
     {
-        let median = sizes[sizes.len() / 2].0;
+        // The lower median: with two surfaces, the smaller is the reference.
+        let median = sizes[(sizes.len() - 1) / 2].0;
         let large_is_odd = (large / median).ln() > (median / small.max(f64::MIN_POSITIVE)).ln();
         let (blamed, problem) = if large_is_odd {
             (
