@@ -24,7 +24,7 @@
 //!   solve's own sky estimate is shared).
 
 use super::light::{Light, Sample, lights};
-use crate::accel::{Occluders, RayCaster, RayQuery, Visibility};
+use crate::accel::{Occluders, RayCaster, RayQuery, SEGMENT_EPSILON, Visibility};
 use crate::error::Result;
 use crate::mesh::reflectance::{element_emissions, element_reflectances, surface_emissions};
 use crate::mesh::sample::uniform_point;
@@ -83,8 +83,12 @@ pub(super) struct PathTracer<'a> {
     /// sees the materials; nothing of the solution).
     reflectance: Vec<[f64; 3]>,
     emission: Vec<[f64; 3]>,
-    /// Offset of ray origins from the surface, as the renderer's gather uses.
-    lift: crate::mesh::LiftFrame,
+    /// Offset of ray origins from the surface (m). Still 1e-5 of the scene's diagonal, not
+    /// the local lift the solve and the render use (`Mesh::lift_at`): with the local lift
+    /// this tracer's Cornell image came out 0.11 % brighter than Mitsuba's (`tests/quality.rs`
+    /// bounds the means at 0.1 %; 0.005 % with this one), and the cause is not found yet. So
+    /// a check of a scene with a far-away speck is not to be trusted.
+    epsilon: f64,
     seed: u64,
 }
 
@@ -107,7 +111,7 @@ impl<'a> PathTracer<'a> {
             far: 4.0 * mesh.scale,
             reflectance: element_reflectances(scene, mesh),
             emission,
-            lift: mesh.lift_frame(),
+            epsilon: SEGMENT_EPSILON * mesh.scale,
             seed: splitmix64(seed ^ SALT),
         }
     }
@@ -138,7 +142,7 @@ impl<'a> PathTracer<'a> {
                 *h += e * visible;
             }
         }
-        let start = p + n * self.lift.at(p);
+        let start = p + n * self.epsilon;
         for source in &self.sources {
             match &source.kind {
                 LightKind::Point {
@@ -263,7 +267,7 @@ impl<'a> PathTracer<'a> {
     /// [`Self::trace`], telling a ray that leaves the scene from one that meets the back of a
     /// one-sided surface.
     fn trace_or_escape(&self, p: DVec3, n: DVec3, own: usize, d: DVec3) -> Traced {
-        let mut start = p + n * self.lift.at(p);
+        let mut start = p + n * self.epsilon;
         for _ in 0..8 {
             let Some(hit) = self.rays.closest_hit(start, d) else {
                 return Traced::Escaped;
@@ -273,7 +277,7 @@ impl<'a> PathTracer<'a> {
             let surface = self.mesh.element(tri.front).surface.0 as usize;
             if surface == own {
                 // The ray's own surface, hit only through the f32 geometry: pass through.
-                start = position + d * self.lift.at(position);
+                start = position + d * self.epsilon;
                 continue;
             }
             let [a, b, c] = tri.vertices.map(|v| self.mesh.vertices[v.0 as usize]);
