@@ -15,7 +15,11 @@ def lit_scene(mesh: str) -> dict[str, object]:
     return {
         "materials": {"lamp": {"reflectance": 0, "emission": 5}},
         "surfaces": [
-            {"name": "lamp", "material": "lamp", "polygon": [[0, 1, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1]]}
+            {
+                "name": "lamp",
+                "material": "lamp",
+                "polygon": [[0, 1, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1]],
+            }
         ],
         "meshes": [{"mesh": mesh}],
     }

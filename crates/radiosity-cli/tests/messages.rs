@@ -481,7 +481,7 @@ fn units_for_a_json_scene_is_refused() {
         &["solve", "s.json", "--units", "cm", "-o", "out.json"],
         &["s.json"],
         &[
-            "s.json: --units cm is the length unit of a mesh file",
+            "s.json: --units cm (Python: units=\"cm\") is the length unit of a mesh file",
             "this is a JSON scene",
             "Fix: leave out --units",
             "\"units\" field",

@@ -193,7 +193,6 @@ pub const OPTION_NAMES: &[&str] = &[
     "shots",
     "solver",
     "tolerance",
-    "units",
     "width",
 ];
 

@@ -126,12 +126,14 @@ fn load_unconfined(path: &Path, options: &LoadOptions) -> Result<Scene> {
     if let Some(units) = &options.mesh_units {
         return Err(Error::InvalidOption {
             problem: format!(
-                "{source}: `units={units}` is the length unit of a mesh file (.obj, .gltf, \
-                 .glb) given as the scene, but this is a JSON scene"
+                "{source}: --units {units} (Python: units=\"{units}\") is the length unit of a \
+                 mesh file (.obj, .gltf, .glb) given as the scene, but this is a JSON scene"
             ),
-            fix: "leave out `units`: a JSON scene gives its length unit in its own \"units\" \
-                  field, and each mesh it includes under \"meshes\" in the include's \"units\" \
-                  (docs/scene-format.md)"
+            // Not `units` in backquotes: that would name the option for the front ends to
+            // spell, and serde's lists of a scene's fields name `units` too.
+            fix: "leave out --units (units=): a JSON scene gives its length unit in its own \
+                  \"units\" field, and each mesh it includes under \"meshes\" in the \
+                  include's \"units\" (docs/scene-format.md)"
                 .into(),
         });
     }

@@ -238,15 +238,27 @@ pub fn parse_scene_desc(json: &str, source: &str) -> crate::error::Result<SceneD
     // A byte-order mark (written by some Windows editors) carries no meaning in UTF-8 and JSON
     // forbids it: skipped, so that it does not fail as "expected value" at line 1, column 1.
     let json = json.strip_prefix('\u{feff}').unwrap_or(json);
-    let parse_error = |path: String, e: serde_json::Error| crate::error::Error::Parse {
-        file: source.to_string(),
-        line: e.line(),
-        column: e.column(),
-        message: match path.as_str() {
-            "" | "." => strip_position(&e.to_string()),
-            // The field's path (`materials.chalk.reflectance`) names the element.
-            _ => format!("{path}: {}", strip_position(&e.to_string())),
-        },
+    let parse_error = |path: String, e: serde_json::Error| {
+        let message = strip_position(&e.to_string());
+        // An unknown field's path ends with the field, which the message names already: the
+        // element is its parent (`materials.chalk`, or none at the top).
+        let unknown = message
+            .strip_prefix("unknown field `")
+            .and_then(|rest| rest.split('`').next());
+        let path = match unknown.and_then(|field| path.strip_suffix(field)) {
+            Some(parent) => parent.trim_end_matches('.').to_string(),
+            None => path,
+        };
+        crate::error::Error::Parse {
+            file: source.to_string(),
+            line: e.line(),
+            column: e.column(),
+            message: match path.as_str() {
+                "" | "." => message,
+                // The field's path (`materials.chalk.reflectance`) names the element.
+                _ => format!("{path}: {message}"),
+            },
+        }
     };
     let mut deserializer = serde_json::Deserializer::from_str(json);
     let desc = serde_path_to_error::deserialize(&mut deserializer)
@@ -268,6 +280,27 @@ fn strip_position(message: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::parse_scene_desc;
+
+    /// An unknown field is named once: by its parent's path, or with none at the top.
+    #[test]
+    fn an_unknown_field_is_named_by_its_parent() {
+        let message = |json: &str| {
+            parse_scene_desc(json, "s.json")
+                .expect_err("an unknown field")
+                .to_string()
+        };
+        let top = message(r#"{"colour": 1, "materials": {}, "surfaces": []}"#);
+        let after_position = |m: &str| m.splitn(4, ':').nth(3).unwrap_or("").to_string();
+        assert!(
+            after_position(&top).starts_with(" unknown field `colour`"),
+            "{top}"
+        );
+        let nested = message(r#"{"materials": {"m": {"colour": 1}}, "surfaces": []}"#);
+        assert!(
+            after_position(&nested).starts_with(" materials.m: unknown field `colour`"),
+            "{nested}"
+        );
+    }
 
     /// A UTF-8 byte-order mark before the JSON is skipped; one anywhere else is still an error
     /// with its position.
