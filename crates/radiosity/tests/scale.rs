@@ -8,9 +8,8 @@
 //! (a speck 1 km away: ceiling +23 %; 1e11 m away: every wall 0).
 //!
 //! Tolerance: 0.1 %, as the issue asks. Solves at different scales mesh and sample alike (the
-//! same seeds, the same element areas relative to the scene), so only rounding differs, and
-//! the measured differences are 0.000 % (scales) and 0.05 % (specks: the speck's area enters
-//! the element target, and one surface meshes one element differently).
+//! same seeds, the same element areas relative to the scene), so only rounding differs; the
+//! element size is fixed, so a speck does not change the box's mesh either.
 
 #![allow(clippy::unwrap_used)]
 
@@ -47,13 +46,17 @@ fn with_speck(mut desc: SceneDesc, distance: f64) -> SceneDesc {
     desc
 }
 
-/// Per surface (by name): the front's green radiosity.
-fn solve(desc: &SceneDesc) -> Vec<(String, f64)> {
+/// Per surface (by name): the front's green radiosity, with elements of at most 0.02 m²
+/// times `s²`: the element size is fixed, so that a speck's area, which enters the element
+/// target, does not change the box's mesh (it did by one element, which moved the solution
+/// by its sampling noise, 0.05 to 0.12 %).
+fn solve(desc: &SceneDesc, s: f64) -> Vec<(String, f64)> {
     let scene = Scene::from_desc(desc, "box", "lit box").unwrap();
     let options = PipelineOptions {
         mesh: MeshOptions {
-            target_elements: 400,
-            ..Default::default()
+            // The target alone would make elements of 0.03 m²: the cap decides.
+            target_elements: 200,
+            max_element_area: Some(0.02 * s * s),
         },
         ..Default::default()
     };
@@ -83,23 +86,23 @@ fn worst(reference: &[(String, f64)], other: &[(String, f64)]) -> (f64, String) 
 
 #[test]
 fn the_same_box_at_any_scale_has_the_same_radiosity() {
-    let reference = solve(&lit_box());
+    let reference = solve(&lit_box(), 1.0);
     // Lit: the lamp's 0.4 W (0.04 m² at 10 W/m²) reach the floor below, a little over a
     // fifth of it directly, so about 0.1 W/m² with the walls' light; a solve that lost the
     // lamp would give zeros.
     let floor = reference.iter().find(|(n, _)| n == "floor").unwrap().1;
     assert!(floor > 0.05, "floor {floor} W/m²");
     for s in [1e-30, 1e-12, 1e-6, 1e-3, 1e3, 1e6, 1e12, 1e30] {
-        let (d, name) = worst(&reference, &solve(&scaled(lit_box(), s)));
+        let (d, name) = worst(&reference, &solve(&scaled(lit_box(), s), s));
         assert!(d < 1e-3, "scale {s}: {name} off by {:.3} %", 100.0 * d);
     }
 }
 
 #[test]
 fn a_speck_far_away_changes_no_other_surface() {
-    let reference = solve(&lit_box());
+    let reference = solve(&lit_box(), 1.0);
     for distance in [1e3, 1e6, 1e11] {
-        let (d, name) = worst(&reference, &solve(&with_speck(lit_box(), distance)));
+        let (d, name) = worst(&reference, &solve(&with_speck(lit_box(), distance), 1.0));
         assert!(
             d < 1e-3,
             "speck at {distance} m: {name} off by {:.3} %",
