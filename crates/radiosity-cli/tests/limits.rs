@@ -165,12 +165,17 @@ fn a_polygon_spanning_huge_coordinates_is_refused_by_every_subcommand() {
             let (output, _) = run_limited(scratch.dir(), None, &args);
             let stderr = stderr_of(&output);
             assert_refused(&output, &["scene.json", "surface \"", "\"huge\"", "Fix:"]);
-            let why = if extent == "1e100" {
-                "double precision"
+            // At 1e100 the areas (1e200 m²) make the emitters' power infinite, which is
+            // checked before the extent: either refusal names "huge" and the fix.
+            let why: &[&str] = if extent == "1e100" {
+                &["double precision", "give out inf W"]
             } else {
-                "single-precision ray casting cannot hold"
+                &["single-precision ray casting cannot hold"]
             };
-            assert!(stderr.contains(why), "{extent} {command}: {stderr}");
+            assert!(
+                why.iter().any(|w| stderr.contains(w)),
+                "{extent} {command}: {stderr}"
+            );
             assert_eq!(
                 scratch.entries(),
                 ["scene.json"],
