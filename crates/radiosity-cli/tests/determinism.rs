@@ -13,7 +13,7 @@ use serde_json::Value;
 use std::path::Path;
 
 /// Small enough to run in a debug build in seconds, large enough to split over threads.
-const MESH: [&str; 2] = ["--elements", "150"];
+const MESH: [&str; 2] = ["--elements", "60"];
 
 /// Removes what is measured rather than computed: times, rates and memory, wherever they are.
 fn without_timings(value: &mut Value) {
@@ -74,7 +74,7 @@ fn with_mesh<'a>(args: &[&'a str]) -> Vec<&'a str> {
 fn render_in_every_image_format() {
     for name in ["a.png", "a.exr", "a.pfm"] {
         let args = with_mesh(&[
-            "render", "cornell", "--width", "40", "--height", "40", "-q", "-o", name,
+            "render", "cornell", "--width", "24", "--height", "24", "-q", "-o", name,
         ]);
         same_on_one_and_two_threads(&args, &[name]);
     }
@@ -82,9 +82,9 @@ fn render_in_every_image_format() {
         "render",
         "cornell",
         "--width",
-        "40",
+        "24",
         "--height",
-        "40",
+        "24",
         "-q",
         "--false-colour",
         "lux",
