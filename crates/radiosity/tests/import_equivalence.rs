@@ -197,13 +197,13 @@ fn json_obj_and_gltf_give_the_same_radiosity() {
                 "{format} {name}: area {other_area} vs {area}"
             );
             // The same geometry, but glTF stores positions in f32: a visibility ray that
-            // rounding flips also flips which pairs the form factors' second pass estimates
-            // again (from other rays), so the formats differ by the visibility noise of a
-            // few pairs, measured up to 1.2e-3 on the ceiling (before that pass, below 1e-3).
+            // rounding flips changes one pair's estimate (the form factors' second pass draws
+            // each pair's rays from a stream of its own, so a flip does not spread along the
+            // row, which once made the formats differ by 1.2e-3).
             for c in 0..3 {
                 let err = (b[c] - other_b[c]).abs() / b[c].max(1e-3);
                 assert!(
-                    err < 2e-3,
+                    err < 1e-3,
                     "{format} {name} channel {c}: {} vs {} ({err:.1e})",
                     other_b[c],
                     b[c]
