@@ -836,13 +836,11 @@ fn halving_the_link_error_reduces_the_error_against_the_path_tracer() {
         error
     };
     let (coarse, default, fine) = (error(0.02), error(0.01), error(0.005));
-    // Measured 0.76 %, 0.88 %, 0.49 % with 542, 582 and 595 leaves (0.84 %, 0.81 %, 0.51 %
-    // before the ray lifts became local, which moved the solutions and the reference by
-    // rounding). The step from 0.02 to 0.01 adds 40 leaves (7 %), and what it changes lies
-    // within the reference's 0.2 % noise, which drew it either way; halving 0.01 and halving
-    // it twice reduce the error beyond that noise. (The CLI's default preset, whose shadow
-    // rounds make 912 elements of the same 300: 0.58 %, 0.47 %, 0.35 % with subdivision,
-    // 0.65 %, 0.56 %, 0.52 % without; BENCHMARKS.md.)
+    // Measured 0.84 %, 0.81 %, 0.51 % with 542, 582 and 595 leaves; the reference's noise
+    // is shared by the three, so their differences are the solutions'. (The CLI's default
+    // preset, whose shadow rounds make 912 elements of the same 300: 0.58 %, 0.47 %, 0.35 %
+    // with subdivision, 0.65 %, 0.56 %, 0.52 % without; BENCHMARKS.md.)
+    assert!(default < coarse, "{default:.4} vs {coarse:.4}");
     assert!(fine < 0.8 * default, "{fine:.4} vs {default:.4}");
     assert!(fine < 0.8 * coarse, "{fine:.4} vs {coarse:.4}");
 }
